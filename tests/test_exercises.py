@@ -185,3 +185,37 @@ def test_bad_exercise_definitions_raise():
         Exercise("e", [((1,), {})])
     with pytest.raises(ValueError, match="case 1"):
         Exercise("e", [(1,)])
+
+
+# -- Prediction and Choice -------------------------------------------------------------------
+def test_prediction_reports_within_tolerance(capsys):
+    from rlnotes.exercises import Prediction
+
+    calls = []
+    p = Prediction("spread", lambda: calls.append(1) or 4.63, tol=0.5, explain="why")
+    assert not p.check(None).attempted and calls == []  # nothing computed before a guess
+    assert "not attempted yet" in capsys.readouterr().out
+    assert p.check(4.2).ok
+    assert (
+        capsys.readouterr().out
+        == "spread: you predicted 4.2, the run gives 4.63: within 0.5.\nwhy\n"
+    )
+    assert not p.check(3.0).ok
+    assert "not within 0.5" in capsys.readouterr().out
+    assert not p.check("four").ok
+    assert "a prediction is a number" in capsys.readouterr().out
+
+
+def test_choice_gives_feedback_per_option(capsys):
+    from rlnotes.exercises import Choice
+
+    c = Choice("triad", {"a": ("two", "no: all three"), "b": ("three", "yes")}, correct="b")
+    assert not c.check(None).attempted
+    assert "one of 'a', 'b'" in capsys.readouterr().out
+    assert not c.check("A").ok
+    assert capsys.readouterr().out == "triad: (a) two: not quite.\nno: all three\n"
+    assert c.check("b").ok
+    assert not c.check("z").ok
+    assert "choose one of" in capsys.readouterr().out
+    with pytest.raises(ValueError, match="correct must be one of"):
+        Choice("x", {"a": ("t", "f")}, correct="c")

@@ -45,7 +45,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["CheckResult", "Exercise", "check"]
+__all__ = ["CheckResult", "Choice", "Exercise", "Prediction", "check"]
 
 MAX_SHOWN_FAILURES = 3
 MAX_REPR = 120
@@ -190,6 +190,79 @@ def check(
     """One-off check: ``Exercise(name or student_fn.__name__, cases, ...).check(student_fn)``."""
     name = name or getattr(student_fn, "__name__", "function")
     return Exercise(name, cases, reference=reference, hint=hint, tol=tol).check(student_fn)
+
+
+class Prediction:
+    """Predict, then run: the student writes a number down *before* the computation runs.
+
+    ``compute()`` gives the true value (called only when a prediction was made);
+    ``check(guess)`` prints the guess, the computed value, whether the guess is within ``tol``
+    and the ``explain`` text. ``guess=None`` (the stub) prints "not attempted yet" and computes
+    nothing::
+
+        spread = Prediction("spread", lambda: 4.63, tol=0.5, explain="constant alpha ...")
+        spread.check(None)   # spread: not attempted yet (write your prediction first).
+        spread.check(3.0)    # spread: you predicted 3, the run gives 4.63: not within 0.5.
+    """
+
+    def __init__(
+        self, name: str, compute: Callable[[], Any], *, tol: float, explain: str = ""
+    ) -> None:
+        if not callable(compute):
+            raise TypeError(f"compute must be a function of no arguments, got {compute!r}")
+        self.name, self.compute, self.tol, self.explain = name, compute, float(tol), explain
+
+    def check(self, guess: Any) -> CheckResult:
+        """Compare ``guess`` with ``compute()`` and print the verdict."""
+        if guess is None or guess is Ellipsis:
+            print(f"{self.name}: not attempted yet (write your prediction first).")
+            return CheckResult(self.name, 0, 1, attempted=False)
+        if not _is_number(guess):
+            print(f"{self.name}: a prediction is a number, got {_show(guess)}.")
+            return CheckResult(self.name, 0, 1)
+        value = self.compute()
+        ok = abs(float(guess) - float(value)) <= self.tol
+        verdict = "within" if ok else "not within"
+        print(
+            f"{self.name}: you predicted {float(guess):g}, the run gives {float(value):.4g}:"
+            f" {verdict} {self.tol:g}."
+        )
+        if self.explain:
+            print(self.explain)
+        return CheckResult(self.name, int(ok), 1)
+
+
+class Choice:
+    """A conceptual question with one correct option and feedback on every option.
+
+    ``options`` maps a letter to ``(text, feedback)``; ``check(letter)`` prints the feedback of
+    the chosen option and whether it is right. ``None`` prints "not attempted yet"; an unknown
+    letter lists the letters there are.
+    """
+
+    def __init__(self, name: str, options: Mapping[str, tuple[str, str]], correct: str) -> None:
+        if correct not in options:
+            raise ValueError(f"correct must be one of {sorted(options)}, got {correct!r}")
+        self.name, self.options, self.correct = name, dict(options), correct
+
+    def check(self, answer: Any) -> CheckResult:
+        """Print the feedback of option ``answer``."""
+        if answer is None or answer is Ellipsis:
+            print(f"{self.name}: not attempted yet (set answer to one of {self._letters()}).")
+            return CheckResult(self.name, 0, 1, attempted=False)
+        key = str(answer).strip().lower()
+        found = {k.lower(): k for k in self.options}.get(key)
+        if found is None:
+            print(f"{self.name}: choose one of {self._letters()}, got {_show(answer)}.")
+            return CheckResult(self.name, 0, 1)
+        text, feedback = self.options[found]
+        ok = found == self.correct
+        print(f"{self.name}: ({found}) {text}: {'right' if ok else 'not quite'}.")
+        print(feedback)
+        return CheckResult(self.name, int(ok), 1)
+
+    def _letters(self) -> str:
+        return ", ".join(repr(k) for k in self.options)
 
 
 # ----------------------------------------------------------------------------- time limit
