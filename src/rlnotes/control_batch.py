@@ -13,8 +13,11 @@ from typing import Any
 
 import numpy as np
 
+from ._learner import alpha_rule
 from ._validate import check_gamma, check_int, check_real
-from .exploration import _alpha_rule, _greedy_sets, _q0_table
+from .qtable import initial_q, policy_of, values_of
+
+__all__ = ["BatchQResult", "q_learning_from_batch"]
 
 
 # --------------------------------------------------------------------------------------------
@@ -40,22 +43,22 @@ class BatchQResult:
             f"{self.n_transitions} transitions x {self.sweeps} sweeps)"
         )
 
+    @property
     def policy(self) -> dict:
-        """``{state: tuple of tied best actions}`` (``()`` where none is available)."""
-        tied = _greedy_sets(self.Q, self.available)
-        return {
-            s: tuple(a for a, t in zip(self.actions, tied[i]) if t)
-            for i, s in enumerate(self.states)
-        }
+        """``{state: greedy action}`` (the first of tied ones; None where none is available)."""
+        return policy_of(self.Q, self.available, self.states, self.actions)[0]
 
-    def values(self) -> dict:
+    @property
+    def ties(self) -> dict:
+        """``{state: tuple of the tied best actions}``."""
+        return policy_of(self.Q, self.available, self.states, self.actions)[1]
+
+    @property
+    def V(self) -> dict:
         """``{state: max_a Q(s, a)}`` (0 for terminal states and states without actions)."""
-        has = self.available.any(axis=1)
-        V = np.where(
-            has, np.where(self.available, self.Q, -np.inf).max(axis=1, initial=-np.inf), 0.0
-        )
-        return {s: float(v) for s, v in zip(self.states, V)}
+        return values_of(self.Q, self.available, self.states)
 
+    @property
     def q_table(self) -> dict:
         """``{(state, action): Q}`` over the available pairs."""
         return {
@@ -133,7 +136,7 @@ def q_learning_from_batch(
     in the data); ``max_a'`` runs over them, and a state without any has value 0.
     """
     data = _flatten(transitions)
-    a_const, a_fn = _alpha_rule(alpha, None)
+    alpha_of = alpha_rule(alpha)
     gamma = check_gamma(gamma)
     sweeps = check_int("sweeps", sweeps, 1)
     states = _labels(states, (x for t in data for x in (t[0], t[2])))
@@ -166,29 +169,23 @@ def q_learning_from_batch(
             raise ValueError(
                 f"transition from {states[i]!r} with action {actions[j]!r}: not available"
             )
-    Q = _q0_table(Q0, legal)
+    Q = initial_q(Q0, legal)
     N = np.zeros((S, A), np.int64)
-    _batch_sweeps(Q, N, legal, rows, a_const, a_fn, gamma, sweeps)
+    _batch_sweeps(Q, N, legal, rows, alpha_of, gamma, sweeps)
     return BatchQResult(states, actions, Q, N, legal, terminal, sweeps, len(rows))
 
 
-def _batch_sweeps(Q, N, legal, rows, a_const, a_fn, gamma, sweeps) -> None:
-    """The sequential updates, on Python lists (one update per transition and sweep)."""
-    q = Q.tolist()
-    n = N.tolist()
-    legal_idx = [[int(b) for b in np.flatnonzero(r)] for r in legal]
-    if a_fn is not None:  # alpha for N = 1 .. the most updates any pair can get
-        most = sweeps * int(np.bincount([i * Q.shape[1] + j for i, j, *_ in rows]).max())
-        table = [0.0, *np.asarray(a_fn(np.arange(1, most + 1)), dtype=float).tolist()]
+def _batch_sweeps(Q, N, legal, rows, alpha_of, gamma, sweeps) -> None:
+    """The updates of the slide, one per transition and sweep (on Python lists, for speed)."""
+    q, n = Q.tolist(), N.tolist()
+    legal_idx = [[int(b) for b in np.flatnonzero(row)] for row in legal]
     for _ in range(sweeps):
-        for i, j, k, r, done in rows:
-            if done or not legal_idx[k]:
-                target = r
+        for s, a, s2, r, done in rows:
+            if done or not legal_idx[s2]:
+                sample = r
             else:
-                qk = q[k]
-                target = r + gamma * max([qk[b] for b in legal_idx[k]])
-            n[i][j] += 1
-            alpha = a_const if a_fn is None else table[n[i][j]]
-            q[i][j] += alpha * (target - q[i][j])
+                sample = r + gamma * max(q[s2][b] for b in legal_idx[s2])
+            n[s][a] += 1
+            q[s][a] += alpha_of(n[s][a]) * (sample - q[s][a])
     Q[...] = q
     N[...] = n

@@ -8,9 +8,7 @@ annealed"): constant, decaying, and ``alpha = 1 / N(s, a)``.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from numbers import Real
 from typing import Any
 
 import numpy as np
@@ -18,73 +16,54 @@ import numpy as np
 from ._validate import (
     RngLike,
     as_rng,
-    check_alpha,
     check_epsilon,
     check_int,
     check_interval,
     check_real,
 )
+from .qtable import greedy_actions
+
+__all__ = [
+    "Constant",
+    "Decaying",
+    "Schedule",
+    "VisitCountAlpha",
+    "constant",
+    "decaying",
+    "epsilon_greedy",
+    "exploration_function",
+    "visit_count_alpha",
+]
 
 
-def _colmax(v: np.ndarray) -> np.ndarray:
-    """``max`` over axis 0 of an ``(A, n)`` array."""
-    return np.maximum.reduce(v, axis=0)
+def epsilon_greedy(Q_s: Any, epsilon: float, rng: RngLike = None) -> int | np.ndarray:
+    """Epsilon-greedy (deck 000 "How to explore?"): with probability ``epsilon`` a random
+    available action, else a greedy one, ``argmax_a Q(s, a)`` with ties broken at random.
 
-
-def _choose(values: np.ndarray, legal: np.ndarray | None, eps, u_coin, picks) -> np.ndarray:
-    """Epsilon-greedy on the columns of ``values`` (``(A, n)``, ``-inf`` where illegal), one
-    column per run, from given uniforms.
-
-    With ``u_coin < eps`` the pool is the legal actions (``legal=None``: every action), else the
-    actions tied at the column's maximum. The pool member with the largest of the iid uniforms
-    ``picks`` (``(A, n)``, one per action) is taken: a uniformly random member of the pool.
-    """
-    if isinstance(eps, float) and eps >= 1.0:
-        if legal is None:
-            return picks.argmax(axis=0)
-        pool = legal
-    else:
-        pool = values == _colmax(values)
-        if legal is not None:
-            pool &= legal
-        if not (isinstance(eps, float) and eps <= 0.0):
-            explore = u_coin < eps
-            pool = pool | explore if legal is None else np.where(explore, legal, pool)
-    return np.where(pool, picks, -1.0).argmax(axis=0)
-
-
-def epsilon_greedy(
-    Q: np.ndarray | Sequence[float],
-    epsilon: float,
-    rng: RngLike = None,
-    available: np.ndarray | None = None,
-) -> int | np.ndarray:
-    """Epsilon-greedy action choice (deck 000 "How to explore?": random, epsilon-greedy).
-
-    With probability ``epsilon`` a uniformly random legal action, else a greedy one
-    ``argmax_a Q(s, a)`` with ties broken uniformly at random: the greedy action (when unique)
-    has probability ``1 - eps + eps / |A(s)|``, every other legal action ``eps / |A(s)|``.
-
-    ``Q`` is one row ``(A,)`` (returns an ``int``) or many rows ``(n, A)``, one per run
-    (returns ``(n,)`` ints; every row draws independently). ``available`` (same shape, bool)
-    marks the legal actions; default: the entries that are not ``-inf``.
+    ``Q_s`` is the row ``Q(s, .)`` (``-inf`` marks an unavailable action). The greedy action
+    (when unique) is chosen with probability ``1 - eps + eps / |A(s)|``. Every choice draws two
+    uniforms ``coin, pick`` from ``rng`` (the fast twin draws the same two). Rows ``(n, A)``
+    give ``n`` independent choices.
     """
     eps = check_epsilon(epsilon)
-    q = np.asarray(Q, dtype=float)
-    if q.ndim not in (1, 2) or q.shape[-1] == 0:
-        raise ValueError(f"Q must be a row (A,) or rows (n, A), got shape {q.shape}")
-    if np.isnan(q).any():
-        raise ValueError("Q must not contain NaN")
-    legal = ~np.isneginf(q) if available is None else np.asarray(available, dtype=bool)
-    if legal.shape != q.shape:
-        raise ValueError(f"available must have the shape of Q {q.shape}, got {legal.shape}")
-    rows, legal_rows = np.atleast_2d(q), np.atleast_2d(legal)
-    if not legal_rows.any(axis=1).all():
-        raise ValueError("every row of Q needs at least one available action")
-    u = as_rng(rng).random((rows.shape[0], 1 + rows.shape[1]))
-    values = np.where(legal_rows, rows, -np.inf).T
-    a = _choose(values, legal_rows.T, eps, u[:, 0], u[:, 1:].T)
-    return int(a[0]) if q.ndim == 1 else a
+    q = np.asarray(Q_s, dtype=float)
+    if q.ndim not in (1, 2) or q.shape[-1] == 0 or np.isnan(q).any():
+        raise ValueError(f"Q_s must be a row (A,) or rows (n, A) without NaN, got shape {q.shape}")
+    if not (q > -np.inf).any(axis=-1).all():
+        raise ValueError("Q_s needs at least one available action (a value above -inf)")
+    rng = as_rng(rng)
+    if q.ndim == 2:
+        return np.array([_epsilon_greedy(row, eps, rng) for row in q])
+    return _epsilon_greedy(q, eps, rng)
+
+
+def _epsilon_greedy(q: np.ndarray, epsilon: float, rng: np.random.Generator) -> int:
+    coin, pick = rng.random(2)
+    if coin < epsilon:
+        actions = np.flatnonzero(q > -np.inf)  # explore: any available action
+    else:
+        actions = greedy_actions(q)  # exploit: the best, ties at random
+    return int(actions[int(pick * len(actions))])
 
 
 def exploration_function(u: Any, n: Any, k: float) -> float | np.ndarray:
@@ -233,44 +212,3 @@ def visit_count_alpha(power: float = 1.0) -> VisitCountAlpha:
     """
     power = check_interval("power", power, 0.5, 1.0, low_open=True)
     return VisitCountAlpha(power)
-
-
-# helpers shared by the online learners (control.py) and the batch learner (control_batch.py)
-def _greedy_sets(Q: np.ndarray, legal: np.ndarray, atol: float = 1e-9) -> np.ndarray:
-    """``(S, A)`` bool: the actions tied at ``max_a Q(s, a)`` (relative tolerance ``atol``)."""
-    has = legal.any(axis=1)
-    best = np.where(has, np.where(legal, Q, -np.inf).max(axis=1, initial=-np.inf), 0.0)
-    tol = atol * np.maximum(1.0, np.abs(best))
-    return legal & (np.abs(Q - best[:, None]) <= tol[:, None])
-
-
-def _alpha_rule(alpha: Any, alpha_schedule: Any) -> tuple[float | None, Callable | None]:
-    if alpha is not None and alpha_schedule is not None:
-        raise ValueError("give alpha or alpha_schedule, not both")
-    rule = alpha_schedule if alpha_schedule is not None else alpha
-    if rule is None:
-        raise ValueError("alpha is required: a number in (0, 1] or a schedule of N(s, a)")
-    if isinstance(rule, Constant):
-        rule = rule.value
-    if not callable(rule):
-        return check_alpha(rule), None
-    probe = np.asarray(rule(np.arange(1, 10_001)), dtype=float)
-    if probe.shape != (10_000,) or not np.all((probe > 0) & (probe <= 1)):
-        raise ValueError(
-            "alpha schedule must map visit counts N = 1, 2, ... (an int array) to alpha in (0, 1]"
-        )
-    return None, rule
-
-
-def _q0_table(Q0: Any, legal: np.ndarray) -> np.ndarray:
-    if isinstance(Q0, Real) and not isinstance(Q0, bool):
-        q = np.full(legal.shape, check_real("Q0", Q0))
-    else:
-        q = np.array(Q0, dtype=float)
-        if q.shape != legal.shape:
-            raise ValueError(
-                f"Q0 must be a number or an (S, A) = {legal.shape} array, got {q.shape}"
-            )
-    if not np.all(np.isfinite(q[legal])):
-        raise ValueError("Q0 must be finite on the available actions")
-    return np.where(legal, q, -np.inf)

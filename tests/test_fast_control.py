@@ -1,11 +1,13 @@
-"""Per-run parameters of the batched learners (rlnotes.control): ``alpha``, ``gamma``,
-``epsilon`` and ``exploration`` given as one value per run.
+"""The fast twin (rlnotes.fast.control) equals the readable loops (rlnotes.control), bit for bit.
 
-Run ``i`` of a batched call draws its random numbers from child ``i`` of
-``default_rng(seed).spawn(runs)`` only (the control module's docstring), so with per-run
-parameters it must be, bit for bit, the separate call ``runs=1, rng=[child_i]`` with the scalar
-entry ``i`` (the update ``Q(S, A) <- Q(S, A) + alpha (R + gamma max_a' Q(S', a') - Q(S, A))`` is
-the same elementwise arithmetic whether alpha is one number or one per run).
+Run ``i`` of a call with ``runs=R, rng=seed`` goes to the twin, which steps all runs as arrays;
+the readable loop ``q_learning(env, ..., rng=default_rng(seed).spawn(R)[i])`` (one run, plain
+``env.reset`` / ``env.step``) must give exactly the same ``Q``, visit counts, returns, lengths
+and truncation flags. The streams line up because both draw the env's seed first, two uniforms
+per epsilon-greedy choice, and let the env draw one uniform per reset and per step (the twin's
+docstring). Covered: every world kind (cliff, noisy 4x3-type grids, two start states, a cost
+world with a horizon), epsilon 0 / mixed / 1 and schedules, alpha constant and 1/N, the
+exploration function, truncation, snapshots, and parameters given one per run.
 """
 
 from __future__ import annotations
@@ -14,25 +16,27 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from rlnotes.control import decaying, q_learning, sarsa, visit_count_alpha
+from rlnotes.control import q_learning, sarsa
 from rlnotes.envs import book_grid, cliff_walking, cross_grid, swamp
+from rlnotes.exploration import decaying, visit_count_alpha
 
 LEARNERS = [q_learning, sarsa]
 FIELDS = ("Q", "returns", "lengths", "visits", "truncated")
 
 
 def _check_runs(learner, env, per_run: dict, fixed: dict, episodes: int = 20, seed: int = 5):
-    """The batched call with per-run ``per_run`` parameters equals the separate scalar calls."""
+    """The twin with per-run ``per_run`` parameters equals the readable loop, run by run."""
     runs = len(next(iter(per_run.values())))
     res = learner(env, episodes, runs=runs, rng=seed, **per_run, **fixed)
     kids = np.random.default_rng(seed).spawn(runs)
     for i in range(runs):
         one_kw = {name: values[i] for name, values in per_run.items()}
-        one = learner(env, episodes, runs=1, rng=[kids[i]], **one_kw, **fixed)
+        one = learner(env, episodes, rng=kids[i], **one_kw, **fixed)
+        assert one.Q.ndim == 2  # the readable loop ran
         for f in FIELDS:
-            assert np.array_equal(getattr(one, f)[0], getattr(res, f)[i]), (per_run, i, f)
+            assert np.array_equal(getattr(one, f), getattr(res, f)[i]), (per_run, i, f)
         if res.Q_snapshots is not None:
-            assert np.array_equal(one.Q_snapshots[:, 0], res.Q_snapshots[:, i])
+            assert np.array_equal(one.Q_snapshots, res.Q_snapshots[:, i])
     return res
 
 
@@ -110,9 +114,13 @@ def test_per_run_validation_messages():
         (dict(alpha=[0.0, 0.5]), ValueError, r"alpha\[0\] must be in \(0, 1\], got 0.0"),
         (dict(gamma=[0.9, 1.1]), ValueError, r"gamma\[1\] must be in \[0, 1\], got 1.1"),
         (dict(epsilon=[-0.1, 0.1]), ValueError, r"epsilon\[0\] must be in \[0, 1\], got -0.1"),
-        (dict(epsilon=[0.1, lambda e: 2.0]), ValueError, r"epsilon_schedule\[1\]\(0\) must be"),
+        (dict(epsilon=[0.1, lambda e: 2.0]), ValueError, r"epsilon\[1\]\(0\) must be"),
         (dict(exploration=[1.0, -1.0]), ValueError, r"exploration\[1\] must be >= 0"),
-        (dict(alpha=[0.5, 0.5, 0.5]), ValueError, "alpha per run must have runs = 2 entries"),
+        (
+            dict(alpha=[0.5, 0.5, 0.5]),
+            ValueError,
+            "alpha per run must be 1-d with runs = 2 entries",
+        ),
         (dict(gamma=np.full((2, 1), 0.9)), ValueError, r"gamma per run must be 1-d"),
         (dict(alpha=[0.5, "a"]), TypeError, r"alpha\[1\] must be a real number"),
     ]
@@ -120,3 +128,34 @@ def test_per_run_validation_messages():
         for change, err, msg in cases:
             with pytest.raises(err, match=msg):
                 learner(**{**kw, **change})
+
+
+@pytest.mark.parametrize("learner", LEARNERS)
+def test_twin_equals_the_readable_loop_on_every_kind_of_world(learner):
+    """One parameter for all runs: the cliff (runs end at different steps), cross_grid with
+    1/N alpha and the exploration function (two start states), BookGrid with a decaying
+    epsilon and truncation at 7 steps, the swamp (costs, horizon 30) with snapshots; and a
+    result does not depend on how many runs there are (runs=3 is a prefix of runs=5)."""
+    cases = [
+        (cliff_walking(), dict(alpha=0.5, epsilon=0.1)),
+        (cross_grid(), dict(alpha=visit_count_alpha(), epsilon=0.05, exploration=2.0)),
+        (book_grid(), dict(alpha=0.3, epsilon=decaying(1.0, 0.1, steps=20), max_steps=7)),
+        (swamp(), dict(alpha=0.5, epsilon=0.2, record_Q_every=10)),
+    ]
+    for env, kw in cases:
+        res = _check_runs(learner, env, {"gamma": [0.9, 0.9, 0.9]}, kw)
+    res = learner(cliff_walking(), 20, 0.5, 0.9, 0.1, runs=3, rng=11)
+    assert len(set(res.lengths.sum(axis=1).tolist())) == 3  # the runs end at different steps
+    five = learner(cliff_walking(), 20, 0.5, 0.9, 0.1, runs=5, rng=11)
+    for f in FIELDS:
+        assert np.array_equal(getattr(five, f)[:3], getattr(res, f))
+
+
+def test_same_seed_same_results_other_seed_differs():
+    env = cliff_walking()
+    for learner in LEARNERS:
+        a = learner(env, 30, 0.5, 1.0, 0.1, runs=4, rng=99)
+        b = learner(env, 30, 0.5, 1.0, 0.1, runs=4, rng=np.random.default_rng(99))
+        c = learner(env, 30, 0.5, 1.0, 0.1, runs=4, rng=100)
+        assert np.array_equal(a.Q, b.Q) and np.array_equal(a.returns, b.returns)
+        assert not np.array_equal(a.returns, c.returns)

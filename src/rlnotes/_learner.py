@@ -1,0 +1,345 @@
+"""Plumbing of the control learners: argument checks, the record of a run, the result.
+
+Nothing here is an algorithm: :mod:`rlnotes.control` holds the loops a student reads, and
+:mod:`rlnotes.fast.control` their fast twin; both check their arguments and build their result
+here, so they cannot drift apart.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from ._validate import as_rng, check_alpha, check_epsilon, check_gamma, check_int, check_real
+from .mdp import TabularMDP
+from .qtable import initial_q, max_q, policy_of, values_of
+
+DEFAULT_MAX_STEPS = 10_000
+"""Episode step bound when neither ``max_steps`` nor the env gives one (never hangs)."""
+
+OPTIONS = ("Q0", "exploration", "max_steps", "record_Q_every", "trace")
+
+
+class Update(NamedTuple):
+    """One update of a learner: ``Q(s, a)`` went from ``old`` to ``new`` towards ``sample``."""
+
+    s: Any
+    a: Any
+    r: float
+    s_next: Any
+    old: float
+    sample: float
+    new: float
+
+
+# --------------------------------------------------------------------------------------------
+# The environment
+# --------------------------------------------------------------------------------------------
+def find_mdp(env: Any) -> TabularMDP | None:
+    """The exact model of one of our environments (``env.mdp``), or None."""
+    if isinstance(env, TabularMDP):
+        raise TypeError(
+            "env must be an environment with reset() and step(), got a TabularMDP: pass the"
+            " world itself (e.g. aima_4x3()), or rlnotes.envs.TabularEnv(mdp)"
+        )
+    for obj in (env, getattr(env, "unwrapped", None)):
+        mdp = getattr(obj, "mdp", None)
+        if isinstance(mdp, TabularMDP):
+            return mdp
+    return None
+
+
+def time_limit(env: Any) -> int | None:
+    """The env's own episode time limit (``max_steps`` or Gymnasium's spec), if any."""
+    for obj in (env, getattr(env, "unwrapped", None)):
+        ms = getattr(obj, "max_steps", None)
+        if isinstance(ms, int) and not isinstance(ms, bool) and ms >= 1:
+            return ms
+    ms = getattr(getattr(env, "spec", None), "max_episode_steps", None)
+    return ms if isinstance(ms, int) and ms >= 1 else None
+
+
+def env_tables(env: Any) -> tuple[TabularMDP | None, list, list, np.ndarray]:
+    """``(mdp, states, actions, available)`` of a Gymnasium-style env with Discrete spaces."""
+    mdp = find_mdp(env)
+    if not (callable(getattr(env, "reset", None)) and callable(getattr(env, "step", None))):
+        raise TypeError(f"env must have reset() and step(), got {type(env).__name__}")
+    if mdp is not None:
+        return mdp, list(mdp.states), list(mdp.actions), mdp.available
+    n_s = getattr(getattr(env, "observation_space", None), "n", None)
+    n_a = getattr(getattr(env, "action_space", None), "n", None)
+    if n_s is None or n_a is None:
+        raise TypeError(
+            "env must have Discrete observation and action spaces (a tabular world),"
+            f" got {getattr(env, 'observation_space', None)} and"
+            f" {getattr(env, 'action_space', None)}"
+        )
+    return None, list(range(int(n_s))), list(range(int(n_a))), np.ones((int(n_s), int(n_a)), bool)
+
+
+# --------------------------------------------------------------------------------------------
+# Parameters
+# --------------------------------------------------------------------------------------------
+@dataclass
+class ControlParams:
+    """The checked parameters of one run (see :func:`rlnotes.control.q_learning`)."""
+
+    mdp: TabularMDP | None
+    states: list
+    actions: list
+    available: np.ndarray
+    episodes: int
+    alpha: Callable[[int], float]  # alpha(N): the step size of the N-th update of a pair
+    gamma: float
+    epsilon: Callable[[int], float]  # epsilon(episode)
+    k: float | None
+    max_steps: int
+    record_every: int | None
+    trace: bool
+    Q0: np.ndarray
+    rng: np.random.Generator
+    seed: int
+    given: dict = field(default_factory=dict)
+
+
+def alpha_rule(alpha: Any, name: str = "alpha") -> Callable[[int], float]:
+    """``alpha(N)``: a constant, or a function of the visit count checked at every call."""
+    if alpha is None:
+        raise ValueError(f"{name} is required: a number in (0, 1] or a function of N(s, a)")
+    if not callable(alpha):
+        value = check_alpha(alpha, name)
+        return lambda n: value
+
+    def checked(n: int) -> float:
+        n = int(n)
+        return check_alpha(alpha(n), f"{name}(N={n})")
+
+    checked.rule = alpha  # type: ignore[attr-defined]
+    return checked
+
+
+def epsilon_table(epsilon: Any, episodes: int, k: float | None, name: str = "epsilon"):
+    """Epsilon of every episode, from a number or a function of the episode number."""
+    if epsilon is None:
+        if k is None:
+            raise ValueError(f"{name} is required: a number in [0, 1] or a function of the episode")
+        epsilon = 0.0
+    if callable(epsilon):
+        return np.array([check_epsilon(epsilon(e), f"{name}({e})") for e in range(episodes)])
+    return np.full(episodes, check_epsilon(epsilon, name))
+
+
+def check_k(k: Any, name: str = "exploration") -> float | None:
+    if k is None:
+        return None
+    k = check_real(name, k)
+    if k < 0:
+        raise ValueError(f"{name} must be >= 0 (k of f(u, n) = u + k/n), got {k}")
+    return k
+
+
+def check_options(options: Mapping) -> None:
+    unknown = sorted(set(options) - set(OPTIONS))
+    if unknown:
+        raise TypeError(f"unknown option {unknown[0]!r}; the options are {', '.join(OPTIONS)}")
+
+
+def check_control(env, episodes, alpha, gamma, epsilon, rng, options) -> ControlParams:
+    """Check the arguments of one run; draw the env's seed from ``rng`` (its first draw)."""
+    check_options(options)
+    mdp, states, actions, available = env_tables(env)
+    episodes = check_int("episodes", episodes, 1)
+    k = check_k(options.get("exploration"))
+    eps = epsilon_table(epsilon, episodes, k)
+    ms = options.get("max_steps")
+    limit = time_limit(env) or DEFAULT_MAX_STEPS
+    max_steps = limit if ms is None else min(check_int("max_steps", ms, 1), limit)
+    rec = options.get("record_Q_every")
+    gen = as_streams(rng, 1)[0]
+    return ControlParams(
+        mdp,
+        states,
+        actions,
+        available,
+        episodes,
+        alpha_rule(alpha),
+        check_gamma(gamma),
+        lambda e: eps[e],
+        k,
+        max_steps,
+        None if rec is None else check_int("record_Q_every", rec, 1),
+        bool(options.get("trace", False)),
+        initial_q(options.get("Q0", 0.0), available),
+        gen,
+        int(gen.integers(2**63)),
+        {"alpha": alpha, "gamma": gamma, "epsilon": epsilon, **options},
+    )
+
+
+def as_streams(rng: Any, runs: int) -> list[np.random.Generator]:
+    """``runs`` generators: a seed, None or a Generator is spawned into ``runs`` children
+    (run ``i`` uses child ``i``; one run uses the generator itself), a list must hold ``runs``
+    numpy Generators."""
+    if isinstance(rng, Sequence) and not isinstance(rng, str | bytes):
+        gens = list(rng)
+        bad = [i for i, g in enumerate(gens) if not isinstance(g, np.random.Generator)]
+        if len(gens) != runs or bad:
+            what = f"item {bad[0]} is {type(gens[bad[0]]).__name__}" if bad else f"{len(gens)}"
+            raise ValueError(
+                f"rng as a list must hold runs = {runs} numpy.random.Generator objects, got"
+                f" {what}; pass rng=<int seed> to seed every run from one number"
+            )
+        return gens
+    gen = as_rng(rng)
+    return [gen] if runs == 1 else gen.spawn(runs)
+
+
+# --------------------------------------------------------------------------------------------
+# The record of a run, and the result
+# --------------------------------------------------------------------------------------------
+class Recorder:
+    """Collects what a run returns: the return and length of every episode, the snapshots
+    of ``Q`` and, with ``trace=True``, every update."""
+
+    def __init__(self, method: str, p: ControlParams) -> None:
+        self.method, self.p = method, p
+        self.ret, self.returns, self.lengths, self.truncated = 0.0, [], [], []
+        self.snaps = None if p.record_every is None else [p.Q0.copy()]
+        self.trace: list[Update] | None = [] if p.trace else None
+
+    def update(self, s, a, r, s2, old, sample, new) -> None:
+        self.ret += r
+        if self.trace is not None:
+            p = self.p
+            self.trace.append(
+                Update(p.states[s], p.actions[a], float(r), p.states[s2], old, sample, new)
+            )
+
+    def end_episode(self, Q: np.ndarray, length: int, terminated: bool) -> None:
+        self.returns.append(self.ret)
+        self.lengths.append(length)
+        self.truncated.append(not terminated)
+        self.ret = 0.0
+        if self.snaps is not None and len(self.returns) % self.p.record_every == 0:
+            self.snaps.append(Q.copy())
+
+    def result(self, Q: np.ndarray, N: np.ndarray) -> ControlResult:
+        p = self.p
+        every = p.record_every
+        return ControlResult(
+            self.method,
+            p.states,
+            p.actions,
+            p.available,
+            Q,
+            N,
+            np.array(self.returns, dtype=float),
+            np.array(self.lengths, dtype=np.int64),
+            np.array(self.truncated, dtype=bool),
+            params(p, 1),
+            p.mdp,
+            None if self.snaps is None else np.stack(self.snaps),
+            None if every is None else np.arange(0, p.episodes + 1, every),
+            self.trace,
+        )
+
+
+def params(p: ControlParams, runs: int) -> dict:
+    return {**p.given, "episodes": p.episodes, "runs": runs, "max_steps": p.max_steps}
+
+
+@dataclass(repr=False)
+class ControlResult:
+    """What :func:`~rlnotes.control.q_learning` and :func:`~rlnotes.control.sarsa` return.
+
+    One run: ``Q`` and ``visits`` (the counts ``N(s, a)``) are ``(S, A)`` (``-inf`` where an
+    action is unavailable), ``returns``, ``lengths`` and ``truncated`` are ``(episodes,)``.
+    ``runs > 1`` puts a leading ``runs`` axis on each. ``policy[s]`` is the greedy action of
+    ``Q`` (of ``Q_mean`` for many runs; the first of tied actions, all of them in ``ties``),
+    ``V[s] = max_a Q(s, a)``, ``q_table[(s, a)]`` every available pair. ``Q_snapshots`` (with
+    ``record_Q_every``) and ``trace`` (with ``trace=True``) are None unless asked for.
+    In a cost world ``costs = -returns``: min over costs is max over rewards.
+    """
+
+    method: str
+    states: list
+    actions: list
+    available: np.ndarray
+    Q: np.ndarray
+    visits: np.ndarray
+    returns: np.ndarray
+    lengths: np.ndarray
+    truncated: np.ndarray
+    params: dict
+    mdp: TabularMDP | None = None
+    Q_snapshots: np.ndarray | None = None
+    snapshot_episodes: np.ndarray | None = None
+    trace: list | None = None
+
+    @property
+    def runs(self) -> int:
+        return 1 if self.Q.ndim == 2 else self.Q.shape[0]
+
+    @property
+    def episodes(self) -> int:
+        return self.returns.shape[-1]
+
+    @property
+    def convention(self) -> str:
+        return "reward" if self.mdp is None else self.mdp.convention
+
+    @property
+    def Q_mean(self) -> np.ndarray:
+        """``(S, A)``: ``Q`` averaged over the runs (``Q`` itself for one run)."""
+        return self.Q if self.Q.ndim == 2 else self.Q.mean(axis=0)
+
+    @property
+    def mean_returns(self) -> np.ndarray:
+        """``(episodes,)``: the return of each episode averaged over the runs."""
+        return self.returns if self.returns.ndim == 1 else self.returns.mean(axis=0)
+
+    @property
+    def costs(self) -> np.ndarray | None:
+        """``-returns`` in a cost world (cost per episode, to be minimised), else None."""
+        return -self.returns if self.convention == "cost" else None
+
+    @property
+    def policy(self) -> dict:
+        return policy_of(self.Q_mean, self.available, self.states, self.actions)[0]
+
+    @property
+    def ties(self) -> dict:
+        return policy_of(self.Q_mean, self.available, self.states, self.actions)[1]
+
+    @property
+    def V(self) -> dict:
+        return values_of(self.Q_mean, self.available, self.states)
+
+    @property
+    def V_array(self) -> np.ndarray:
+        """``(S,)`` or ``(runs, S)``: ``max_a Q(s, a)`` (0 where no action is available)."""
+        return max_q(self.Q, self.available)
+
+    @property
+    def q_table(self) -> dict:
+        Q = self.Q_mean
+        return {
+            (s, a): float(Q[i, j])
+            for i, s in enumerate(self.states)
+            for j, a in enumerate(self.actions)
+            if self.available[i, j]
+        }
+
+    def __repr__(self) -> str:
+        world = self.mdp.name if self.mdp is not None and self.mdp.name else "env"
+        tail = max(1, self.episodes // 10)
+        sign = -1 if self.convention == "cost" else 1
+        word = "cost" if sign < 0 else "return"
+        last = sign * self.returns[..., -tail:].mean()
+        return (
+            f"ControlResult({self.method} on {world}, runs={self.runs}, episodes={self.episodes},"
+            f" mean {word} of the last {tail} episodes {last:.4g})"
+        )

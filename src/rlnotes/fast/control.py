@@ -1,0 +1,329 @@
+"""The fast twin of :func:`rlnotes.control.q_learning` and :func:`rlnotes.control.sarsa`.
+
+All runs step together as arrays (one step of every unfinished run per iteration). Run ``i``
+uses the random numbers the readable loop would use with ``rng=gens[i]``:
+
+* the agent's stream ``gens[i]``: first the env's seed ``integers(2**63)``, then two uniforms
+  ``(coin, pick)`` per epsilon-greedy choice, in the order the loop makes its choices;
+* the env's stream ``default_rng(seed)`` (what Gymnasium's ``reset(seed=...)`` makes): one
+  uniform per ``reset`` and per ``step``, turned into a state by inverse CDF exactly as
+  ``Generator.choice(S, p=row)`` does inside :class:`rlnotes.envs.TabularEnv`.
+
+So run ``i`` of ``q_learning(env, ..., runs=R, rng=seed)`` equals
+``q_learning(env, ..., rng=np.random.default_rng(seed).spawn(R)[i])`` bit for bit
+(``tests/test_fast_control.py``). This holds for our worlds (``env.mdp``); Gymnasium's
+toy-text worlds sample differently, so many runs on them follow the model of their
+``env.unwrapped.P`` with our sampling.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from .._learner import (
+    DEFAULT_MAX_STEPS,
+    ControlResult,
+    alpha_rule,
+    as_streams,
+    check_k,
+    check_options,
+    epsilon_table,
+    find_mdp,
+    time_limit,
+)
+from .._validate import check_alpha, check_gamma, check_int
+from ..mdp import TabularMDP
+from ..qtable import initial_q
+
+__all__ = ["learn"]
+
+
+class Streams:
+    """Per-run buffers of uniforms, each consumed at its run's own pace: the numbers are those
+    of calling ``gens[i].random()`` one at a time."""
+
+    def __init__(self, gens: Sequence[np.random.Generator], size: int = 256) -> None:
+        self.gens, self.size = list(gens), size
+        self.buf = np.stack([g.random(size) for g in self.gens])
+        self.pos = np.zeros(len(self.gens), np.intp)
+
+    def take(self, rid: np.ndarray, n: int) -> np.ndarray:
+        """``(len(rid), n)`` uniforms for the runs ``rid`` (distinct run ids)."""
+        pos = self.pos[rid]
+        for i in rid[pos + n > self.size]:
+            p = self.pos[i]
+            self.buf[i] = np.concatenate([self.buf[i, p:], self.gens[i].random(p)])
+            self.pos[i] = 0
+        pos = self.pos[rid]
+        out = self.buf[rid[:, None], pos[:, None] + np.arange(n)]
+        self.pos[rid] = pos + n
+        return out
+
+
+class Model:
+    """A world's successors for inverse-CDF sampling: ``succ``, ``cdf``, ``rew`` ``(S, A, K)``
+    (``cdf`` as ``Generator.choice`` computes it: running sums divided by the total; padding
+    entries 2.0, never drawn), the start states and their CDF."""
+
+    def __init__(self, mdp: TabularMDP) -> None:
+        P, R = mdp.P, mdp.R
+        S, A = mdp.n_states, mdp.n_actions
+        K = max(1, int((P > 0).sum(axis=-1).max()))
+        self.succ = np.zeros((S, A, K), np.intp)
+        self.cdf = np.full((S, A, K), 2.0)
+        self.rew = np.zeros((S, A, K))
+        for s in range(S):
+            for a in range(A):
+                nz = np.flatnonzero(P[s, a] > 0)
+                if nz.size:
+                    c = np.cumsum(P[s, a])
+                    self.succ[s, a, : nz.size] = nz
+                    self.cdf[s, a, : nz.size] = (c / c[-1])[nz]
+                    self.rew[s, a, : nz.size] = R[s, a, nz]
+        c = np.cumsum(mdp.start)
+        self.start_states = np.flatnonzero(mdp.start > 0)
+        self.start_cdf = (c / c[-1])[self.start_states]
+        self.terminal = mdp.terminal.copy()
+
+    def step(self, s: np.ndarray, a: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        j = (self.cdf[s, a] <= u[:, None]).sum(axis=1)
+        return self.succ[s, a, j], self.rew[s, a, j]
+
+    def start(self, u: np.ndarray) -> np.ndarray:
+        return self.start_states[(self.start_cdf[None, :] <= u[:, None]).sum(axis=1)]
+
+
+def pick(values: np.ndarray, eps: np.ndarray, u: np.ndarray) -> np.ndarray:
+    """Epsilon-greedy on rows ``values`` (``-inf`` = unavailable) from uniforms ``u`` ``(n, 2)``:
+    :func:`rlnotes.exploration.epsilon_greedy` row by row."""
+    legal = values > -np.inf
+    greedy = values == values.max(axis=1, keepdims=True)
+    pool = np.where((u[:, 0] < eps)[:, None], legal, greedy & legal)
+    j = (u[:, 1] * pool.sum(axis=1)).astype(np.intp)
+    return (np.cumsum(pool, axis=1) > j[:, None]).argmax(axis=1)
+
+
+class Runs:
+    """The per-run parameters and tables of one batched call."""
+
+    def __init__(self, env, episodes, alpha, gamma, epsilon, runs, rng, options) -> None:
+        check_options(options)
+        mdp = find_mdp(env) or _gymnasium_model(env)
+        self.mdp, self.model = mdp, Model(mdp)
+        R = self.R = check_int("runs", runs, 1)
+        E = self.E = check_int("episodes", episodes, 1)
+        self.gamma = np.array([check_gamma(g, n) for n, g in _each("gamma", gamma, R)])
+        ks = [check_k(k, n) for n, k in _each("exploration", options.get("exploration"), R)]
+        self.k = None if ks[0] is None else np.array(ks, dtype=float)
+        self.eps = np.stack(
+            [epsilon_table(e, E, ks[i], n) for i, (n, e) in enumerate(_each("epsilon", epsilon, R))]
+        )
+        rules = _each("alpha", alpha, R)
+        self.alphas = [alpha_rule(a, n) for n, a in rules]
+        self.alpha_const = self.alpha_fn = None
+        if not any(callable(a) for _, a in rules):
+            self.alpha_const = np.array([check_alpha(a, n) for n, a in rules])
+        elif all(a is rules[0][1] for _, a in rules):
+            self.alpha_fn = rules[0][1]
+        ms = options.get("max_steps")
+        limit = time_limit(env) or DEFAULT_MAX_STEPS
+        self.max_steps = limit if ms is None else min(check_int("max_steps", ms, 1), limit)
+        rec = options.get("record_Q_every")
+        self.every = None if rec is None else check_int("record_Q_every", rec, 1)
+        if options.get("trace"):
+            raise ValueError("trace=True records one run: call with runs=1")
+        self.Q0 = initial_q(options.get("Q0", 0.0), mdp.available)
+        self.gens = as_streams(rng, R)
+        seeds = [int(g.integers(2**63)) for g in self.gens]
+        self.agent = Streams(self.gens)
+        self.env = Streams([np.random.default_rng(sd) for sd in seeds])
+        self.given = {"alpha": alpha, "gamma": gamma, "epsilon": epsilon, **options}
+
+    def alpha(self, n: np.ndarray, rid: np.ndarray) -> np.ndarray:
+        """``alpha(N)`` of the runs ``rid`` for their visit counts ``n``."""
+        if self.alpha_const is not None:
+            return self.alpha_const[rid]
+        if self.alpha_fn is not None:  # one schedule for every run: try it on the whole array
+            try:
+                v = np.asarray(self.alpha_fn(n), dtype=float)
+            except (TypeError, ValueError):
+                v = None
+            if v is not None and v.shape == n.shape and np.all((v > 0) & (v <= 1)):
+                return v
+        return np.array([self.alphas[r](x) for r, x in zip(rid, n)])
+
+
+def _each(name: str, value: Any, runs: int) -> list[tuple[str, Any]]:
+    """``[(name[i], value of run i)]``: one value for all runs, or a list of ``runs`` values."""
+    if isinstance(value, list | tuple | np.ndarray):
+        if np.ndim(value) != 1 or len(value) != runs:
+            raise ValueError(
+                f"{name} per run must be 1-d with runs = {runs} entries,"
+                f" got shape {np.shape(value)}"
+            )
+        return [(f"{name}[{i}]", v) for i, v in enumerate(value)]
+    return [(name, value)] * runs
+
+
+def _gymnasium_model(env: Any) -> TabularMDP:
+    from ..envs.toy_text import mdp_from_gymnasium
+
+    return mdp_from_gymnasium(env)
+
+
+# --------------------------------------------------------------------------------------------
+# The batched loops
+# --------------------------------------------------------------------------------------------
+def learn(method, env, episodes, alpha, gamma, epsilon, runs, rng, options) -> ControlResult:
+    """``runs`` runs of ``method`` ("q_learning" or "sarsa") at once."""
+    if find_mdp(env) is None and not _has_gymnasium_model(env):
+        return _one_by_one(method, env, episodes, alpha, gamma, epsilon, runs, rng, options)
+    b = Runs(env, episodes, alpha, gamma, epsilon, runs, rng, options)
+    return _Batch(b).run(method == "sarsa")
+
+
+def _has_gymnasium_model(env: Any) -> bool:
+    return isinstance(getattr(getattr(env, "unwrapped", env), "P", None), dict)
+
+
+def _one_by_one(method, env, episodes, alpha, gamma, epsilon, runs, rng, options):
+    """An env without a model: the readable loop, once per run, each with its own stream."""
+    from .. import control
+
+    runs = check_int("runs", runs, 1)
+    gens = as_streams(rng, runs)
+    learner = getattr(control, method)
+    eps = [v for _, v in _each("epsilon", epsilon, runs)]
+    k = [v for _, v in _each("exploration", options.get("exploration"), runs)]
+    one = [
+        learner(env, episodes, a, g, e, rng=gen, **{**options, "exploration": kk})
+        for a, g, e, kk, gen in zip(
+            [v for _, v in _each("alpha", alpha, runs)],
+            [v for _, v in _each("gamma", gamma, runs)],
+            eps,
+            k,
+            gens,
+        )
+    ]
+    stack = {f: np.stack([getattr(r, f) for r in one]) for f in _FIELDS}
+    first = one[0]
+    snaps = None if first.Q_snapshots is None else np.stack([r.Q_snapshots for r in one], axis=1)
+    params = {**first.params, "runs": runs}
+    return ControlResult(
+        method,
+        first.states,
+        first.actions,
+        first.available,
+        **stack,
+        params=params,
+        mdp=None,
+        Q_snapshots=snaps,
+        snapshot_episodes=first.snapshot_episodes,
+    )
+
+
+_FIELDS = ("Q", "visits", "returns", "lengths", "truncated")
+
+
+class _Batch:
+    def __init__(self, b: Runs) -> None:
+        self.b, m = b, b.model
+        R, E = b.R, b.E
+        self.Q = np.broadcast_to(b.Q0, (R, *b.Q0.shape)).copy()
+        self.N = np.zeros(self.Q.shape, np.int64)
+        self.returns, self.lengths = np.zeros((R, E)), np.zeros((R, E), np.int64)
+        self.truncated = np.zeros((R, E), bool)
+        self.snaps = None
+        if b.every is not None:
+            self.snaps = np.empty((E // b.every + 1, *self.Q.shape))
+            self.snaps[0] = self.Q
+        self.rid = np.arange(R)
+        self.ep, self.t, self.ret = np.zeros(R, np.intp), np.zeros(R, np.intp), np.zeros(R)
+        self.s = m.start(b.env.take(self.rid, 1)[:, 0])
+
+    def choose(self, idx: np.ndarray, s: np.ndarray) -> np.ndarray:
+        """Epsilon-greedy actions for the positions ``idx`` in states ``s``."""
+        b, rid = self.b, self.rid[idx]
+        v = self.Q[rid, s]
+        if b.k is not None:
+            n = self.N[rid, s]
+            f = np.where(n > 0, v + b.k[rid, None] / np.maximum(n, 1), np.inf)
+            v = np.where(v > -np.inf, f, -np.inf)
+        return pick(v, b.eps[rid, self.ep[idx]], b.agent.take(rid, 2))
+
+    def run(self, sarsa: bool) -> ControlResult:
+        b, m = self.b, self.b.model
+        a = self.choose(np.arange(self.rid.size), self.s) if sarsa else None
+        while self.rid.size:
+            rid, s, every = self.rid, self.s, np.arange(self.rid.size)
+            if not sarsa:
+                a = self.choose(every, s)
+            s2, r = m.step(s, a, b.env.take(rid, 1)[:, 0])
+            self.ret += r
+            term = m.terminal[s2]
+            sample = r.copy()
+            go = np.flatnonzero(~term)
+            a2 = np.zeros_like(a)
+            if sarsa:
+                a2[go] = self.choose(go, s2[go])
+                boot = self.Q[rid[go], s2[go], a2[go]]
+            else:
+                boot = self.Q[rid[go], s2[go]].max(axis=1)
+            sample[go] = r[go] + b.gamma[rid[go]] * boot
+            self.N[rid, s, a] += 1
+            old = self.Q[rid, s, a]
+            self.Q[rid, s, a] = old + b.alpha(self.N[rid, s, a], rid) * (sample - old)
+            self.t += 1
+            ended = term | (self.t >= b.max_steps)
+            s, a = s2, a2
+            if ended.any():
+                s, a = self._end(np.flatnonzero(ended), term, s, a, sarsa)
+            self.s = s
+        return self._result("sarsa" if sarsa else "q_learning")
+
+    def _end(self, e: np.ndarray, term: np.ndarray, s, a, sarsa: bool):
+        """Record the episodes that ended at positions ``e``; restart or drop their runs."""
+        b, rid = self.b, self.rid[e]
+        ep = self.ep[e]
+        self.returns[rid, ep], self.lengths[rid, ep] = self.ret[e], self.t[e]
+        self.truncated[rid, ep] = ~term[e]
+        self.ret[e], self.t[e] = 0.0, 0
+        self.ep[e] += 1
+        if self.snaps is not None:
+            hit = e[self.ep[e] % b.every == 0]
+            self.snaps[self.ep[hit] // b.every, self.rid[hit]] = self.Q[self.rid[hit]]
+        again = e[self.ep[e] < b.E]
+        if again.size:
+            s[again] = b.model.start(b.env.take(self.rid[again], 1)[:, 0])
+            if sarsa:
+                a[again] = self.choose(again, s[again])
+        keep = self.ep < b.E
+        if not keep.all():
+            self.rid, self.ep, self.t, self.ret = (
+                x[keep] for x in (self.rid, self.ep, self.t, self.ret)
+            )
+            s, a = s[keep], a[keep]
+        return s, a
+
+    def _result(self, method: str) -> ControlResult:
+        b = self.b
+        params = {**b.given, "episodes": b.E, "runs": b.R, "max_steps": b.max_steps}
+        every = b.every
+        return ControlResult(
+            method,
+            list(b.mdp.states),
+            list(b.mdp.actions),
+            b.mdp.available,
+            self.Q,
+            self.N,
+            self.returns,
+            self.lengths,
+            self.truncated,
+            params,
+            b.mdp,
+            self.snaps,
+            None if every is None else np.arange(0, b.E + 1, every),
+        )

@@ -1,0 +1,75 @@
+"""Tables of action values ``Q[s, a]``: the one home of max, greedy-with-ties and ``Q0``.
+
+An ``(S, A)`` table holds ``-inf`` where an action is not available in a state (the exit cell
+of a grid has only ``exit``; the absorbing end state has none). Every planner and learner reads
+its tables through these few functions, so "max over the legal actions" and "the tied best
+actions" mean the same thing everywhere.
+"""
+
+from __future__ import annotations
+
+from numbers import Real
+from typing import Any
+
+import numpy as np
+
+from ._validate import check_real
+
+__all__ = ["greedy_actions", "greedy_mask", "initial_q", "max_q", "policy_of", "values_of"]
+
+
+def max_q(Q: np.ndarray, available: np.ndarray | None = None) -> np.ndarray:
+    """``max_a Q(s, a)`` over the available actions of every state; 0 where none is available
+    (a terminal state: ``V(terminal) = 0``). ``Q`` is ``(S, A)`` or ``(..., S, A)``."""
+    Q = np.asarray(Q, dtype=float)
+    legal = ~np.isneginf(Q) if available is None else np.broadcast_to(available, Q.shape)
+    best = np.where(legal, Q, -np.inf).max(axis=-1, initial=-np.inf)
+    return np.where(legal.any(axis=-1), best, 0.0)
+
+
+def greedy_actions(q: np.ndarray, atol: float = 0.0) -> np.ndarray:
+    """Indices of the actions tied at ``max_a q[a]`` in one row (``-inf`` = unavailable).
+
+    ``atol=0`` (the learners' action choice) keeps exact ties only; the planners pass a small
+    relative tolerance so that ``0.6561`` and ``0.6561000000001`` count as a tie.
+    """
+    q = np.asarray(q, dtype=float)
+    best = q.max()
+    tol = atol * max(1.0, abs(best)) if atol else 0.0
+    return np.flatnonzero((q > -np.inf) & (q >= best - tol))
+
+
+def greedy_mask(Q: np.ndarray, available: np.ndarray, atol: float = 1e-9) -> np.ndarray:
+    """``(S, A)`` bool: the available actions tied at ``max_a Q(s, a)`` (relative ``atol``)."""
+    best = max_q(Q, available)
+    tol = atol * np.maximum(1.0, np.abs(best))
+    return available & (np.abs(Q - best[:, None]) <= tol[:, None])
+
+
+def policy_of(Q: np.ndarray, available: np.ndarray, states: list, actions: list):
+    """``(policy, ties)`` of a table: ``policy[s]`` the first of the tied best actions (in the
+    order of ``actions``) or ``None`` where no action is available; ``ties[s]`` all of them."""
+    tied = greedy_mask(Q, available)
+    ties = {s: tuple(a for a, t in zip(actions, tied[i]) if t) for i, s in enumerate(states)}
+    return {s: (t[0] if t else None) for s, t in ties.items()}, ties
+
+
+def values_of(Q: np.ndarray, available: np.ndarray, states: list) -> dict:
+    """``{state: max_a Q(s, a)}`` (0 where no action is available)."""
+    return {s: float(v) for s, v in zip(states, max_q(Q, available))}
+
+
+def initial_q(Q0: Any, available: np.ndarray) -> np.ndarray:
+    """The starting table: ``Q0`` (a number or an ``(S, A)`` array) on the available pairs,
+    ``-inf`` elsewhere."""
+    if isinstance(Q0, Real | np.number) and not isinstance(Q0, bool | np.bool_):
+        q = np.full(available.shape, check_real("Q0", float(Q0)))
+    else:
+        q = np.array(Q0, dtype=float)
+        if q.shape != available.shape:
+            raise ValueError(
+                f"Q0 must be a number or an (S, A) = {available.shape} array, got shape {q.shape}"
+            )
+    if not np.all(np.isfinite(q[available])):
+        raise ValueError("Q0 must be finite on the available actions")
+    return np.where(available, q, -np.inf)
