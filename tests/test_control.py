@@ -370,7 +370,7 @@ def test_readable_q_learning_on_gymnasium_cliff_walking_by_interaction():
     env = gym.make("CliffWalking-v1")
     res = q_learning(env, 300, 0.5, 1.0, 0.1, rng=3)
     assert res.mdp is None and res.Q.shape == (48, 4)
-    assert res.V[36] == -13.0
+    assert res.values[36] == -13.0 and res.V[36] == -13.0
     s, _ = env.reset(seed=0)
     ret = 0
     while s != 47:
@@ -400,7 +400,7 @@ def test_result_fields_snapshots_and_cost_view():
     assert one.convention == "cost" and np.array_equal(one.costs, one.lengths)
     assert one.params["max_steps"] == 30 and one.lengths.max() <= 30
     assert set(one.policy) == set(mdp.states) and one.policy[(5, 2)] is None
-    assert one.V[(5, 2)] == 0.0 and ((1, 2), "east") in one.q_table
+    assert one.values[(5, 2)] == 0.0 and ((1, 2), "east") in one.q_table
     many = q_learning(env, 30, 0.5, 1.0, 0.2, runs=2, rng=0)
     assert many.Q.shape == (2, S, A) and many.Q_mean.shape == (S, A)
     assert many.returns.shape == (2, 30) and many.mean_returns.shape == (30,)

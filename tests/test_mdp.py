@@ -45,8 +45,9 @@ def test_hand_solved_gamma_one_with_absorbing_exit():
     np.testing.assert_allclose(res.history[:3], [[0, 0, 0], [0, 10, 0], [9, 10, 0]])
     assert res.table() == {"s0": 9.0, "s1": 10.0, "end": 0.0}
     # with gamma = 1, Q(s0, stay) = 0 + V(s0) = 9 ties with Q(s0, go): both are kept
-    assert res.policy == {"s0": ("go", "stay"), "s1": ("go",), "end": ()}
-    assert value_iteration(two_state_chain(), gamma=0.9).policy["s0"] == ("go",)
+    assert res.ties == {"s0": ("go", "stay"), "s1": ("go",), "end": ()}
+    assert res.policy == {"s0": "go", "s1": "go", "end": None}
+    assert value_iteration(two_state_chain(), gamma=0.9).policy["s0"] == "go"
 
 
 def test_hand_solved_discounted():
@@ -69,10 +70,10 @@ def test_aima_4x3_matches_russell_norvig_fig_17_3():
     for s, v in expected.items():
         assert table[s] == pytest.approx(v, abs=6e-4), s
     # AIMA Fig. 17.2(a): the optimal policy for R = -0.04.
-    assert res.policy[(1, 1)] == ("north",)
-    assert res.policy[(3, 1)] == ("west",)
-    assert res.policy[(4, 1)] == ("west",)
-    assert res.policy[(3, 2)] == ("north",)
+    assert res.policy[(1, 1)] == "north"
+    assert res.policy[(3, 1)] == "west"
+    assert res.policy[(4, 1)] == "west"
+    assert res.policy[(3, 2)] == "north"
 
 
 def test_book_grid_matches_cs188_values():
@@ -130,7 +131,7 @@ def test_swamp_finite_horizon_prefers_the_safe_way():
     res = finite_horizon_value_iteration(env.mdp, 30, gamma=1.0)
     cost = res.table()
     assert cost[(2, 1)] == 30.0
-    assert res.policy[(2, 2)] == ("north",)
+    assert res.policy[(2, 2)] == "north"
     assert res.history.shape == (31, env.mdp.n_states)
     # with one step to go every non-goal, non-swamp state costs exactly 1
     one = env.mdp.to_display(res.history[1])
@@ -165,7 +166,7 @@ def test_properties_bellman_and_agreement(case):
     assert bellman_residual(mdp, vi.V, gamma) < 1e-9
     pi = policy_iteration(mdp, gamma)
     np.testing.assert_allclose(pi.V, vi.V, atol=1e-6)
-    pol = {s: a[0] for s, a in vi.policy.items() if a}
+    pol = {s: a for s, a in vi.policy.items() if a is not None}
     it = policy_evaluation(mdp, pol, gamma, tol=1e-12, max_iterations=100_000)
     ex = policy_evaluation(mdp, pol, gamma, method="exact")
     np.testing.assert_allclose(it.V, ex.V, atol=1e-7)

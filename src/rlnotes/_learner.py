@@ -259,7 +259,8 @@ class ControlResult:
     action is unavailable), ``returns``, ``lengths`` and ``truncated`` are ``(episodes,)``.
     ``runs > 1`` puts a leading ``runs`` axis on each. ``policy[s]`` is the greedy action of
     ``Q`` (of ``Q_mean`` for many runs; the first of tied actions, all of them in ``ties``),
-    ``V[s] = max_a Q(s, a)``, ``q_table[(s, a)]`` every available pair. ``Q_snapshots`` (with
+    ``values[s] = max_a Q(s, a)`` (``V`` the same as an array), ``q_table[(s, a)]`` every
+    available pair. ``Q_snapshots`` (with
     ``record_Q_every``) and ``trace`` (with ``trace=True``) are None unless asked for.
     In a cost world ``costs = -returns``: min over costs is max over rewards.
     """
@@ -315,11 +316,11 @@ class ControlResult:
         return policy_of(self.Q_mean, self.available, self.states, self.actions)[1]
 
     @property
-    def V(self) -> dict:
+    def values(self) -> dict:
         return values_of(self.Q_mean, self.available, self.states)
 
     @property
-    def V_array(self) -> np.ndarray:
+    def V(self) -> np.ndarray:
         """``(S,)`` or ``(runs, S)``: ``max_a Q(s, a)`` (0 where no action is available)."""
         return max_q(self.Q, self.available)
 

@@ -54,7 +54,7 @@ class BatchQResult:
         return policy_of(self.Q, self.available, self.states, self.actions)[1]
 
     @property
-    def V(self) -> dict:
+    def values(self) -> dict:
         """``{state: max_a Q(s, a)}`` (0 for terminal states and states without actions)."""
         return values_of(self.Q, self.available, self.states)
 

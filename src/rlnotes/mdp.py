@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ._validate import check_gamma, check_int, check_real
+from .qtable import policy_of
 
 _ATOL = 1e-9
 
@@ -196,20 +197,31 @@ class TabularMDP:
 class PlanResult:
     """What a planner returns.
 
-    ``V`` (S,), ``Q`` (S, A) with ``-inf`` where an action is unavailable, ``policy``
-    ``{state: tuple of tied best actions}`` (empty tuple in terminal states), ``iterations``
-    (sweeps done), ``converged``, and ``history``: V after every sweep, ``history[0] = V0``.
+    ``V`` (S,), ``Q`` (S, A) with ``-inf`` where an action is unavailable, ``policy[s]`` one
+    greedy action (the first of the tied best ones; None in terminal states), ``ties[s]`` all
+    tied best actions, ``values[s]`` = ``V`` by state, ``iterations`` (sweeps done),
+    ``converged``, and ``history``: V after every sweep, ``history[0] = V0``.
     """
 
-    mdp: TabularMDP
-    V: np.ndarray
-    Q: np.ndarray
-    policy: dict
+    mdp: TabularMDP = field(repr=False)
+    V: np.ndarray = field(repr=False)
+    Q: np.ndarray = field(repr=False)
+    ties: dict = field(repr=False)
     iterations: int
     converged: bool
-    history: np.ndarray
+    history: np.ndarray = field(repr=False)
     message: str = ""
-    extra: dict = field(default_factory=dict)
+    extra: dict = field(default_factory=dict, repr=False)
+
+    @property
+    def policy(self) -> dict:
+        """``{state: greedy action}`` (None where no action is available)."""
+        return {s: (t[0] if t else None) for s, t in self.ties.items()}
+
+    @property
+    def values(self) -> dict:
+        """``{state: V(s)}`` (rewards; :meth:`table` gives costs in a cost world)."""
+        return self.mdp.table(self.V)
 
     def table(self, display: bool = True) -> dict:
         """``{state: value}`` in the MDP's convention (costs for a cost world)."""
@@ -247,13 +259,7 @@ def greedy_policy(mdp: TabularMDP, Q: np.ndarray, atol: float = 1e-9) -> dict:
 
     ``pi(s) = argmax_a Q(s, a)`` (the cost view's ``argmin_a`` of cost is the same set).
     """
-    best = _max_q(mdp, Q)
-    tied = mdp.available & (
-        np.abs(Q - best[:, None]) <= atol * np.maximum(1.0, np.abs(best))[:, None]
-    )
-    return {
-        s: tuple(a for a, t in zip(mdp.actions, tied[i]) if t) for i, s in enumerate(mdp.states)
-    }
+    return policy_of(Q, mdp.available, mdp.states, mdp.actions, atol)[1]
 
 
 def _warn_not_converged(what: str, k: int, delta: float, gamma: float) -> str:

@@ -46,10 +46,10 @@ def greedy_mask(Q: np.ndarray, available: np.ndarray, atol: float = 1e-9) -> np.
     return available & (np.abs(Q - best[:, None]) <= tol[:, None])
 
 
-def policy_of(Q: np.ndarray, available: np.ndarray, states: list, actions: list):
+def policy_of(Q: np.ndarray, available: np.ndarray, states: list, actions: list, atol=1e-9):
     """``(policy, ties)`` of a table: ``policy[s]`` the first of the tied best actions (in the
     order of ``actions``) or ``None`` where no action is available; ``ties[s]`` all of them."""
-    tied = greedy_mask(Q, available)
+    tied = greedy_mask(Q, available, atol)
     ties = {s: tuple(a for a, t in zip(actions, tied[i]) if t) for i, s in enumerate(states)}
     return {s: (t[0] if t else None) for s, t in ties.items()}, ties
 
