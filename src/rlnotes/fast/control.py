@@ -45,22 +45,34 @@ class Streams:
     """Per-run buffers of uniforms, each consumed at its run's own pace: the numbers are those
     of calling ``gens[i].random()`` one at a time."""
 
-    def __init__(self, gens: Sequence[np.random.Generator], size: int = 256) -> None:
+    def __init__(self, gens: Sequence[np.random.Generator], size: int = 512) -> None:
         self.gens, self.size = list(gens), size
         self.buf = np.stack([g.random(size) for g in self.gens])
+        self.flat = self.buf.reshape(-1)
         self.pos = np.zeros(len(self.gens), np.intp)
+        self.high = 0  # an upper bound of max(pos)
 
     def take(self, rid: np.ndarray, n: int) -> np.ndarray:
         """``(len(rid), n)`` uniforms for the runs ``rid`` (distinct run ids)."""
+        self.high += n
+        if self.high > self.size:
+            self._refill(n)
         pos = self.pos[rid]
-        for i in rid[pos + n > self.size]:
-            p = self.pos[i]
-            self.buf[i] = np.concatenate([self.buf[i, p:], self.gens[i].random(p)])
-            self.pos[i] = 0
-        pos = self.pos[rid]
-        out = self.buf[rid[:, None], pos[:, None] + np.arange(n)]
+        k = rid * self.size + pos
         self.pos[rid] = pos + n
-        return out
+        if n == 1:
+            return self.flat.take(k)[:, None]
+        return self.flat.take(k[:, None] + np.arange(n))
+
+    def _refill(self, n: int) -> None:
+        """Move the unused numbers of every run past half its buffer to the front and draw the
+        rest anew (the same numbers the run's generator gives next)."""
+        for i in np.flatnonzero(self.pos > self.size // 2):
+            p = self.pos[i]
+            self.buf[i, : self.size - p] = self.buf[i, p:].copy()
+            self.buf[i, self.size - p :] = self.gens[i].random(p)
+            self.pos[i] = 0
+        self.high = int(self.pos.max()) + n
 
 
 class Model:
@@ -96,12 +108,13 @@ class Model:
         return self.start_states[(self.start_cdf[None, :] <= u[:, None]).sum(axis=1)]
 
 
-def pick(values: np.ndarray, eps: np.ndarray, u: np.ndarray) -> np.ndarray:
+def pick(values: np.ndarray, eps: float | np.ndarray, u: np.ndarray) -> np.ndarray:
     """Epsilon-greedy on rows ``values`` (``-inf`` = unavailable) from uniforms ``u`` ``(n, 2)``:
     :func:`rlnotes.exploration.epsilon_greedy` row by row."""
     legal = values > -np.inf
-    greedy = values == values.max(axis=1, keepdims=True)
-    pool = np.where((u[:, 0] < eps)[:, None], legal, greedy & legal)
+    pool = (values == values.max(axis=1, keepdims=True)) & legal
+    if not (isinstance(eps, float) and eps == 0.0):
+        pool = np.where((u[:, 0] < eps)[:, None], legal, pool)
     j = (u[:, 1] * pool.sum(axis=1)).astype(np.intp)
     return (np.cumsum(pool, axis=1) > j[:, None]).argmax(axis=1)
 
@@ -229,11 +242,15 @@ _FIELDS = ("Q", "visits", "returns", "lengths", "truncated")
 
 
 class _Batch:
+    """The tables of all runs, flat: row ``run * S + s`` of ``Qf`` / ``Nf`` ``(R * S, A)``."""
+
     def __init__(self, b: Runs) -> None:
         self.b, m = b, b.model
-        R, E = b.R, b.E
+        R, E, S = b.R, b.E, b.Q0.shape[0]
+        self.S = S
         self.Q = np.broadcast_to(b.Q0, (R, *b.Q0.shape)).copy()
         self.N = np.zeros(self.Q.shape, np.int64)
+        self.Qf, self.Nf = self.Q.reshape(R * S, -1), self.N.reshape(R * S, -1)
         self.returns, self.lengths = np.zeros((R, E)), np.zeros((R, E), np.int64)
         self.truncated = np.zeros((R, E), bool)
         self.snaps = None
@@ -243,41 +260,59 @@ class _Batch:
         self.rid = np.arange(R)
         self.ep, self.t, self.ret = np.zeros(R, np.intp), np.zeros(R, np.intp), np.zeros(R)
         self.s = m.start(b.env.take(self.rid, 1)[:, 0])
+        e = b.eps
+        self.eps_const = float(e[0, 0]) if np.all(e == e[0, 0]) else None
+        g = b.gamma
+        self.gamma = float(g[0]) if np.all(g == g[0]) else None
+        ac = b.alpha_const
+        self.alpha_c = float(ac[0]) if ac is not None and np.all(ac == ac[0]) else None
 
     def choose(self, idx: np.ndarray, s: np.ndarray) -> np.ndarray:
         """Epsilon-greedy actions for the positions ``idx`` in states ``s``."""
         b, rid = self.b, self.rid[idx]
-        v = self.Q[rid, s]
+        rows = rid * self.S + s
+        v = self.Qf.take(rows, axis=0)
         if b.k is not None:
-            n = self.N[rid, s]
+            n = self.Nf.take(rows, axis=0)
             f = np.where(n > 0, v + b.k[rid, None] / np.maximum(n, 1), np.inf)
             v = np.where(v > -np.inf, f, -np.inf)
-        return pick(v, b.eps[rid, self.ep[idx]], b.agent.take(rid, 2))
+        eps = self.eps_const if self.eps_const is not None else b.eps[rid, self.ep[idx]]
+        return pick(v, eps, b.agent.take(rid, 2))
 
     def run(self, sarsa: bool) -> ControlResult:
-        b, m = self.b, self.b.model
+        b, m, S = self.b, self.b.model, self.S
         a = self.choose(np.arange(self.rid.size), self.s) if sarsa else None
         while self.rid.size:
-            rid, s, every = self.rid, self.s, np.arange(self.rid.size)
+            rid, s = self.rid, self.s
             if not sarsa:
-                a = self.choose(every, s)
+                a = self.choose(np.arange(rid.size), s)
             s2, r = m.step(s, a, b.env.take(rid, 1)[:, 0])
             self.ret += r
             term = m.terminal[s2]
-            sample = r.copy()
-            go = np.flatnonzero(~term)
-            a2 = np.zeros_like(a)
+            any_term = term.any()
+            rows2 = rid * S + s2
             if sarsa:
+                go = np.flatnonzero(~term) if any_term else np.arange(rid.size)
+                a2 = np.zeros_like(a)
                 a2[go] = self.choose(go, s2[go])
-                boot = self.Q[rid[go], s2[go], a2[go]]
+                boot = self.Qf[rows2, a2]
             else:
-                boot = self.Q[rid[go], s2[go]].max(axis=1)
-            sample[go] = r[go] + b.gamma[rid[go]] * boot
-            self.N[rid, s, a] += 1
-            old = self.Q[rid, s, a]
-            self.Q[rid, s, a] = old + b.alpha(self.N[rid, s, a], rid) * (sample - old)
+                a2 = None
+                boot = self.Qf.take(rows2, axis=0).max(axis=1)
+            if any_term:
+                boot = np.where(term, 0.0, boot)
+            g = self.gamma if self.gamma is not None else b.gamma[rid]
+            sample = r + g * boot
+            if any_term:
+                sample = np.where(term, r, sample)
+            rows = rid * S + s
+            n = self.Nf[rows, a] + 1
+            self.Nf[rows, a] = n
+            alpha = self.alpha_c if self.alpha_c is not None else b.alpha(n, rid)
+            old = self.Qf[rows, a]
+            self.Qf[rows, a] = old + alpha * (sample - old)
             self.t += 1
-            ended = term | (self.t >= b.max_steps)
+            ended = (self.t >= b.max_steps) | term if any_term else self.t >= b.max_steps
             s, a = s2, a2
             if ended.any():
                 s, a = self._end(np.flatnonzero(ended), term, s, a, sarsa)
@@ -291,21 +326,25 @@ class _Batch:
         self.returns[rid, ep], self.lengths[rid, ep] = self.ret[e], self.t[e]
         self.truncated[rid, ep] = ~term[e]
         self.ret[e], self.t[e] = 0.0, 0
-        self.ep[e] += 1
+        ep += 1
+        self.ep[e] = ep
         if self.snaps is not None:
-            hit = e[self.ep[e] % b.every == 0]
+            hit = e[ep % b.every == 0]
             self.snaps[self.ep[hit] // b.every, self.rid[hit]] = self.Q[self.rid[hit]]
-        again = e[self.ep[e] < b.E]
+        if ep.max() < b.E:
+            again = e
+        else:
+            again = e[ep < b.E]
         if again.size:
             s[again] = b.model.start(b.env.take(self.rid[again], 1)[:, 0])
             if sarsa:
                 a[again] = self.choose(again, s[again])
-        keep = self.ep < b.E
-        if not keep.all():
+        if again.size < e.size:
+            keep = self.ep < b.E
             self.rid, self.ep, self.t, self.ret = (
                 x[keep] for x in (self.rid, self.ep, self.t, self.ret)
             )
-            s, a = s[keep], a[keep]
+            s, a = s[keep], None if a is None else a[keep]
         return s, a
 
     def _result(self, method: str) -> ControlResult:
