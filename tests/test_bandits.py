@@ -35,10 +35,10 @@ from rlnotes.bandits import (
     greedy_probability,
     play_epsilon_greedy,
     run_testbed,
-    run_testbed_loop,
     sample_q_star,
     sample_reward_distributions,
 )
+from tests.bandit_loop import run_testbed_loop
 
 LAST = slice(900, 1000)  # the last 100 of 1000 steps
 

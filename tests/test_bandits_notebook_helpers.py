@@ -63,7 +63,7 @@ def test_ucb_scores_argmax_is_the_testbed_choice():
     for _ in range(50):
         Q, N = rng.normal(size=10), rng.integers(1, 30, size=10)
         t = int(N.sum())
-        assert bd._choose_ucb(Q.tolist(), N.tolist(), t, 2.0, 0.5) == int(
+        assert bd.ucb_choice(Q.tolist(), N.tolist(), t, 2.0, 0.5) == int(
             np.argmax(ucb_scores(Q, N, t))
         )
 

@@ -40,6 +40,8 @@ from ._validate import (
     check_interval,
     check_real,
 )
+from .exploration import choose_epsilon_greedy, epsilon_greedy
+from .qtable import greedy_actions
 
 __all__ = [
     "EXPECTED_BEST_Q_STAR_10",
@@ -48,7 +50,8 @@ __all__ = [
     "Method",
     "TestbedResult",
     "run_testbed",
-    "run_testbed_loop",
+    "simple_bandit",
+    "ucb_choice",
     "sample_q_star",
     "sample_reward_distributions",
     "greedy_probability",
@@ -63,7 +66,7 @@ __all__ = [
 #: 48, table 1, n = 10).
 EXPECTED_BEST_Q_STAR_10 = 1.538753
 
-_STEP_STREAMS = ("explore", "choice", "noise")
+STEP_STREAMS = ("explore", "choice", "noise")
 
 
 # ---------------------------------------------------------------------------------- methods
@@ -184,7 +187,7 @@ class TestbedResult:
 
 # ---------------------------------------------------------------------------- shared set-up
 @dataclass(frozen=True)
-class _Setup:
+class Setup:
     methods: tuple[Method, ...]
     runs: int
     steps: int
@@ -194,7 +197,7 @@ class _Setup:
     seeds: dict[str, np.random.SeedSequence]
 
 
-def _generator(seed: np.random.SeedSequence) -> np.random.Generator:
+def generator(seed: np.random.SeedSequence) -> np.random.Generator:
     return np.random.Generator(np.random.SFC64(seed))
 
 
@@ -223,7 +226,7 @@ def _check_q_star(q_star: ArrayLike, runs: int, k: int | None) -> np.ndarray:
     return q
 
 
-def _setup(methods, runs, steps, k, rng, q_star, reward_std) -> _Setup:
+def _setup(methods, runs, steps, k, rng, q_star, reward_std) -> Setup:
     methods = _check_methods(methods)
     runs = check_int("runs", runs)
     steps = check_int("steps", steps)
@@ -231,62 +234,24 @@ def _setup(methods, runs, steps, k, rng, q_star, reward_std) -> _Setup:
         k = check_int("k", k)
     sigma = check_interval("reward_std", reward_std, 0.0, math.inf)
     root = np.random.SeedSequence(int(as_rng(rng).integers(2**63)))
-    names = ("q_star", *_STEP_STREAMS)
+    names = ("q_star", *STEP_STREAMS)
     seeds = dict(zip(names, root.spawn(len(names)), strict=True))
     if q_star is None:
         k = 10 if k is None else k
-        q = _generator(seeds["q_star"]).standard_normal((runs, k))
+        q = generator(seeds["q_star"]).standard_normal((runs, k))
     else:
         q = _check_q_star(q_star, runs, k)
         k = q.shape[1]
-    return _Setup(methods, runs, steps, k, q, sigma, seeds)
+    return Setup(methods, runs, steps, k, q, sigma, seeds)
 
 
-def _finish(s: _Setup, reward, optimal, regret_step, counts) -> TestbedResult:
+def _finish(s: Setup, reward, optimal, regret_step, counts) -> TestbedResult:
     arrays = [reward, optimal, np.cumsum(regret_step, axis=1), counts, s.q_star]
     for a in arrays:
         a.flags.writeable = False
     return TestbedResult(
         s.methods, tuple(m.label for m in s.methods), *arrays, s.runs, s.steps, s.k, s.sigma
     )
-
-
-# ------------------------------------------------------------------------- vectorised runs
-class _ArgmaxTies:
-    """Index along axis 0 of ``V`` (``(k, *shape)``) of the maximum, ties uniformly at random:
-    among the ``m`` entries equal to the maximum (ascending index) the ``floor(m u)``-th.
-
-    With ``e[i] = [V[i] == max]``: if every column has one maximum, the index is
-    ``sum_i i e[i]``. Otherwise ``c[i]`` = number of maxima among ``0..i`` (prefix sums in
-    ``log2 k`` vector steps) and the index is the number of ``i`` with ``c[i] <= floor(m u)``.
-    Buffers are kept between calls."""
-
-    def __init__(self, k: int, shape: tuple[int, ...]) -> None:
-        self.k, self.ct = k, (np.uint8 if k < 256 else np.int64)
-        self.m = np.empty(shape)
-        self.eq = np.empty((k, *shape), dtype=bool)
-        self.c = self.eq.view(np.uint8) if self.ct is np.uint8 else np.empty((k, *shape), self.ct)
-        self.le = np.empty((k, *shape), dtype=bool)
-        self.arange = np.arange(k, dtype=self.ct)
-
-    def __call__(self, V: np.ndarray, u: np.ndarray, out: np.ndarray) -> np.ndarray:
-        k, c = self.k, self.c
-        np.maximum.reduce(V, axis=0, out=self.m)
-        np.equal(V, self.m, out=self.eq)
-        if self.ct is not np.uint8:
-            c[...] = self.eq
-        m = np.add.reduce(c, axis=0, dtype=self.ct)  # number of maxima per column
-        if m.max() == 1:  # no ties anywhere (the usual case after the first steps)
-            out[...] = np.einsum("i,i...->...", self.arange, c)
-            return out
-        shift = 1
-        while shift < k:
-            c[shift:] += c[:-shift]  # numpy buffers the overlapping operand
-            shift *= 2
-        j = (u * m).astype(self.ct)  # u <= 1 - 2**-53 gives u * m < m: j < m
-        np.less_equal(c, j, out=self.le)
-        out[...] = np.add.reduce(self.le.view(np.uint8), axis=0, dtype=self.ct)
-        return out
 
 
 def run_testbed(
@@ -313,191 +278,65 @@ def run_testbed(
     the same ``q*`` and the same ``(u, v, z)``: a method's curve does not depend on which other
     methods are listed, two equal methods give equal curves, and differences between methods
     are less noisy than with independent draws (the curves are correlated, not independent).
-    The same seed gives bit-identical results; :func:`run_testbed_loop` with ``runs=1`` gives
-    exactly the same numbers.
+    The same seed gives bit-identical results. The arrays come from the fast twin
+    :mod:`rlnotes.fast.bandits`; run 0 equals :func:`simple_bandit` on the same streams.
     """
     s = _setup(methods, runs, steps, k, rng, q_star, reward_std)
     order = sorted(range(len(s.methods)), key=lambda i: isinstance(s.methods[i], UCB))
-    reward, optimal, regret, counts = _Vectorised(s, [s.methods[i] for i in order]).run()
+    from .fast.bandits import testbed
+
+    reward, optimal, regret, counts = testbed(s, [s.methods[i] for i in order])
     back = np.argsort(order)
     return _finish(s, reward[back], optimal[back], regret[back], counts[back])
 
 
-class _Vectorised:
-    """All methods at once: arrays ``(k, M, runs)``, EpsilonGreedy columns first, then UCB.
+# ------------------------------------------------------------------- the loop a student reads
+def simple_bandit(
+    method: Method, q_star: Sequence[float], steps: int, streams: dict, reward_std: float = 1.0
+) -> tuple[list, list, list, list]:
+    """S&B's "A simple bandit algorithm" (section 2.4), one run, one step at a time::
 
-    Per step, with ``idx`` the flat positions of the chosen arms: ``q*(A) = q[idx]``,
-    ``N[idx] += 1`` and ``Q[idx] += step (R - Q[idx])``; ``1/n`` and ``sqrt(n)`` come from
-    exact tables (the same floats as the loop's ``1.0 / n`` and ``math.sqrt(n)``)."""
+        A <- epsilon-greedy on Q (or UCB: argmax_a Q(a) + c sqrt(ln t / N(a)))
+        R <- bandit(A)
+        N(A) <- N(A) + 1
+        Q(A) <- Q(A) + step [R - Q(A)]        step = 1/N(A), or a constant alpha
 
-    def __init__(self, s: _Setup, methods: list[Method]) -> None:
-        self.s, M, runs, k = s, len(methods), s.runs, s.k
-        self.M, self.me = M, sum(isinstance(m, EpsilonGreedy) for m in methods)
-        me = self.me
-        self.eps = np.array([m.epsilon for m in methods[:me]]).reshape(me, 1)
-        self.explores = bool(np.any(self.eps > 0))
-        self.sample_avg = np.array([m.alpha is None for m in methods]).reshape(M, 1)
-        self.alpha = np.array([m.alpha or 0.0 for m in methods]).reshape(M, 1)
-        self.all_sample_avg = bool(self.sample_avg.all())
-        self.c = np.array([m.c for m in methods[me:]]).reshape(M - me, 1)
-        self.Q = np.empty((k, M, runs))
-        self.Q[...] = np.array([getattr(m, "Q0", 0.0) for m in methods]).reshape(M, 1)
-        self.N = np.zeros((k, M, runs), dtype=np.int32 if s.steps < 2**31 else np.int64)
-        self.S = np.zeros((k, M - me, runs))  # sqrt(N) of the UCB columns
-        q3 = np.broadcast_to(s.q_star.T[:, None, :], (k, M, runs))
-        self.qf = np.ascontiguousarray(q3).reshape(-1)
-        self.qmax = s.q_star.max(axis=1)
-        n = np.arange(s.steps + 1, dtype=float)
-        self.inv = np.divide(1.0, n, out=np.zeros_like(n), where=n > 0)
-        self.sqrt = np.sqrt(n)
-        self.cols = np.arange(M * runs).reshape(M, runs)
-        self.cols_ucb = np.arange((M - me) * runs).reshape(M - me, runs)
-        self.A = np.empty((M, runs), dtype=np.intp)
-        self.idx = np.empty((M, runs), dtype=np.intp)
-        self.ties_eps = _ArgmaxTies(k, (me, runs))
-        self.ties_ucb = _ArgmaxTies(k, (M - me, runs))
-        self.buf = {"N": np.empty((M, runs), self.N.dtype), "step": np.empty((M, runs))}
-        self.buf |= {"Q": np.empty((M, runs)), "d": np.empty((M, runs))}
-
-    def run(self) -> tuple[np.ndarray, ...]:
-        s, M, runs, me = self.s, self.M, self.s.runs, self.me
-        gens = {name: _generator(s.seeds[name]) for name in _STEP_STREAMS}
-        block = max(1, min(s.steps, (1 << 16) // (M * runs)))  # steps per block, cache-sized
-        u = {name: np.empty((block, runs)) for name in _STEP_STREAMS}
-        ra = np.empty((block, runs), dtype=np.intp)
-        explore = np.empty((block, me, runs), dtype=bool)
-        qa = np.empty((block, M, runs))
-        reward, optimal, regret = (np.empty((M, s.steps)) for _ in range(3))
-        qmax_sum = self.qmax.sum()
-        for t0 in range(0, s.steps, block):
-            nb = min(block, s.steps - t0)
-            z = u["noise"][:nb]
-            gens["explore"].random(out=u["explore"][:nb])
-            gens["choice"].random(out=u["choice"][:nb])
-            gens["noise"].standard_normal(out=z)
-            if s.sigma != 1.0:
-                z *= s.sigma
-            np.less(u["explore"][:nb, None, :], self.eps, out=explore[:nb])
-            np.minimum(u["choice"][:nb] * s.k, s.k - 1, out=ra[:nb], casting="unsafe")
-            for i in range(nb):
-                self._step(t0 + i + 1, explore[i], ra[i], u["choice"][i], z[i], qa[i])
-            # per step: mean of R = q*(A) + z, of [q*(A) = max q*], of max q* - q*(A)
-            sl = slice(t0, t0 + nb)
-            qa_sum = qa[:nb].sum(axis=2).T
-            reward[:, sl] = (qa_sum + z.sum(axis=1)) / runs
-            optimal[:, sl] = np.count_nonzero(qa[:nb] == self.qmax, axis=2).T / runs
-            regret[:, sl] = (qmax_sum - qa_sum) / runs
-        return reward, optimal, regret, self.N.transpose(1, 2, 0).astype(np.int64)
-
-    def _step(self, t, explore, ra, v, z, qa) -> None:
-        """Choose ``A``, pull (``R = q*(A) + z``; ``qa`` receives ``q*(A)``), update."""
-        me, A, idx, k = self.me, self.A, self.idx, self.s.k
-        if me:
-            self.ties_eps(self.Q[:, :me], v, A[:me])
-            if self.explores:
-                np.copyto(A[:me], ra, where=explore)
-        if me < self.M:
-            if t <= k:  # untried arms first: at step t every run has tried t - 1 arms
-                V = self.N[:, me:] == 0
-            else:
-                V = self.c * math.sqrt(math.log(t)) / self.S + self.Q[:, me:]
-            self.ties_ucb(V, v, A[me:])
-        np.multiply(A, A.size, out=idx)
-        idx += self.cols
-        Nf, Qf, b = self.N.reshape(-1), self.Q.reshape(-1), self.buf
-        self.qf.take(idx, out=qa, mode="clip")  # indices are valid: "clip" skips the checks
-        Na = Nf.take(idx, out=b["N"], mode="clip")
-        Na += 1
-        Nf[idx] = Na
-        step = self.inv.take(Na, out=b["step"], mode="clip")
-        if not self.all_sample_avg:
-            step = np.where(self.sample_avg, step, self.alpha)
-        Qa = Qf.take(idx, out=b["Q"], mode="clip")
-        d = np.add(qa, z, out=b["d"])  # R
-        d -= Qa
-        d *= step
-        Qa += d
-        Qf[idx] = Qa
-        if me < self.M:
-            iu = A[me:] * self.cols_ucb.size + self.cols_ucb
-            self.S.reshape(-1)[iu] = self.sqrt.take(Na[me:], mode="clip")
-
-
-# --------------------------------------------------------------- per-step pure-Python loop
-def _argmax_ties_list(values: Sequence[float], v: float) -> int:
-    """The ``floor(m v)``-th of the ``m`` indices whose value equals the maximum."""
-    m = max(values)
-    ties = [a for a, x in enumerate(values) if x == m]
-    return ties[int(v * len(ties))]  # v <= 1 - 2**-53 gives v * m < m in floating point
-
-
-def _choose_epsilon_greedy(Q: Sequence[float], epsilon: float, u: float, v: float) -> int:
-    """If ``u < epsilon`` the random arm ``floor(k v)``, else the greedy arm (ties by ``v``)."""
-    k = len(Q)
-    if u < epsilon:
-        return min(int(v * k), k - 1)
-    return _argmax_ties_list(Q, v)
-
-
-def _choose_ucb(Q: Sequence[float], N: Sequence[int], t: int, c: float, v: float) -> int:
-    """An untried arm if any (ties by ``v``), else argmax ``Q(a) + c sqrt(ln t) / sqrt(N(a))``."""
-    untried = [a for a, n in enumerate(N) if n == 0]
-    if untried:
-        return untried[int(v * len(untried))]
-    bonus = c * math.sqrt(math.log(t))
-    return _argmax_ties_list([Q[a] + bonus / math.sqrt(N[a]) for a in range(len(Q))], v)
-
-
-def _one_run(method: Method, q: list[float], steps: int, sigma: float, g: dict) -> tuple:
-    """One run, one step at a time, as S&B's "A simple bandit algorithm" box reads."""
-    k, best = len(q), max(q)
-    Q = [getattr(method, "Q0", 0.0)] * k
-    N = [0] * k
+    ``streams``: the generators ``explore``, ``choice`` and ``noise`` (see
+    :func:`bandit_streams`). Returns the lists ``(rewards, optimal, regret, N)`` of the run.
+    """
+    Q, N = [getattr(method, "Q0", 0.0)] * len(q_star), [0] * len(q_star)
+    best = max(q_star)
     rewards, optimal, regret = [], [], []
     for t in range(1, steps + 1):
-        u, v, z = g["explore"].random(), g["choice"].random(), g["noise"].standard_normal()
+        coin, pick = streams["explore"].random(), streams["choice"].random()
         if isinstance(method, UCB):
-            a = _choose_ucb(Q, N, t, method.c, v)
+            A = ucb_choice(Q, N, t, method.c, pick)
         else:
-            a = _choose_epsilon_greedy(Q, method.epsilon, u, v)
-        R = q[a] + sigma * z
-        N[a] += 1
-        step = 1.0 / N[a] if method.alpha is None else method.alpha
-        Q[a] += step * (R - Q[a])
+            A = choose_epsilon_greedy(np.array(Q), method.epsilon, coin, pick)
+        R = q_star[A] + reward_std * streams["noise"].standard_normal()
+        N[A] += 1
+        step = 1.0 / N[A] if method.alpha is None else method.alpha
+        Q[A] += step * (R - Q[A])
         rewards.append(R)
-        optimal.append(q[a] == best)
-        regret.append(best - q[a])
+        optimal.append(q_star[A] == best)
+        regret.append(best - q_star[A])
     return rewards, optimal, regret, N
 
 
-def run_testbed_loop(
-    methods: Method | Sequence[Method],
-    runs: int = 2000,
-    steps: int = 1000,
-    k: int | None = None,
-    rng: RngLike = None,
-    *,
-    q_star: ArrayLike | None = None,
-    reward_std: float = 1.0,
-) -> TestbedResult:
-    """Reference for :func:`run_testbed`: plain Python, one run and one step at a time.
+def ucb_choice(Q: Sequence[float], N: Sequence[int], t: int, c: float, pick: float) -> int:
+    """An untried arm if any (the ``floor(m pick)``-th of them), else
+    ``argmax_a Q(a) + c sqrt(ln t) / sqrt(N(a))`` (ties by ``pick`` too)."""
+    untried = [a for a, n in enumerate(N) if n == 0]
+    if untried:
+        return untried[int(pick * len(untried))]
+    bonus = c * math.sqrt(math.log(t))
+    ties = greedy_actions(np.array([Q[a] + bonus / math.sqrt(N[a]) for a in range(len(Q))]))
+    return int(ties[int(pick * len(ties))])
 
-    Same ``q*`` and the same random streams (``u``, ``v``, ``z`` drawn one number at a time), so
-    with ``runs=1`` the result equals :func:`run_testbed`'s bit for bit. With more runs the loop
-    takes each run's numbers consecutively (the vectorised version takes them step by step), so
-    the two then agree in distribution only (run 0 still matches). Slow: for benchmarks and
-    tests.
-    """
-    s = _setup(methods, runs, steps, k, rng, q_star, reward_std)
-    M = len(s.methods)
-    sums = np.zeros((3, M, s.steps))  # sums over runs of R, [optimal], max q* - q*(A)
-    counts = np.empty((M, s.runs, s.k), dtype=np.int64)
-    for m, method in enumerate(s.methods):
-        g = {name: _generator(s.seeds[name]) for name in _STEP_STREAMS}
-        for run in range(s.runs):
-            *curves, counts[m, run] = _one_run(method, s.q_star[run].tolist(), s.steps, s.sigma, g)
-            sums[:, m] += curves
-    return _finish(s, *(sums / s.runs), counts)
+
+def bandit_streams(s: Setup) -> dict:
+    """The step streams of a testbed set-up: ``explore``, ``choice``, ``noise``."""
+    return {name: generator(s.seeds[name]) for name in STEP_STREAMS}
 
 
 # ---------------------------------------------------------------------- reward distributions
@@ -658,11 +497,10 @@ def play_epsilon_greedy(
     Q, N = [method.Q0] * n, [0] * n
     choices, rewards, estimates = [], [], []
     for _ in range(steps):
-        u, v = g.random(2).tolist()
-        a = _choose_epsilon_greedy(Q, method.epsilon, u, v)
+        a = epsilon_greedy(np.array(Q), method.epsilon, g)
         R = doors.open(a)
         N[a] += 1
-        Q[a] += (1.0 / N[a] if alpha is None else method.alpha) * (R - Q[a])
+        Q[a] += (1.0 / N[a] if method.alpha is None else method.alpha) * (R - Q[a])
         choices.append(a)
         rewards.append(R)
         estimates.append(list(Q))

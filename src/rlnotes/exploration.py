@@ -27,6 +27,7 @@ __all__ = [
     "Constant",
     "Decaying",
     "Schedule",
+    "choose_epsilon_greedy",
     "VisitCountAlpha",
     "constant",
     "decaying",
@@ -59,6 +60,12 @@ def epsilon_greedy(Q_s: Any, epsilon: float, rng: RngLike = None) -> int | np.nd
 
 def _epsilon_greedy(q: np.ndarray, epsilon: float, rng: np.random.Generator) -> int:
     coin, pick = rng.random(2)
+    return choose_epsilon_greedy(q, epsilon, coin, pick)
+
+
+def choose_epsilon_greedy(q: np.ndarray, epsilon: float, coin: float, pick: float) -> int:
+    """Epsilon-greedy from two given uniforms: explore iff ``coin < epsilon``, then the
+    ``floor(pick * m)``-th of the ``m`` candidates (available actions, or the tied best)."""
     if coin < epsilon:
         actions = np.flatnonzero(q > -np.inf)  # explore: any available action
     else:
