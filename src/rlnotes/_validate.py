@@ -8,6 +8,7 @@ and the allowed range, e.g. ``alpha must be in (0, 1], got 1.5``.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from numbers import Integral, Real
 
 import numpy as np
@@ -29,6 +30,19 @@ def as_rng(rng: RngLike = None, name: str = "rng") -> np.random.Generator:
     if rng < 0:
         raise ValueError(f"{name} must be an int seed in [0, inf), got {rng}")
     return np.random.default_rng(int(rng))
+
+
+def _is_int(value: object) -> bool:
+    """An integer (Python or numpy), but not a bool."""
+    return isinstance(value, Integral) and not isinstance(value, bool | np.bool_)
+
+
+def is_one_of(x: object, labels: object) -> bool:
+    """``x in labels``, but False (not a TypeError) for an unhashable ``x``."""
+    try:
+        return x in labels
+    except TypeError:
+        return False
 
 
 def check_real(name: str, value: object) -> float:
@@ -99,15 +113,103 @@ def check_int(name: str, value: object, minimum: int = 1, maximum: int | None = 
     return value
 
 
-def check_distribution(name: str, p: object, atol: float = 1e-9) -> np.ndarray:
-    """A probability vector: finite, non-negative, summing to 1 within ``atol``."""
-    arr = np.asarray(p, dtype=float)
-    if arr.ndim != 1 or arr.size == 0:
-        raise ValueError(
-            f"{name} must be a non-empty 1-d probability vector, got shape {arr.shape}"
+def check_bool(name: str, value: object) -> bool:
+    """A flag: Python's ``True``/``False`` or a numpy bool (``np.bool_``)."""
+    if not isinstance(value, bool | np.bool_):
+        raise TypeError(
+            f"{name} must be a bool (True or False), got {type(value).__name__} {value!r}"
         )
+    return bool(value)
+
+
+def check_distribution(
+    name: str, p: object, size: int | None = None, atol: float = 1e-9
+) -> np.ndarray:
+    """A probability vector: non-empty, ``size`` entries (if given), finite, non-negative,
+    summing to 1 within ``atol``. Returned as a float array."""
+    try:
+        arr = np.array(p, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError(
+            f"{name} must be a probability vector (a list or array of numbers), "
+            f"got {type(p).__name__} {p!r}"
+        ) from None
+    want = "a non-empty" if size is None else f"{size} entries (one per state), a"
+    if arr.ndim != 1 or arr.size == 0 or (size is not None and arr.size != size):
+        raise ValueError(f"{name} must hold {want} 1-d probability vector, got shape {arr.shape}")
     if not np.all(np.isfinite(arr)) or np.any(arr < 0):
-        raise ValueError(f"{name} must have finite entries >= 0, got {arr.tolist()}")
+        raise ValueError(f"{name} must have entries in [0, 1], got {arr.tolist()}")
     if abs(arr.sum() - 1.0) > atol:
         raise ValueError(f"{name} must sum to 1 (within {atol:g}), got sum {arr.sum():.12g}")
     return arr
+
+
+def check_values(name: str, values: object, size: int, what: str = "state") -> np.ndarray:
+    """``size`` finite numbers (one per ``what``), as a new float array."""
+    try:
+        arr = np.array(values, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError(
+            f"{name} must be an array of {size} numbers (one per {what}), "
+            f"got {type(values).__name__} {values!r}"
+        ) from None
+    if arr.shape != (size,):
+        raise ValueError(
+            f"{name} must have shape ({size},) (one value per {what}), got shape {arr.shape}"
+        )
+    if not np.all(np.isfinite(arr)):
+        bad = int(np.flatnonzero(~np.isfinite(arr))[0])
+        raise ValueError(
+            f"{name} must be finite numbers in (-inf, inf), got {name}[{bad}] = {arr[bad]}"
+        )
+    return arr
+
+
+def check_index_or_label(name: str, value: object, labels: Sequence, space: str = "") -> int:
+    """An index into ``labels`` (an int in ``[0, len - 1]``, numpy ints too) or one of the
+    labels themselves; returns the index. Numbers are indices (Gymnasium's convention), never
+    labels: ``1.9`` and ``True`` are refused, not rounded."""
+    n = len(labels)
+    allowed = f"an int in [0, {n - 1}] or one of {list(labels)}" + (f" ({space})" if space else "")
+    if _is_int(value):
+        if 0 <= value < n:
+            return int(value)
+        raise ValueError(f"{name} must be {allowed}, got {value!r}")
+    if not isinstance(value, bool | np.bool_ | Real):  # a number is an index, never a label
+        try:
+            return list(labels).index(value)
+        except (ValueError, TypeError):
+            pass
+    if isinstance(value, str | tuple):
+        raise ValueError(f"{name} must be {allowed}, got {value!r}")
+    raise TypeError(f"{name} must be {allowed}, got {type(value).__name__} {value!r}")
+
+
+def as_streams(rng: object, runs: int) -> list[np.random.Generator]:
+    """``runs`` independent Generators, one per run.
+
+    ``rng`` is ``None``, an int seed or a Generator (spawned into ``runs`` children), or a list
+    of exactly ``runs`` ``numpy.random.Generator`` objects (used as they are, in order).
+    """
+    runs = check_int("runs", runs, 1)
+    hint = "(pass rng=0 to seed all runs from one number)"
+    if not (isinstance(rng, Sequence) and not isinstance(rng, str | bytes)):
+        if not (rng is None or isinstance(rng, np.random.Generator) or _is_int(rng)):
+            raise TypeError(
+                "rng must be None, an int seed, a numpy.random.Generator or a list of "
+                f"{runs} Generators (one per run), got {type(rng).__name__} {rng!r}"
+            )
+        return as_rng(rng).spawn(runs)
+    gens = list(rng)
+    if len(gens) != runs:
+        raise ValueError(
+            f"rng as a list must hold runs = {runs} numpy.random.Generator objects, "
+            f"got a list of {len(gens)} {hint}"
+        )
+    for i, g in enumerate(gens):
+        if not isinstance(g, np.random.Generator):
+            raise TypeError(
+                f"rng as a list must hold {runs} numpy.random.Generator objects; item {i} "
+                f"is {type(g).__name__} {g!r} {hint}"
+            )
+    return gens
