@@ -190,3 +190,42 @@ def test_malformed_model_rejected():
         TabularMDP(["a"], ["go"], np.ones((1, 1, 1)), np.full((1, 1, 1), np.nan))
     with pytest.raises(ValueError, match="shape"):
         TabularMDP(["a"], ["go"], np.ones((1, 1, 2)), np.zeros((1, 1, 2)))
+
+
+def test_planners_take_the_environment_as_well_as_its_mdp():
+    """Issue #12: ``value_iteration(aima_4x3(), 0.9)`` is the same as with ``.mdp`` (one shared
+    ``as_mdp``); the 4x3 values are Russell & Norvig's Fig. 17.3 (gamma = 1, R = -0.04),
+    e.g. U(1, 1) = 0.705."""
+    env = aima_4x3()
+    for plan in (value_iteration, q_value_iteration):
+        a, b = plan(env, 1.0), plan(env.mdp, 1.0)
+        np.testing.assert_array_equal(a.V, b.V)
+    assert round(value_iteration(env, 1.0).table()[(1, 1)], 3) == 0.705
+    pol = {s: a[0] for s, a in value_iteration(env, 1.0).policy.items() if a}
+    np.testing.assert_array_equal(
+        policy_evaluation(env, pol, 0.9).V, policy_evaluation(env.mdp, pol, 0.9).V
+    )
+    np.testing.assert_array_equal(policy_iteration(env, 0.9).V, policy_iteration(env.mdp, 0.9).V)
+    fh = finite_horizon_value_iteration(swamp(), 30)
+    np.testing.assert_array_equal(fh.V, finite_horizon_value_iteration(swamp().mdp, 30).V)
+    assert bellman_residual(env, value_iteration(env, 0.9).V, 0.9) < 1e-9
+
+
+def test_policy_iteration_with_gamma_one_needs_a_policy_that_ends():
+    """Noiseless 4x3, gamma = 1: the default first policy ('north' everywhere) bumps into the
+    top wall forever, so its value is undefined; the message points to ``policy0``, and a
+    proper ``policy0`` gives V(1, 1) = 1 - 5 * 0.04 = 0.80 (five steps to the +1 exit)."""
+    env = aima_4x3(noise=0.0)
+    with pytest.raises(ValueError, match="the default starting policy .* pass policy0="):
+        policy_iteration(env, 1.0)
+    res = policy_iteration(env, 1.0, policy0=value_iteration(env, 0.9).policy)
+    assert res.converged and round(res.table()[(1, 1)], 10) == 0.80
+
+
+def test_start_distribution_is_checked_and_copied():
+    m = aima_4x3().mdp
+    start = np.zeros(m.n_states)
+    start[0] = 1.0
+    built = TabularMDP(m.states, m.actions, m.P, m.R, m.terminal, start)
+    start[0] = 0.5  # the caller's array stays writable and the model keeps its own copy
+    assert built.start[0] == 1.0

@@ -15,7 +15,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ._validate import check_gamma, check_int, check_real
+from ._validate import (
+    check_distribution,
+    check_gamma,
+    check_int,
+    check_real,
+    check_values,
+    is_one_of,
+)
 
 _ATOL = 1e-9
 
@@ -95,13 +102,7 @@ class TabularMDP:
         if start is None:
             nt = ~self.terminal
             start = nt / nt.sum() if nt.any() else np.full(S, 1.0 / S)
-        self.start = np.asarray(start, dtype=float)
-        if (
-            self.start.shape != (S,)
-            or abs(self.start.sum() - 1.0) > _ATOL
-            or (self.start < 0).any()
-        ):
-            raise ValueError(f"start must be a distribution over the {S} states")
+        self.start = check_distribution("start", start, S, _ATOL)
         if convention not in ("reward", "cost"):
             raise ValueError(f"convention must be 'reward' or 'cost', got {convention!r}")
         self.convention = convention
@@ -189,6 +190,22 @@ class TabularMDP:
         )
 
 
+def as_mdp(mdp_or_env: object, name: str = "mdp") -> TabularMDP:
+    """The :class:`TabularMDP` itself, or the exact model ``.mdp`` of one of our environments
+    (also through Gymnasium wrappers), so every planner takes ``aima_4x3()`` as well as
+    ``aima_4x3().mdp``."""
+    if isinstance(mdp_or_env, TabularMDP):
+        return mdp_or_env
+    for obj in (mdp_or_env, getattr(mdp_or_env, "unwrapped", None)):
+        model = getattr(obj, "mdp", None)
+        if isinstance(model, TabularMDP):
+            return model
+    raise TypeError(
+        f"{name} must be a TabularMDP or an environment that has one as .mdp (e.g. aima_4x3() "
+        f"or aima_4x3().mdp), got {type(mdp_or_env).__name__}"
+    )
+
+
 # --------------------------------------------------------------------------------------------
 # Results
 # --------------------------------------------------------------------------------------------
@@ -228,7 +245,14 @@ def q_from_v(mdp: TabularMDP, V: np.ndarray, gamma: float) -> np.ndarray:
     """One-step look-ahead: ``Q(s,a) = sum_s' p(s'|s,a) [r(s,a,s') + gamma V(s')]``.
 
     Unavailable actions get ``-inf``. Sums over the successors only (:attr:`TabularMDP.successors`).
+    ``V`` has one value per state; it may hold ``inf`` (a divergent iteration shows as such).
     """
+    mdp, gamma = as_mdp(mdp), check_gamma(gamma)
+    V = np.asarray(V, dtype=float)
+    if V.shape != (mdp.n_states,):
+        raise ValueError(
+            f"V must have shape ({mdp.n_states},) (one value per state), got shape {V.shape}"
+        )
     nxt, prob, reward = mdp.successors
     Q = np.einsum("ijk,ijk->ij", prob, reward + gamma * V[nxt])
     return np.where(mdp.available, Q, -np.inf)
@@ -247,6 +271,13 @@ def greedy_policy(mdp: TabularMDP, Q: np.ndarray, atol: float = 1e-9) -> dict:
 
     ``pi(s) = argmax_a Q(s, a)`` (the cost view's ``argmin_a`` of cost is the same set).
     """
+    mdp = as_mdp(mdp)
+    Q = np.asarray(Q, dtype=float)
+    if Q.shape != (mdp.n_states, mdp.n_actions):
+        raise ValueError(
+            f"Q must have shape ({mdp.n_states}, {mdp.n_actions}) (states x actions), "
+            f"got shape {Q.shape}"
+        )
     best = _max_q(mdp, Q)
     tied = mdp.available & (
         np.abs(Q - best[:, None]) <= atol * np.maximum(1.0, np.abs(best))[:, None]
@@ -257,10 +288,14 @@ def greedy_policy(mdp: TabularMDP, Q: np.ndarray, atol: float = 1e-9) -> dict:
 
 
 def _warn_not_converged(what: str, k: int, delta: float, gamma: float) -> str:
+    why = (
+        "with gamma = 1 values may grow without bound when episodes need not end"
+        if gamma == 1
+        else f"with gamma = {gamma:g} more sweeps converge: raise max_iterations"
+    )
     msg = (
         f"{what} stopped at its bound of {k} sweeps without converging "
-        f"(last change {delta:.3g}); with gamma = {gamma:g} values may grow without bound "
-        "when episodes need not end"
+        f"(last change {delta:.3g}); {why}"
     )
     warnings.warn(msg, UserWarning, stacklevel=3)
     return msg
@@ -279,10 +314,10 @@ def value_iteration(
     until ``max_s |V_{k+1} - V_k| < tol`` or ``max_iterations`` sweeps (then
     ``converged=False`` and a ``UserWarning``). Terminal states keep ``V = 0``.
     """
-    gamma = check_gamma(gamma)
+    mdp, gamma = as_mdp(mdp), check_gamma(gamma)
     tol = _check_tol(tol)
     max_iterations = check_int("max_iterations", max_iterations, 1)
-    V = np.zeros(mdp.n_states) if V0 is None else np.array(V0, dtype=float)
+    V = np.zeros(mdp.n_states) if V0 is None else check_values("V0", V0, mdp.n_states)
     V[mdp.terminal] = 0.0
     hist = [V.copy()]
     converged, delta, k = False, np.inf, 0
@@ -312,7 +347,7 @@ def q_value_iteration(
     ``Q_0(s,a) = 0``; ``Q_{k+1}(s,a) <- sum_s' p(s'|s,a) [r(s,a,s') + gamma max_a' Q_k(s',a')]``.
     ``history`` holds ``V_k = max_a Q_k`` per sweep; ``extra["Q_history"]`` the Q tables.
     """
-    gamma = check_gamma(gamma)
+    mdp, gamma = as_mdp(mdp), check_gamma(gamma)
     tol = _check_tol(tol)
     max_iterations = check_int("max_iterations", max_iterations, 1)
     Q = np.where(mdp.available, 0.0, -np.inf)
@@ -342,7 +377,13 @@ def policy_matrix(mdp: TabularMDP, policy: Mapping | np.ndarray) -> np.ndarray:
     ``policy`` is ``{state: action}``, ``{state: tuple of actions}`` (uniform over them), or an
     ``(S, A)`` array whose rows over legal actions sum to 1. Terminal states get all zeros.
     """
+    mdp = as_mdp(mdp)
     S, A = mdp.n_states, mdp.n_actions
+    if not isinstance(policy, Mapping | np.ndarray | list | tuple):
+        raise TypeError(
+            "policy must be a dict {state: action}, {state: tuple of actions} or an "
+            f"({S}, {A}) array of probabilities, got {type(policy).__name__} {policy!r}"
+        )
     if isinstance(policy, Mapping):
         pi = np.zeros((S, A))
         for i, s in enumerate(mdp.states):
@@ -350,19 +391,32 @@ def policy_matrix(mdp: TabularMDP, policy: Mapping | np.ndarray) -> np.ndarray:
                 continue
             if s not in policy:
                 if mdp.available[i].any():
-                    raise ValueError(f"policy has no action for non-terminal state {s!r}")
+                    raise ValueError(
+                        f"policy has no action for non-terminal state {s!r}; a policy gives an "
+                        "action (or a tuple of tied actions) for every non-terminal state"
+                    )
                 continue
             acts = policy[s]
             acts = acts if isinstance(acts, tuple | list) else (acts,)
             if not acts:
                 raise ValueError(f"policy gives no action for state {s!r}")
             for a in acts:
+                if not is_one_of(a, mdp._aidx):
+                    raise ValueError(
+                        f"policy[{s!r}] = {a!r} is not one of the actions {mdp.actions}"
+                    )
                 j = mdp.action_index(a)
                 if not mdp.available[i, j]:
-                    raise ValueError(f"policy action {a!r} is not available in state {s!r}")
+                    raise ValueError(
+                        f"policy action {a!r} is not available in state {s!r}: policy[{s!r}] "
+                        f"must be one of {mdp.actions_in(s)}"
+                    )
                 pi[i, j] += 1.0 / len(acts)
         return pi
-    pi = np.array(policy, dtype=float)
+    try:
+        pi = np.array(policy, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError(f"policy as an array must hold ({S}, {A}) probabilities") from None
     if pi.shape != (S, A):
         raise ValueError(f"policy array must have shape ({S}, {A}), got {pi.shape}")
     if np.any(pi < 0) or not np.all(np.isfinite(pi)):
@@ -391,7 +445,7 @@ def policy_evaluation(
     states; raises ``ValueError`` when the system is singular (gamma = 1 and the policy need
     not reach a terminal state).
     """
-    gamma = check_gamma(gamma)
+    mdp, gamma = as_mdp(mdp), check_gamma(gamma)
     if method not in ("iterative", "exact"):
         raise ValueError(f"method must be 'iterative' or 'exact', got {method!r}")
     pi = policy_matrix(mdp, policy)
@@ -449,7 +503,7 @@ def policy_iteration(
     state). ``extra["policies"]`` and ``extra["values"]`` hold every iteration's policy and
     values; stops when the policy is stable (ties keep the current action).
     """
-    gamma = check_gamma(gamma)
+    mdp, gamma = as_mdp(mdp), check_gamma(gamma)
     max_iterations = check_int("max_iterations", max_iterations, 1)
     legal = mdp.available
     if policy0 is None:
@@ -466,7 +520,7 @@ def policy_iteration(
     policies, values = [], []
     converged, k = False, 0
     for k in range(max_iterations):
-        ev = policy_evaluation(mdp, as_dict(act), gamma, method="exact")
+        ev = _evaluate_for_iteration(mdp, as_dict(act), gamma, k, policy0 is None)
         policies.append(as_dict(act))
         values.append(ev.V.copy())
         Q = q_from_v(mdp, ev.V, gamma)
@@ -493,6 +547,23 @@ def policy_iteration(
     )
 
 
+def _evaluate_for_iteration(mdp, policy: dict, gamma: float, k: int, default: bool) -> PlanResult:
+    """Exact evaluation inside :func:`policy_iteration`, saying which policy fails to end."""
+    try:
+        return policy_evaluation(mdp, policy, gamma, method="exact")
+    except ValueError as err:
+        which = (
+            "the default starting policy (the first legal action of every state)"
+            if k == 0 and default
+            else f"the policy of iteration {k}"
+        )
+        raise ValueError(
+            f"policy_iteration with gamma = {gamma:g}: {which} need not reach a terminal state, "
+            "so its values are not defined; pass policy0= a policy that ends episodes "
+            "(e.g. policy0=value_iteration(mdp, 0.9).policy) or use gamma < 1"
+        ) from err
+
+
 def finite_horizon_value_iteration(mdp: TabularMDP, horizon: int, gamma: float = 1.0) -> PlanResult:
     """Finite-horizon value iteration (the swamp's T = 30).
 
@@ -500,7 +571,7 @@ def finite_horizon_value_iteration(mdp: TabularMDP, horizon: int, gamma: float =
     the best value with ``t`` steps to go. ``history[t]`` is ``V_t``; ``extra["policies"][t]``
     the greedy policy with ``t + 1`` steps to go. Always terminates (gamma = 1 is fine).
     """
-    gamma = check_gamma(gamma)
+    mdp, gamma = as_mdp(mdp), check_gamma(gamma)
     horizon = check_int("horizon", horizon, 1)
     V = np.zeros(mdp.n_states)
     hist, pols = [V.copy()], []
@@ -525,4 +596,6 @@ def finite_horizon_value_iteration(mdp: TabularMDP, horizon: int, gamma: float =
 
 def bellman_residual(mdp: TabularMDP, V: np.ndarray, gamma: float) -> float:
     """``max_s |max_a sum_s' p [r + gamma V(s')] - V(s)|`` (0 at the optimum)."""
-    return float(np.max(np.abs(_max_q(mdp, q_from_v(mdp, np.asarray(V, float), gamma)) - V)))
+    mdp, gamma = as_mdp(mdp), check_gamma(gamma)
+    V = check_values("V", V, mdp.n_states)
+    return float(np.max(np.abs(_max_q(mdp, q_from_v(mdp, V, gamma)) - V)))
