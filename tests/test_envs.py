@@ -154,3 +154,30 @@ def test_malformed_layouts(layout, match):
 def test_bad_noise(noise):
     with pytest.raises(ValueError, match="noise must be in"):
         aima_4x3(noise=noise)
+
+
+def test_step_takes_an_index_or_a_label_and_nothing_else():
+    """Issue #12/#14: ``step("north")`` is ``step(0)``; numpy ints are indices; ``1.9`` and
+    ``True`` are refused (they used to run action 1)."""
+    a, b = aima_4x3(), aima_4x3()
+    a.reset(seed=3)
+    b.reset(seed=3)
+    assert a.step("north") == b.step(0)
+    assert a.step(np.int64(2)) == b.step("east")
+    for bad in (1.9, True, np.float64(1.0)):
+        with pytest.raises(TypeError, match=r"action must be an int in \[0, 4\]"):
+            a.step(bad)
+    assert "terminated" in type(a).step.__doc__ and "info" in type(a).reset.__doc__
+
+
+def test_gridworld_start_takes_one_state_or_a_list():
+    """``start=(1, 1)`` is one state (not the states 1 and 1); a list is uniform over it."""
+    env = GridWorld("S..\n..1", start=(1, 1))
+    assert env.mdp.start[env.mdp.index((1, 1))] == 1.0
+    env = GridWorld("S..\n..1", start=[(1, 1), (2, 1)])
+    assert env.mdp.start[env.mdp.index((2, 1))] == 0.5
+
+
+def test_ascii_policy_takes_labels_or_indices():
+    env = aima_4x3()
+    assert env.ascii({(2, 1): "west"}) == env.ascii({(2, 1): 3})

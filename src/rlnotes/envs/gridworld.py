@@ -27,11 +27,11 @@ Spaces: ``Discrete(n_states)`` observations (index into ``states``), ``Discrete(
 
 from __future__ import annotations
 
-from collections.abc import Hashable, Mapping, Sequence
+from collections.abc import Hashable, Iterable, Mapping, Sequence
 
 import numpy as np
 
-from .._validate import check_probability, check_real
+from .._validate import check_index_or_label, check_probability, check_real, is_one_of
 from ..mdp import TabularMDP
 from .tabular import TabularEnv
 
@@ -89,9 +89,10 @@ def parse_layout(layout: str | Sequence[str]) -> dict:
                     "'.', 'S', '#', 'G', 'W', 'C' or a number (an exit reward)"
                 )
             cells[(j + 1, y)] = tok
-    starts = [c for c, t in cells.items() if t == "S"]
+    starts = [(height - y + 1, x) for (x, y), t in cells.items() if t == "S"]
     if len(starts) > 1:
-        raise ValueError(f"layout must have at most one start cell 'S', got {len(starts)}")
+        where = " and ".join(f"row {i}, column {j}" for i, j in starts[:2])
+        raise ValueError(f"layout must have at most one start cell 'S', got {len(starts)}: {where}")
     if all(t in ("#", "C") for t in cells.values()):
         raise ValueError("layout must have at least one cell that is not a wall or cliff")
     return {"cells": cells, "width": width, "height": height}
@@ -206,10 +207,9 @@ class GridWorld(TabularEnv):
             terminal[e] = True
             P[e, :, e] = 1.0
         if start is not None:
+            start = self._start_states(start, [s for s in states if not terminal[idx[s]]])
             st = np.zeros(S)
             for s in start:
-                if s not in idx or terminal[idx[s]]:
-                    raise ValueError(f"start: {s!r} is not a non-terminal state of this grid")
                 st[idx[s]] = 1.0
             start_dist = st / st.sum()
         elif s_cells:
@@ -218,6 +218,23 @@ class GridWorld(TabularEnv):
         else:
             start_dist = None
         return TabularMDP(states, actions, P, R, terminal, start_dist, available, convention, name)
+
+    @staticmethod
+    def _start_states(start: object, allowed: list) -> list:
+        """``start`` as a non-empty list of non-terminal states (one state is a list of one)."""
+        want = f"a state or a non-empty list of the non-terminal states {allowed}"
+        if is_one_of(start, dict.fromkeys(allowed)):
+            return [start]
+        if isinstance(start, str):
+            raise ValueError(f"start must be {want}, got {start!r}")
+        if not isinstance(start, Iterable):
+            raise TypeError(f"start must be {want}, got {type(start).__name__} {start!r}")
+        start = list(start)
+        bad = [s for s in start if not is_one_of(s, dict.fromkeys(allowed))]
+        if not start or bad:
+            got = f"{bad[0]!r} in {start!r}" if bad else "[]"
+            raise ValueError(f"start must be {want}, got {got}")
+        return start
 
     # -- drawing helpers ---------------------------------------------------------------------
     def cell_of(self, state: Hashable) -> tuple[int, int] | None:
@@ -230,8 +247,13 @@ class GridWorld(TabularEnv):
             return None
         return self.ascii()
 
+    def _arrow(self, state: Hashable, action: object) -> str:
+        j = check_index_or_label(f"policy[{state!r}]", action, self.mdp.actions)
+        return ARROWS[self.mdp.actions[j]]
+
     def ascii(self, policy: Mapping | None = None) -> str:
-        """The grid as text; with ``policy`` ``{state: action(s)}`` arrows ``^ v > <``."""
+        """The grid as text; with ``policy`` ``{state: action(s)}`` arrows ``^ v > <``
+        (actions as labels like ``"north"`` or as indices into ``mdp.actions``)."""
         lines = []
         here = self.mdp.states[self.s]
         for y in range(self.height, 0, -1):
@@ -244,7 +266,7 @@ class GridWorld(TabularEnv):
                 elif policy is not None and lab in policy and tok not in ("G", "W"):
                     acts = policy[lab]
                     acts = acts if isinstance(acts, tuple | list) else (acts,)
-                    row.append("".join(ARROWS[a] for a in acts) or ".")
+                    row.append("".join(self._arrow(lab, a) for a in acts) or ".")
                 else:
                     row.append(tok)
             lines.append(" ".join(f"{t:>4}" for t in row))

@@ -8,7 +8,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from .._validate import as_rng, check_int
+from .._validate import as_rng, check_index_or_label, check_int
 from ..mdp import TabularMDP
 
 
@@ -63,6 +63,12 @@ class TabularEnv(gym.Env):
         return self.mdp.actions
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
+        """Start a new episode: draw the first state from ``mdp.start``.
+
+        Returns ``(observation, info)``: the observation is the state's index in
+        ``mdp.states`` (an int), ``info["state"]`` its label, e.g. ``(1, 1)``. ``seed`` seeds
+        the environment's generator (the same seed gives the same episode).
+        """
         super().reset(seed=seed)
         self.s = int(self.np_random.choice(self.mdp.n_states, p=self.mdp.start))
         self.t = 0
@@ -70,9 +76,14 @@ class TabularEnv(gym.Env):
         return self.s, {"state": self.mdp.states[self.s]}
 
     def step(self, action):
-        a = int(action)
-        if not 0 <= a < self.mdp.n_actions:
-            raise ValueError(f"action must be in [0, {self.mdp.n_actions - 1}], got {action!r}")
+        """Take ``action`` (its index in ``mdp.actions``, e.g. ``0``, or its label, ``"north"``).
+
+        Draws ``s' ~ P[s, a]`` and returns ``(observation, reward, terminated, truncated,
+        info)``: the index of ``s'``; ``r(s, a, s')``; True when ``s'`` is terminal (the
+        episode ended); True when ``max_steps`` steps were taken without ending (a time
+        limit); ``info`` with ``"state"`` (the label of ``s'``) and ``"prob"`` (``p(s'|s, a)``).
+        """
+        a = check_index_or_label("action", action, self.mdp.actions, f"{self.action_space}")
         p = self.mdp.P[self.s, a]
         s_next = int(self.np_random.choice(self.mdp.n_states, p=p))
         r = float(self.mdp.R[self.s, a, s_next])
