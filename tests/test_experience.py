@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -158,21 +160,91 @@ def test_format_refuses_what_the_notation_cannot_hold():
         format_episodes([[Transition((1.5, 2), "a", "x", 1.0)]])
 
 
-labels = st.one_of(
-    st.sampled_from(["A", "B", "C", "x", "s'", "north"]),
-    st.integers(-50, 50),
-    st.tuples(st.integers(0, 9), st.integers(0, 9)),
+NAMES = st.text(alphabet="ABCDEabcxyz_'+-.0123456789", min_size=1, max_size=4)
+ALLOWED = st.one_of(
+    NAMES.filter(lambda n: not re.fullmatch(r"[+-]?\d+", n)),  # "12" would read back as 12
+    st.integers(-(10**6), 10**6),
+    st.tuples(st.integers(-9, 9), st.integers(0, 9)),
 )
-rewards = st.one_of(st.integers(-100, 100).map(float), st.floats(-1e6, 1e6, allow_nan=False))
-transitions = st.builds(Transition, labels, labels, labels, rewards)
+ANY_LABEL = st.one_of(ALLOWED, st.text(max_size=4), st.booleans(), st.floats(-5, 5))
+REWARDS = st.one_of(st.integers(-100, 100).map(float), st.floats(-1e6, 1e6, allow_nan=False))
 
 
-@settings(max_examples=60, deadline=None)
-@given(st.lists(st.lists(transitions, min_size=1, max_size=5), min_size=1, max_size=4))
+def _episodes(label):
+    """Episodes as a student can write them: every step but the last moves to a non-terminal
+    state; the last may end in ``x`` (``done=True``) or be cut by a time limit (``...``)."""
+    step = st.builds(Transition, label, label, label.filter(lambda s: s != "x"), REWARDS)
+    last = st.builds(Transition, label, label, st.just("x"), REWARDS, st.just(True))
+
+    def episode(draw_steps, end, truncated):
+        ts = draw_steps + ([end] if end is not None else [])
+        return Episode(ts, truncated=truncated and end is None)
+
+    one = st.builds(episode, st.lists(step, max_size=4), st.none() | last, st.booleans()).filter(
+        len
+    )
+    return st.lists(one, min_size=1, max_size=4)
+
+
+@settings(max_examples=150, deadline=None)
+@given(_episodes(ALLOWED))
 def test_round_trip_property(eps):
-    """Any episodes of names, ints, int cells and finite rewards survive format -> parse."""
+    """parse_episodes(format_episodes(x)) == x for any episodes whose labels are allowed
+    (names without spaces, commas, parentheses or '#', ints, cells of ints), done and
+    truncated flags included."""
     back = parse_episodes(format_episodes(eps))
-    assert [[tuple(t) for t in e] for e in back] == [[tuple(t) for t in e] for e in eps]
+    assert back == eps
+    assert [t.done for e in back for t in e] == [t.done for e in eps for t in e]
+    assert [e.truncated for e in back] == [e.truncated for e in eps]
+
+
+@settings(max_examples=150, deadline=None)
+@given(_episodes(ANY_LABEL))
+def test_format_refuses_what_cannot_round_trip(eps):
+    """Any label at all: format_episodes writes text that reads back the same, or refuses."""
+    try:
+        text = format_episodes(eps)
+    except ValueError as err:
+        assert "cannot be written in the slides' notation" in str(err)
+        return
+    assert parse_episodes(text) == eps
+
+
+@pytest.mark.parametrize("label", ["a,b", "#x", "a#b", "(", "two words", "", "−1", "12", True])
+def test_format_refuses_labels_that_would_read_back_differently(label):
+    with pytest.raises(ValueError, match="cannot be written in the slides' notation"):
+        format_episodes([[Transition(label, "east", "x", 1.0)]])
+
+
+def test_a_transition_after_a_terminal_one_starts_a_new_episode():
+    """Deck 000's A-E episodes 2 and 3 without the blank line between them: two episodes, so
+    the Monte-Carlo return of D is +10 (as on the slide), not -2 (running into episode 3)."""
+    from rlnotes.mc import mc_evaluate
+
+    text = "B, east, C, -1\nC, east, D, -1\nD, exit, x, +10\nE, north, C, -1\nC, east, D, -1\n"
+    text += "D, exit, x, +10\n"
+    eps = parse_episodes(text)
+    assert [len(e) for e in eps] == [3, 3] and all(e.terminated for e in eps)
+    assert eps == parse_episodes(text.replace("+10\nE", "+10\n\nE"))
+    V = mc_evaluate(text, 1.0).V
+    assert V["D"] == 10.0 and V["B"] == 8.0 and V["E"] == 8.0
+    flat = [tuple(t) for e in eps for t in e]  # a flat stream is split the same way
+    assert as_episodes(flat) == eps
+
+
+def test_truncation_marker_after_a_terminal_transition_is_refused():
+    with pytest.raises(ValueError, match=r"^line 2: '\.\.\.': the episode already ended .* line 1"):
+        parse_episodes("D, exit, x, +10\n...")
+
+
+def test_one_terminal_state_given_as_a_string():
+    """terminal="end" is the state end, not the states e, n and d."""
+    eps = parse_episodes("A, go, e, -1\ne, go, end, +1\n", terminal="end")
+    assert [len(e) for e in eps] == [2] and eps[0].terminated
+    assert [t.done for t in eps[0]] == [False, True]
+    assert as_episodes([("A", "go", "end", 1)], terminal="end")[0].terminated
+    with pytest.raises(TypeError, match="terminal must be a state label given as a string"):
+        parse_episodes("A, go, end, 1", terminal=3)
 
 
 def test_as_episodes_accepts_text_flat_stream_and_plain_tuples():

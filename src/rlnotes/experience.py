@@ -25,7 +25,7 @@ from typing import Any
 
 import numpy as np
 
-from ._validate import RngLike, as_rng, check_int, check_real
+from ._validate import RngLike, as_rng, check_int, check_real, is_one_of
 
 __all__ = [
     "Transition",
@@ -33,6 +33,7 @@ __all__ = [
     "parse_episodes",
     "format_episodes",
     "as_episodes",
+    "terminal_labels",
     "rollout",
     "rollouts",
 ]
@@ -152,8 +153,11 @@ def _parse_label(tok: str, what: str) -> Hashable:
         return tuple(int(p) for p in parts)
     if _INT.match(tok):
         return int(tok)
-    if any(c in tok for c in "()") or any(c.isspace() for c in tok):
-        raise ValueError(f"{what} {tok!r} is not a name like C or a cell like (3, 2)")
+    if any(c in tok for c in "(),#") or any(c.isspace() for c in tok):
+        raise ValueError(
+            f"{what} {tok!r} is not a name like C or a cell like (3, 2) (a name has no "
+            "spaces, commas, parentheses or '#')"
+        )
     return tok
 
 
@@ -178,23 +182,44 @@ def _parse_line(line: str, terminal: Sequence[Hashable]) -> Transition:
     return Transition(s, a, s_next, r, done=s_next in terminal)
 
 
-def parse_episodes(text: str, terminal: Sequence[Hashable] = (END_STATE,)) -> list[Episode]:
+def terminal_labels(terminal: Hashable | Iterable[Hashable], name: str = "terminal") -> frozenset:
+    """The terminal states as a set: one label given as a string (``"end"``) is one state, not
+    its characters; otherwise an iterable of labels (``("x",)``, ``[(4, 3), (4, 2)]``)."""
+    if isinstance(terminal, str):
+        return frozenset((terminal,))
+    if not isinstance(terminal, Iterable):
+        raise TypeError(
+            f"{name} must be a state label given as a string or a list of state labels, "
+            f"got {type(terminal).__name__} {terminal!r}"
+        )
+    try:
+        return frozenset(terminal)
+    except TypeError:
+        raise TypeError(f"{name} must hold hashable state labels, got {terminal!r}") from None
+
+
+def parse_episodes(
+    text: str, terminal: Hashable | Iterable[Hashable] = (END_STATE,)
+) -> list[Episode]:
     """Read episodes written as on the slides.
 
     One ``state, action, next_state, reward`` per line (``B, east, C, -1``,
     ``(3, 2), north, (3, 3), -0.04``, ``D, exit, x, +10``); episodes are separated by blank lines
     or by header lines ``Episode N`` / ``Trial N``; ``#`` starts a comment. States and actions
     are names (``C``), cells ``(x, y)`` (tuples of ints) or integers; rewards are signed numbers.
-    A transition into a state of ``terminal`` (default: the end state ``x``) gets ``done=True``.
+    A transition into a state of ``terminal`` (default: the end state ``x``; one string such as
+    ``"end"`` is one state) gets ``done=True`` and ends its episode: a transition after it
+    starts a new episode even without a blank line (nothing can follow a terminal state).
     A line ``...`` ends its episode as truncated (cut by a time limit).
 
     Raises ``ValueError`` naming the line number and quoting a malformed line.
     """
     if not isinstance(text, str):
         raise TypeError(f"text must be a str, got {type(text).__name__}")
-    terminal = tuple(terminal)
+    terminal = terminal_labels(terminal)
     episodes: list[Episode] = []
     cur = Episode()
+    ended_at = 0  # line of the last terminal transition (0: none since the last episode break)
 
     def close(truncated: bool = False) -> None:
         nonlocal cur
@@ -208,11 +233,18 @@ def parse_episodes(text: str, terminal: Sequence[Hashable] = (END_STATE,)) -> li
         if not line:
             if not raw.strip():
                 close()
+                ended_at = 0
             continue
         if _HEADER.match(line):
             close()
+            ended_at = 0
             continue
         if line in _TRUNCATED:
+            if ended_at:
+                raise ValueError(
+                    f"line {n}: {raw.strip()!r}: the episode already ended in a terminal state at "
+                    f"line {ended_at}; '...' marks an episode cut by a time limit"
+                )
             if not cur:
                 raise ValueError(f"line {n}: {raw.strip()!r}: '...' must follow a transition")
             close(truncated=True)
@@ -224,6 +256,10 @@ def parse_episodes(text: str, terminal: Sequence[Hashable] = (END_STATE,)) -> li
                 f"line {n}: {raw.strip()!r}: {err}; expected 'state, action, next_state, reward' "
                 "like 'B, east, C, -1'"
             ) from None
+        ended_at = 0
+        if cur[-1].done:  # a terminal state ends the episode: what follows starts a new one
+            close()
+            ended_at = n
     close()
     return episodes
 
@@ -245,13 +281,18 @@ def _fmt_reward(r: float) -> str:
 
 
 def _check_label(x: Hashable, what: str) -> str:
+    """``x`` as written in the slides' notation; ValueError unless it reads back as ``x``."""
     tok = _fmt_label(x)
     try:
         ok = _parse_label(tok, what) == x
     except ValueError:
         ok = False
     if not ok:
-        raise ValueError(f"{what} {x!r} cannot be written in the slides' notation")
+        raise ValueError(
+            f"{what} {x!r} cannot be written in the slides' notation (it would not read back "
+            "the same); allowed are names without spaces, commas, parentheses or '#' (like C), "
+            "integers and cells of integers like (3, 2)"
+        )
     return tok
 
 
@@ -294,14 +335,16 @@ def _as_transition(x: Any) -> Transition:
 
 def as_episodes(
     experience: str | Sequence[Transition] | Sequence[Sequence[Transition]],
-    terminal: Sequence[Hashable] = (END_STATE,),
+    terminal: Hashable | Iterable[Hashable] = (END_STATE,),
 ) -> list[Episode]:
     """Normalise experience to a list of :class:`Episode`.
 
     Accepts the slides' text (parsed with :func:`parse_episodes`), one episode or a flat stream
-    of transitions (``Transition`` or plain ``(s, a, s_next, r)`` tuples: one "episode"), or a
-    list of episodes. Plain tuples get ``done=True`` when ``s_next`` is in ``terminal``.
+    of transitions (``Transition`` or plain ``(s, a, s_next, r)`` tuples), or a list of
+    episodes. Plain tuples get ``done=True`` when ``s_next`` is in ``terminal``. As in the
+    text, a ``done`` transition ends its episode: a stream with several is split after each.
     """
+    terminal = terminal_labels(terminal)
     if isinstance(experience, str):
         return parse_episodes(experience, terminal)
     if isinstance(experience, Mapping) or not isinstance(experience, Sequence):
@@ -319,10 +362,14 @@ def as_episodes(
         ts = []
         for x in ep:
             t = _as_transition(x)
-            if not isinstance(x, Transition) and not t.done and t.s_next in terminal:
+            if not isinstance(x, Transition) and not t.done and is_one_of(t.s_next, terminal):
                 t = Transition(t.s, t.a, t.s_next, t.r, True)
             ts.append(t)
-        out.append(Episode(ts, truncated=getattr(ep, "truncated", False)))
+            if t.done:  # a terminal state ends the episode: what follows starts a new one
+                out.append(Episode(ts))
+                ts = []
+        if ts or not ep:
+            out.append(Episode(ts, truncated=getattr(ep, "truncated", False)))
     return out
 
 

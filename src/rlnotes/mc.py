@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ._validate import check_alpha, check_gamma, check_real
+from ._validate import check_alpha, check_bool, check_gamma, check_real
 from .experience import END_STATE, Episode, Transition, as_episodes
 
 __all__ = [
@@ -112,8 +112,7 @@ def _mc(
 ) -> tuple:
     gamma = check_gamma(gamma)
     alpha = None if alpha is None else check_alpha(alpha)
-    if not isinstance(first_visit, bool):
-        raise TypeError(f"first_visit must be a bool, got {type(first_visit).__name__}")
+    first_visit = check_bool("first_visit", first_visit)
     eps = _checked_episodes(episodes, terminal)
     V, default = _initial(V0)
     returns: dict = {}
@@ -336,8 +335,7 @@ def mc_curves(
     gamma = check_gamma(gamma)
     alpha = None if alpha is None else check_alpha(alpha)
     V0 = check_real("V0", V0)
-    if not isinstance(first_visit, bool):
-        raise TypeError(f"first_visit must be a bool, got {type(first_visit).__name__}")
+    first_visit = check_bool("first_visit", first_visit)
     if isinstance(episodes, EpisodeArrays):
         if states is not None and list(states) != episodes.states:
             raise ValueError("states differ from the states of the given EpisodeArrays")

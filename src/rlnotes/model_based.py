@@ -19,7 +19,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ._validate import as_rng, check_gamma, check_int
-from .experience import END_STATE, as_episodes
+from .experience import END_STATE, as_episodes, terminal_labels
 from .mdp import TabularMDP
 
 __all__ = [
@@ -117,7 +117,8 @@ def estimate_model(
     N_sa = N.sum(axis=2)
     left = N_sa.sum(axis=1) > 0
 
-    declared = np.array([s in set(terminal) for s in S_lab])
+    terminal = terminal_labels(terminal)
+    declared = np.array([s in terminal for s in S_lab])
     for t in ts:
         if t.done:
             declared[si[t.s_next]] = True
@@ -362,7 +363,8 @@ def model_curve(
     np.add.at(N_ep, (e_idx, i_idx, j_idx, k_idx), 1)
     np.add.at(R_ep, (e_idx, i_idx, j_idx, k_idx), rewards)
 
-    declared = np.array([s in set(terminal) for s in S_lab])
+    terminal = terminal_labels(terminal)
+    declared = np.array([s in terminal for s in S_lab])
     for _, t in ts:
         if t.done:
             declared[si[t.s_next]] = True

@@ -19,8 +19,17 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ._validate import RngLike, as_rng, check_alpha, check_gamma, check_int, check_real
-from .experience import END_STATE, as_episodes
+from ._validate import (
+    RngLike,
+    as_rng,
+    check_alpha,
+    check_bool,
+    check_gamma,
+    check_int,
+    check_real,
+    check_values,
+)
+from .experience import END_STATE, as_episodes, terminal_labels
 
 __all__ = [
     "TDStep",
@@ -133,7 +142,8 @@ def td0_evaluate(
     if not any(eps):
         raise ValueError("experience must contain at least one transition, got none")
     init, default = _init_values(V0)
-    term = set(terminal_states) | {t.s_next for ep in eps for t in ep if t.done}
+    term = set(terminal_labels(terminal_states, "terminal_states"))
+    term |= {t.s_next for ep in eps for t in ep if t.done}
     for ep in eps:
         for t in ep:
             if t.s in term:
@@ -275,8 +285,7 @@ def mc_vs_td_random_walk(
     if n % 2 == 0:
         raise ValueError(f"n_states must be odd so that the walk starts in the middle, got {n}")
     V0 = check_real("V0", V0)
-    if not isinstance(first_visit, bool):
-        raise TypeError(f"first_visit must be a bool, got {type(first_visit).__name__}")
+    first_visit = check_bool("first_visit", first_visit)
     rng = as_rng(rng)
 
     K1 = td.size
@@ -381,12 +390,10 @@ def expected_td_error(mdp, policy, V: np.ndarray | Sequence[float], gamma: float
     replaces this expectation by one sampled ``s'`` ("Did you spot the trick?", deck 001).
     ``policy``: ``{state: action}`` or an ``(S, A)`` matrix, as for ``policy_evaluation``.
     """
-    from .mdp import policy_matrix
+    from .mdp import as_mdp, policy_matrix
 
-    gamma = check_gamma(gamma)
-    V = np.asarray(V, dtype=float)
-    if V.shape != (mdp.n_states,):
-        raise ValueError(f"V must have shape ({mdp.n_states},), got {V.shape}")
+    mdp, gamma = as_mdp(mdp), check_gamma(gamma)
+    V = check_values("V", V, mdp.n_states)
     pi = policy_matrix(mdp, policy)
     P_pi = np.einsum("ij,ijk->ik", pi, mdp.P)
     r_pi = np.einsum("ij,ij->i", pi, mdp.expected_reward)
