@@ -76,11 +76,25 @@ def run_lab(port: int | None, open_browser: bool = False) -> int:
         return 1
 
 
+def _port(text: str) -> int:
+    """A TCP port for argparse: an int in [1, 65535] (argparse turns the error into one line,
+    exit status 2)."""
+    try:
+        port = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be an int in [1, 65535], got {text!r}") from None
+    if not 1 <= port <= 65535:
+        raise argparse.ArgumentTypeError(f"must be an int in [1, 65535], got {port}")
+    return port
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m rlnotes", description=__doc__.split("\n")[0])
     commands = parser.add_subparsers(dest="command", required=True)
     lab = commands.add_parser("lab", help="serve notebooks/ in JupyterLab (make lab)")
-    lab.add_argument("--port", type=int, default=None, help="port on 127.0.0.1 (default: free)")
+    lab.add_argument(
+        "--port", type=_port, default=None, help="port on 127.0.0.1, 1-65535 (default: free)"
+    )
     lab.add_argument("--open", action="store_true", help="also open the URL in a web browser")
     commands.add_parser("doctor", help="check the installation; print fixes (make doctor)")
     args = parser.parse_args(argv)

@@ -43,6 +43,8 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Circle, FancyArrow
 from matplotlib.text import Text
 
+from ._validate import check_int
+
 __all__ = [
     "ACTION_DIRECTIONS",
     "CROSS_POSITIONS",
@@ -330,7 +332,10 @@ def _layout_bounds(
         return 1, int(w), 1, int(h)
     every = [*cells, *walls]
     if not every:
-        raise ValueError("nothing to draw: no grid cells (x, y) in the data and no walls")
+        raise ValueError(
+            "nothing to draw: no grid cells (x, y) in the data and no walls; pass a dict "
+            "{(x, y): value} such as res.table() or mdp.table(V), not an array"
+        )
     return _bounds(every)
 
 
@@ -1073,8 +1078,7 @@ def learning_curves(
     """
     if band not in ("std", "sem", "quantile"):
         raise ValueError(f"band must be 'std', 'sem' or 'quantile', got {band!r}")
-    if isinstance(smooth, bool) or not isinstance(smooth, int) or smooth < 1:
-        raise ValueError(f"smooth must be an int >= 1, got {smooth!r}")
+    smooth = check_int("smooth", smooth, 1)
     ax, owns = _axes(ax)
     view = CurvesView(ax, band, quantiles, smooth, ylim, x, owns)
     view.update(curves)
