@@ -165,22 +165,22 @@ def check_values(name: str, values: object, size: int, what: str = "state") -> n
     return arr
 
 
-def check_index_or_label(name: str, value: object, labels: Sequence, space: str = "") -> int:
+def check_index_or_label(name: str, value: object, labels: Sequence, space: object = "") -> int:
     """An index into ``labels`` (an int in ``[0, len - 1]``, numpy ints too) or one of the
     labels themselves; returns the index. Numbers are indices (Gymnasium's convention), never
-    labels: ``1.9`` and ``True`` are refused, not rounded."""
+    labels: ``1.9`` and ``True`` are refused, not rounded. ``space`` (e.g. the env's
+    ``action_space``) is named in the message."""
     n = len(labels)
-    allowed = f"an int in [0, {n - 1}] or one of {list(labels)}" + (f" ({space})" if space else "")
-    if _is_int(value):
+    if isinstance(value, int | np.integer) and not isinstance(value, bool):
         if 0 <= value < n:
             return int(value)
-        raise ValueError(f"{name} must be {allowed}, got {value!r}")
-    if not isinstance(value, bool | np.bool_ | Real):  # a number is an index, never a label
+    elif not isinstance(value, bool | np.bool_ | Real):  # a number is an index, never a label
         try:
             return list(labels).index(value)
         except (ValueError, TypeError):
             pass
-    if isinstance(value, str | tuple):
+    allowed = f"an int in [0, {n - 1}] or one of {list(labels)}" + (f" ({space})" if space else "")
+    if _is_int(value) or isinstance(value, str | tuple):
         raise ValueError(f"{name} must be {allowed}, got {value!r}")
     raise TypeError(f"{name} must be {allowed}, got {type(value).__name__} {value!r}")
 

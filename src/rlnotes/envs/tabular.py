@@ -83,7 +83,7 @@ class TabularEnv(gym.Env):
         episode ended); True when ``max_steps`` steps were taken without ending (a time
         limit); ``info`` with ``"state"`` (the label of ``s'``) and ``"prob"`` (``p(s'|s, a)``).
         """
-        a = check_index_or_label("action", action, self.mdp.actions, f"{self.action_space}")
+        a = check_index_or_label("action", action, self.mdp.actions, self.action_space)
         p = self.mdp.P[self.s, a]
         s_next = int(self.np_random.choice(self.mdp.n_states, p=p))
         r = float(self.mdp.R[self.s, a, s_next])
