@@ -2,7 +2,9 @@
 
 The slides write one observed step per line, ``state, action, next_state, reward``, e.g.
 ``B, east, C, -1`` or ``D, exit, x, +10`` (``x`` is the absorbing end state), one episode per
-block. :func:`parse_episodes` reads that notation and :func:`format_episodes` writes it back.
+block. A transition into a terminal state ends its episode, so a line after ``D, exit, x, +10``
+starts the next episode even when the blank line between them is missing.
+:func:`parse_episodes` reads that notation and :func:`format_episodes` writes it back.
 :func:`rollout` runs a policy in one of our environments (or any Gymnasium env with discrete
 observations) and returns the same kind of :class:`Episode`.
 
