@@ -423,7 +423,7 @@ def test_validation_messages():
         (dict(exploration=-1.0), ValueError, "exploration must be >= 0"),
         (dict(Q0=np.zeros(3)), ValueError, "Q0 must be a number or an"),
         (dict(rng=[np.random.default_rng(0)], runs=2), ValueError, "must hold runs = 2"),
-        (dict(rng=[0, 1], runs=2), ValueError, "item 0 is int"),
+        (dict(rng=[0, 1], runs=2), TypeError, "item 0 is int 0"),
         (dict(epsilon=None), ValueError, "epsilon is required"),
         (dict(colour="red"), TypeError, "unknown option 'colour'"),
         (dict(alpha=[0.5, 0.5, 0.5], runs=2), ValueError, "alpha per run must be 1-d with runs"),

@@ -7,13 +7,13 @@ here, so they cannot drift apart.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any, NamedTuple
 
 import numpy as np
 
-from ._validate import as_rng, check_alpha, check_epsilon, check_gamma, check_int, check_real
+from ._validate import as_streams, check_alpha, check_epsilon, check_gamma, check_int, check_real
 from .mdp import TabularMDP
 from .qtable import initial_q, max_q, policy_of, values_of
 
@@ -177,24 +177,6 @@ def check_control(env, episodes, alpha, gamma, epsilon, rng, options) -> Control
         int(gen.integers(2**63)),
         {"alpha": alpha, "gamma": gamma, "epsilon": epsilon, **options},
     )
-
-
-def as_streams(rng: Any, runs: int) -> list[np.random.Generator]:
-    """``runs`` generators: a seed, None or a Generator is spawned into ``runs`` children
-    (run ``i`` uses child ``i``; one run uses the generator itself), a list must hold ``runs``
-    numpy Generators."""
-    if isinstance(rng, Sequence) and not isinstance(rng, str | bytes):
-        gens = list(rng)
-        bad = [i for i, g in enumerate(gens) if not isinstance(g, np.random.Generator)]
-        if len(gens) != runs or bad:
-            what = f"item {bad[0]} is {type(gens[bad[0]]).__name__}" if bad else f"{len(gens)}"
-            raise ValueError(
-                f"rng as a list must hold runs = {runs} numpy.random.Generator objects, got"
-                f" {what}; pass rng=<int seed> to seed every run from one number"
-            )
-        return gens
-    gen = as_rng(rng)
-    return [gen] if runs == 1 else gen.spawn(runs)
 
 
 # --------------------------------------------------------------------------------------------

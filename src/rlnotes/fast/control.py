@@ -27,14 +27,13 @@ from .._learner import (
     DEFAULT_MAX_STEPS,
     ControlResult,
     alpha_rule,
-    as_streams,
     check_k,
     check_options,
     epsilon_table,
     find_mdp,
     time_limit,
 )
-from .._validate import check_alpha, check_gamma, check_int
+from .._validate import as_streams, check_alpha, check_gamma, check_int
 from ..mdp import TabularMDP
 from ..qtable import initial_q
 
