@@ -10,17 +10,14 @@ import numpy as np
 import pytest
 
 from rlnotes.approx import (
-    BAIRD_W0,
     aggregation_features,
-    baird,
-    baird_features,
-    boyan_moore_grid,
-    deadly_triad,
     fitted_value_iteration,
     polynomial_features,
     tabular_features,
     tsitsiklis_van_roy,
 )
+from rlnotes.baird import BAIRD_W0, baird, baird_features, deadly_triad
+from rlnotes.envs import boyan_moore_grid
 from rlnotes.mdp import value_iteration
 
 pytestmark = pytest.mark.filterwarnings("error")

@@ -1,4 +1,4 @@
-"""rlnotes.approx.baird_fast: the same runs as rlnotes.approx.baird, up to rounding.
+"""rlnotes.fast.baird.baird_fast: the same runs as rlnotes.baird.baird, up to rounding.
 
 baird_fast only changes how the work is done (the linear updates applied as matrices: powers
 of the expected update M for DP; for off-policy TD only the solid steps, since a dashed step has
@@ -12,7 +12,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from rlnotes.approx import baird, baird_fast
+from rlnotes.baird import baird
+from rlnotes.fast.baird import baird_fast
 
 pytestmark = pytest.mark.filterwarnings("error")
 
@@ -94,7 +95,8 @@ def test_best_fit_error_on_the_grid():
     1210 / 120 = 10.083 (the distances sum to 2 * 11 * 55 over the 120 non-goal cells), so it
     is 20 - 10.083 = 9.917 off at (1, 1). (In this file as best_fit_error was appended to
     rlnotes.approx with baird_fast, for notebook 06.)"""
-    from rlnotes.approx import best_fit_error, boyan_moore_grid, polynomial_features
+    from rlnotes.approx import best_fit_error, polynomial_features
+    from rlnotes.envs import boyan_moore_grid
     from rlnotes.mdp import value_iteration
 
     mdp = boyan_moore_grid(11)

@@ -13,7 +13,19 @@ from functools import partial
 import numpy as np
 import pytest
 
-from rlnotes import approx, bandits, control, experience, mc, mdp, model_based, plots, td, widgets
+from rlnotes import (
+    approx,
+    baird,
+    bandits,
+    control,
+    experience,
+    mc,
+    mdp,
+    model_based,
+    plots,
+    td,
+    widgets,
+)
 from rlnotes._validate import as_streams
 from rlnotes.envs import GridWorld, aima_4x3, book_grid, cliff_walking, random_walk, swamp
 
@@ -111,10 +123,10 @@ CASES: list[tuple[str, Callable, str, str]] = [
     ("tsitsiklis_van_roy", lambda v: approx.tsitsiklis_van_roy(0.9, v), "iterations", "count"),
     ("tsitsiklis_van_roy", lambda v: approx.tsitsiklis_van_roy(0.9, 5, epsilon=v), "epsilon",
      "prob"),
-    ("baird", lambda v: approx.baird("td", 5, alpha=v), "alpha", "alpha"),
-    ("baird", lambda v: approx.baird("td", 5, gamma=v), "gamma", "gamma"),
-    ("baird", lambda v: approx.baird("td", v), "steps", "count"),
-    ("baird", lambda v: approx.baird("td", 5, rng=v), "rng", "seed"),
+    ("baird", lambda v: baird.baird("td", 5, alpha=v), "alpha", "alpha"),
+    ("baird", lambda v: baird.baird("td", 5, gamma=v), "gamma", "gamma"),
+    ("baird", lambda v: baird.baird("td", v), "steps", "count"),
+    ("baird", lambda v: baird.baird("td", 5, rng=v), "rng", "seed"),
     ("fitted_value_iteration", lambda v: approx.fitted_value_iteration(
         BOOK.mdp, approx.tabular_features(BOOK.mdp), v, 5), "gamma", "gamma"),
     ("fitted_value_iteration", lambda v: approx.fitted_value_iteration(

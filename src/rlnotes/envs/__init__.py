@@ -4,6 +4,7 @@ Each environment knows its exact model (``env.mdp``) and can be sampled (``reset
 Bandits live in :mod:`rlnotes.bandits`.
 """
 
+from .boyan_moore import boyan_moore_grid
 from .gridworld import END, MOVES, GridWorld, parse_layout
 from .random_walk import random_walk
 from .tabular import TabularEnv, sample_step
@@ -27,6 +28,7 @@ __all__ = [
     "TabularEnv",
     "aima_4x3",
     "book_grid",
+    "boyan_moore_grid",
     "cliff_walking",
     "cross_grid",
     "mdp_from_gymnasium",

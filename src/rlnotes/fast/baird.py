@@ -1,0 +1,148 @@
+"""The fast twin of :func:`rlnotes.baird.baird`: many steps and seeds as matrix products.
+
+The expected (DP) update is linear, ``w <- M w``, so ``k`` sweeps are ``M^k w_0`` (powers by
+repeated squaring in chunks); the sampled TD update is ``w <- (I + alpha rho x (gamma x' - x)^T)
+w``, a product of per-step matrices. tests/test_approx_baird_fast.py proves it equal to the
+readable loop (to rounding: products are reassociated).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .._validate import RngLike, as_rng, check_alpha, check_gamma, check_int
+from ..baird import (
+    _LOWER,
+    BAIRD_METHODS,
+    BAIRD_W0,
+    BairdResult,
+    _baird_mu,
+    _baird_update_matrix,
+    baird,
+    baird_features,
+    check_choice,
+    check_threshold,
+)
+
+__all__ = ["baird_fast"]
+
+
+# ============================================================================================
+# A fast path for live plots (appended for notebook 06's sliders)
+# ============================================================================================
+_FAST_CHUNK = 256  # steps between two divergence checks
+
+
+def _first_divergent(W: np.ndarray, threshold: float) -> int | None:
+    """Index of the first row of ``W`` that is not finite or has norm > threshold, else None."""
+    bad = ~np.all(np.isfinite(W), axis=1)
+    bad[~bad] = np.linalg.norm(W[~bad], axis=1) > threshold
+    return int(np.argmax(bad)) if bad.any() else None
+
+
+def _matrix_powers(M: np.ndarray, n: int) -> np.ndarray:
+    """``(n, d, d)``: ``M^1, ..., M^n``."""
+    P = np.empty((n, *M.shape))
+    P[0] = M
+    for j in range(1, n):
+        P[j] = M @ P[j - 1]
+    return P
+
+
+def baird_fast(
+    method: str,
+    steps: int,
+    alpha: float = 0.01,
+    gamma: float = 0.99,
+    rng: RngLike = None,
+    *,
+    divergence_threshold: float = 1e6,
+) -> BairdResult:
+    """:func:`baird` with Baird's features and the TD target, the same run, ~10x faster.
+
+    For sliders that need one run per value within a few milliseconds. Same arguments and the
+    same :class:`BairdResult` as ``baird(method, steps, alpha, gamma, rng,
+    divergence_threshold=...)``, equal up to rounding (relative differences ~1e-13; the same
+    divergence step in every case tested): the updates are linear in ``w``, so they are applied
+    as matrices, and the divergence test (``||w_k|| > divergence_threshold`` or not finite) is
+    made once per chunk of 256 steps (steps past the first divergent one are computed under
+    ``np.errstate`` and dropped).
+
+    * ``"dp"`` / ``"on-policy-dp"``: ``w_k = M^j w_{k-j}``, with the powers ``M^1..M^256`` of the
+      expected update computed once: a chunk is one batched product.
+    * ``"td"``: off-policy TD changes ``w`` only on a *solid* transition (a dashed one has
+      ``rho = 0``, so its update ``alpha rho delta grad v`` is 0), and then by
+      ``w <- (I + alpha rho x(S) (gamma x(lower) - x(S))^T) w``: one of 7 matrices. The same
+      uniforms are drawn as in :func:`baird` (the same seed gives the same run); ``w`` is
+      carried over between solid steps.
+    * ``"on-policy-td"`` updates on every step with ``rho = 1``: it is :func:`baird` itself.
+    """
+    method = check_choice("method", method, BAIRD_METHODS)
+    steps = check_int("steps", steps, 1)
+    alpha = check_alpha(alpha)
+    gamma = check_gamma(gamma)
+    threshold = check_threshold(divergence_threshold)
+    if method == "on-policy-td":
+        return baird(method, steps, alpha, gamma, rng, divergence_threshold=threshold)
+    X = baird_features()
+    on_policy = method.startswith("on-policy")
+    M = _baird_update_matrix(X, _baird_mu(on_policy, gamma), alpha, gamma, True)
+    W = np.empty((steps + 1, X.shape[1]))
+    W[0] = BAIRD_W0
+    diverged_at = None
+    with np.errstate(over="ignore", invalid="ignore"):
+        if method.endswith("dp"):
+            P = _matrix_powers(M, min(_FAST_CHUNK, steps))
+            for start in range(0, steps, _FAST_CHUNK):
+                end = min(start + _FAST_CHUNK, steps)
+                W[start + 1 : end + 1] = P[: end - start] @ W[start]
+                bad = _first_divergent(W[start + 1 : end + 1], threshold)
+                if bad is not None:
+                    diverged_at = start + 1 + bad
+                    break
+        else:
+            u = as_rng(rng).random((steps, 3))
+            solid_steps = np.flatnonzero(u[:, 1] < 1.0 / 7.0) + 1  # step k uses row k - 1
+            cum = np.cumsum(_baird_mu(False, gamma))
+            s = np.minimum(np.searchsorted(cum, u[solid_steps - 1, 0], side="right"), 6)
+            A = np.eye(X.shape[1]) + alpha * 7.0 * np.einsum(
+                "si,sj->sij", X, gamma * X[_LOWER] - X
+            )  # A[s] w = w + alpha rho (gamma x_lower.w - x_s.w) x_s
+            Ws = np.empty((solid_steps.size + 1, X.shape[1]))  # w after the j-th solid step
+            Ws[0] = W[0]
+            for start in range(0, solid_steps.size, _FAST_CHUNK):
+                end = min(start + _FAST_CHUNK, solid_steps.size)
+                for j in range(start, end):
+                    Ws[j + 1] = A[s[j]] @ Ws[j]
+                bad = _first_divergent(Ws[start + 1 : end + 1], threshold)
+                if bad is not None:
+                    diverged_at = int(solid_steps[start + bad])
+                    break
+            # w_k for every step k: the weights after the last solid step <= k
+            last = min(diverged_at if diverged_at is not None else steps, steps)
+            done = np.searchsorted(solid_steps, np.arange(last + 1), side="right")
+            W[: last + 1] = Ws[done]
+        W = W[: (diverged_at if diverged_at is not None else steps) + 1]
+    norms = np.linalg.norm(W, axis=1)
+    if diverged_at is not None:
+        msg = f"diverged at iteration {diverged_at}: ||w|| = {norms[-1]:.3g} > {threshold:g}"
+    else:
+        msg = (
+            f"{steps} steps: ||w|| from {norms[0]:.3g} to {norms[-1]:.3g} "
+            f"(max {norms.max():.3g}); max|v - v_pi| = {np.max(np.abs(X @ W[-1])):.3g}"
+        )
+    return BairdResult(
+        method,
+        "baird",
+        True,
+        W,
+        W @ X.T,
+        norms,
+        float(np.max(np.abs(np.linalg.eigvals(M)))),
+        diverged_at is not None,
+        diverged_at,
+        len(W) - 1,
+        alpha,
+        gamma,
+        msg,
+    )
