@@ -33,7 +33,8 @@ from ._validate import (
     check_real,
 )
 from .baird import check_threshold
-from .mdp import TabularMDP, q_from_v, value_iteration
+from .mdp import TabularMDP, as_mdp, q_from_v, value_iteration
+from .qtable import greedy_mask, max_q
 
 __all__ = [
     "FVIResult",
@@ -173,22 +174,6 @@ class FVIResult:
         return self.mdp.to_display(self.values)
 
 
-def _backup(mdp: TabularMDP, V: np.ndarray, gamma: float) -> tuple[np.ndarray, np.ndarray]:
-    """``(T V, Q)``: ``(T V)(s) = max_a sum_s' p(s'|s,a)[r + gamma V(s')]``, 0 without actions."""
-    Q = q_from_v(mdp, V, gamma)
-    has = mdp.available.any(axis=1)
-    TV = np.zeros(mdp.n_states)
-    TV[has] = Q[has].max(axis=1)
-    return TV, Q
-
-
-def _greedy_set(Q: np.ndarray, atol: float = 1e-9) -> np.ndarray:
-    best = np.max(Q, axis=1, keepdims=True)
-    finite = np.isfinite(best)
-    scale = np.maximum(1.0, np.abs(np.where(finite, best, 0.0)))
-    return finite & (np.abs(Q - np.where(finite, best, 0.0)) <= atol * scale)
-
-
 def fitted_value_iteration(
     mdp: TabularMDP,
     features: np.ndarray,
@@ -200,108 +185,133 @@ def fitted_value_iteration(
     tol: float = 1e-8,
     w0: np.ndarray | None = None,
 ) -> FVIResult:
-    """Value iteration with a linear approximator fitted by least squares.
+    """Value iteration with a linear approximator fitted by least squares (deck 001, "When
+    things fail!": value iteration with a quadratic, Boyan & Moore 1995).
 
-    ``V_k = X w_k`` (``X`` = ``features``, terminal states 0); each sweep
+    ``V_k = X w_k`` (``X`` = ``features``, terminal states 0); each sweep::
 
-    * backs up: ``y(s) = max_a sum_s' p(s'|s,a) [r(s,a,s') + gamma V_k(s')]``;
-    * refits: ``w_{k+1} = argmin_w sum_{s non-terminal} (x(s)^T w - y(s))^2``
-      (``np.linalg.lstsq``, minimum-norm solution).
+        y(s) = max_a sum_s' p(s'|s,a) [r(s,a,s') + gamma V_k(s')]      back up
+        w_{k+1} = argmin_w sum_{s non-terminal} (x(s)^T w - y(s))^2      refit (least squares)
 
-    A cost world (``mdp.convention == "cost"``) needs nothing special: ``R`` holds ``-cost``,
-    so ``max_a`` of reward is ``min_a`` of cost. ``V_exact`` defaults to
-    ``value_iteration(mdp, gamma).V``. The run stops at the first sweep ``k`` with
-    ``max|V_k| > divergence_threshold`` (``diverged_at = k``); otherwise it runs ``iterations``
-    sweeps and ``converged`` says whether the last change ``max_s |V_K - V_{K-1}|`` is ``< tol``.
+    A cost world needs nothing special: ``R`` holds ``-cost``, so ``max_a`` of reward is
+    ``min_a`` of cost. ``V_exact`` (default ``value_iteration(mdp, gamma).V``) gives the errors.
+    The run stops at the first sweep ``k`` with ``max|V_k| > divergence_threshold``
+    (``diverged_at = k``); else it runs ``iterations`` sweeps and ``converged`` says whether the
+    last change ``max_s |V_K - V_{K-1}|`` is ``< tol``.
 
     Measured on ``boyan_moore_grid(11)``, ``gamma = 1``, ``w_0 = 0``: tabular and linear features
     reach ``V*`` (error < 1e-8); the quadratic's error never drops below 13.9 (at sweep 16;
     ``V*`` ranges over [-20, 0]), the fit bends above 0 next to the goal so the greedy policy
     bumps into walls, and it diverges at sweep 194 (56 of 120 greedy actions wrong then).
     """
-    gamma = check_gamma(gamma)
-    iterations = check_int("iterations", iterations, 1)
-    threshold = check_threshold(divergence_threshold)
-    tol = check_real("tol", tol)
-    if tol <= 0:
-        raise ValueError(f"tol must be > 0, got {tol}")
-    X = np.asarray(features, dtype=float)
-    if X.ndim != 2 or X.shape[0] != mdp.n_states:
-        raise ValueError(f"features must have shape (S, d) = ({mdp.n_states}, d), got {X.shape}")
-    if not np.all(np.isfinite(X)):
-        raise ValueError("features must be finite")
-    nt = ~mdp.terminal
-    Xf = X[nt]
-    if V_exact is None:
-        V_exact = value_iteration(mdp, gamma).V
-    V_exact = np.asarray(V_exact, dtype=float)
-    if V_exact.shape != (mdp.n_states,):
-        raise ValueError(f"V_exact must have shape ({mdp.n_states},), got {V_exact.shape}")
-    optimal = _greedy_set(q_from_v(mdp, V_exact, gamma)) & mdp.available
-
-    def value(w: np.ndarray) -> np.ndarray:
-        return np.where(nt, X @ w, 0.0)
-
-    def n_wrong(Q: np.ndarray) -> int:
-        greedy = _greedy_set(Q) & mdp.available
-        return int(np.sum(nt & np.any(greedy & ~optimal, axis=1)))
-
-    w = np.zeros(X.shape[1]) if w0 is None else np.array(w0, dtype=float)
-    if w.shape != (X.shape[1],) or not np.all(np.isfinite(w)):
-        raise ValueError(f"w0 must be finite with shape ({X.shape[1]},), got shape {w.shape}")
-    V = value(w)
-    W, Vs, wrong, changes = [w], [V], [], []
-    diverged_at = None
-    for k in range(1, iterations + 1):
-        y, Q = _backup(mdp, V, gamma)
-        wrong.append(n_wrong(Q))
-        w = np.linalg.lstsq(Xf, y[nt], rcond=None)[0]
-        V_new = value(w)
-        W.append(w)
-        Vs.append(V_new)
-        if not np.all(np.isfinite(V_new)) or np.max(np.abs(V_new)) > threshold:
-            diverged_at = k
-            break
-        changes.append(float(np.max(np.abs(V_new - V))))
-        V = V_new
-    if diverged_at is None:
-        wrong.append(n_wrong(_backup(mdp, V, gamma)[1]))
-    elif np.all(np.isfinite(Vs[-1])):  # below overflow: the threshold stopped it in time
-        wrong.append(n_wrong(_backup(mdp, Vs[-1], gamma)[1]))
-        changes.append(float(np.max(np.abs(Vs[-1] - V))))
-    else:
-        wrong.append(-1)
-        changes.append(float("inf"))
-    values = np.array(Vs)
-    errors = np.max(np.abs(values - V_exact), axis=1)
-    K = len(Vs) - 1
-    converged = diverged_at is None and changes[-1] < tol
-    if diverged_at is not None:
-        msg = (
-            f"diverged at iteration {diverged_at}: max|V| = {np.max(np.abs(values[-1])):.3g} > "
-            f"{threshold:g} (smallest error to V* on the way: {errors.min():.3g})"
-        )
-    elif converged:
-        msg = f"converged: last change {changes[-1]:.2g} < {tol:g}; max|V - V*| = {errors[-1]:.3g}"
-    else:
-        msg = (
-            f"not converged after {K} sweeps: last change {changes[-1]:.3g}; "
-            f"max|V - V*| = {errors[-1]:.3g}"
-        )
-    return FVIResult(
-        mdp,
-        np.array(W),
-        values,
-        errors,
-        np.array(wrong),
-        np.array(changes),
-        V_exact,
-        converged,
-        diverged_at is not None,
-        diverged_at,
-        K,
-        msg,
+    mdp = as_mdp(mdp)
+    X, w, log = _FVILog.start(
+        mdp, features, gamma, iterations, V_exact, divergence_threshold, tol, w0
     )
+    gamma, nt = log.gamma, ~mdp.terminal
+    V = np.where(nt, X @ w, 0.0)
+    for k in range(1, iterations + 1):
+        y = max_q(q_from_v(mdp, V, gamma), mdp.available)  # back up every state
+        w = np.linalg.lstsq(X[nt], y[nt], rcond=None)[0]  # refit: least squares
+        V_new = np.where(nt, X @ w, 0.0)  # V_{k+1} = X w_{k+1}
+        if log.sweep(k, V, w, V_new):  # diverged: stop
+            break
+        V = V_new
+    return log.result()
+
+
+class _FVILog:
+    """The record of a fitted value iteration: weights, values, errors, wrong greedy actions."""
+
+    @classmethod
+    def start(cls, mdp, features, gamma, iterations, V_exact, threshold, tol, w0):
+        log = cls()
+        log.mdp, log.gamma = mdp, check_gamma(gamma)
+        check_int("iterations", iterations, 1)
+        log.threshold = check_threshold(threshold)
+        log.tol = check_real("tol", tol)
+        if log.tol <= 0:
+            raise ValueError(f"tol must be > 0, got {tol}")
+        X = np.asarray(features, dtype=float)
+        if X.ndim != 2 or X.shape[0] != mdp.n_states:
+            raise ValueError(
+                f"features must have shape (S, d) = ({mdp.n_states}, d), got {X.shape}"
+            )
+        if not np.all(np.isfinite(X)):
+            raise ValueError("features must be finite")
+        V_exact = value_iteration(mdp, log.gamma).V if V_exact is None else V_exact
+        log.V_exact = np.asarray(V_exact, dtype=float)
+        if log.V_exact.shape != (mdp.n_states,):
+            raise ValueError(f"V_exact must have shape ({mdp.n_states},), got {log.V_exact.shape}")
+        log.optimal = greedy_mask(q_from_v(mdp, log.V_exact, log.gamma), mdp.available)
+        w = np.zeros(X.shape[1]) if w0 is None else np.array(w0, dtype=float)
+        if w.shape != (X.shape[1],) or not np.all(np.isfinite(w)):
+            raise ValueError(f"w0 must be finite with shape ({X.shape[1]},), got shape {w.shape}")
+        V0 = np.where(~mdp.terminal, X @ w, 0.0)
+        log.W, log.Vs, log.wrong, log.changes, log.diverged_at = [w], [V0], [], [], None
+        return X, w, log
+
+    def n_wrong(self, V: np.ndarray) -> int:
+        """Non-terminal states where some action greedy for ``V`` is not optimal."""
+        Q = q_from_v(self.mdp, V, self.gamma)
+        finite = np.isfinite(Q) | ~self.mdp.available
+        greedy = greedy_mask(np.where(finite, Q, 0.0), self.mdp.available)
+        return int(np.sum(~self.mdp.terminal & np.any(greedy & ~self.optimal, axis=1)))
+
+    def sweep(self, k: int, V: np.ndarray, w: np.ndarray, V_new: np.ndarray) -> bool:
+        """Record sweep ``k``; True when ``V_new`` diverged."""
+        self.wrong.append(self.n_wrong(V))
+        self.W.append(w)
+        self.Vs.append(V_new)
+        if not np.all(np.isfinite(V_new)) or np.max(np.abs(V_new)) > self.threshold:
+            self.diverged_at = k
+            return True
+        self.changes.append(float(np.max(np.abs(V_new - V))))
+        return False
+
+    def result(self) -> FVIResult:
+        last = self.Vs[-1]
+        if self.diverged_at is None:
+            self.wrong.append(self.n_wrong(last))
+        elif np.all(np.isfinite(last)):  # below overflow: the threshold stopped it in time
+            self.wrong.append(self.n_wrong(last))
+            self.changes.append(float(np.max(np.abs(last - self.Vs[-2]))))
+        else:
+            self.wrong.append(-1)
+            self.changes.append(float("inf"))
+        values = np.array(self.Vs)
+        errors = np.max(np.abs(values - self.V_exact), axis=1)
+        K, at = len(self.Vs) - 1, self.diverged_at
+        converged = at is None and self.changes[-1] < self.tol
+        if at is not None:
+            msg = (
+                f"diverged at iteration {at}: max|V| = {np.max(np.abs(last)):.3g} > "
+                f"{self.threshold:g} (smallest error to V* on the way: {errors.min():.3g})"
+            )
+        elif converged:
+            msg = (
+                f"converged: last change {self.changes[-1]:.2g} < {self.tol:g}; "
+                f"max|V - V*| = {errors[-1]:.3g}"
+            )
+        else:
+            msg = (
+                f"not converged after {K} sweeps: last change {self.changes[-1]:.3g}; "
+                f"max|V - V*| = {errors[-1]:.3g}"
+            )
+        return FVIResult(
+            self.mdp,
+            np.array(self.W),
+            values,
+            errors,
+            np.array(self.wrong),
+            np.array(self.changes),
+            self.V_exact,
+            converged,
+            at is not None,
+            at,
+            K,
+            msg,
+        )
 
 
 # ============================================================================================
