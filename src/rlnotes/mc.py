@@ -14,8 +14,8 @@ With a constant step size (deck 001, "First Visit Monte Carlo") the average is r
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Hashable, Mapping, Sequence
-from dataclasses import dataclass, field
+from collections.abc import Hashable, Mapping, Sequence
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -101,45 +101,6 @@ def _checked_episodes(episodes, terminal) -> list[Episode]:
     return eps
 
 
-def _mc(
-    episodes,
-    gamma: float,
-    first_visit: bool,
-    alpha: float | None,
-    V0: Mapping | float | None,
-    key: Callable[[Transition], Hashable],
-    terminal: Sequence[Hashable],
-) -> tuple:
-    gamma = check_gamma(gamma)
-    alpha = None if alpha is None else check_alpha(alpha)
-    first_visit = check_bool("first_visit", first_visit)
-    eps = _checked_episodes(episodes, terminal)
-    V, default = _initial(V0)
-    returns: dict = {}
-    history = []
-    for ep in eps:
-        keys = [key(t) for t in ep]
-        first = {}
-        for t, k in enumerate(keys):
-            first.setdefault(k, t)
-        G = 0.0
-        for t in range(len(ep) - 1, -1, -1):
-            G = ep[t].r + gamma * G
-            k = keys[t]
-            if first_visit and first[k] != t:
-                continue
-            returns.setdefault(k, []).append(G)
-            if alpha is None:
-                V[k] = sum(returns[k]) / len(returns[k])
-            else:
-                old = V.get(k, default)
-                V[k] = old + alpha * (G - old)
-        history.append(dict(V))
-    N = {k: len(v) for k, v in returns.items()}
-    n_trunc = sum(bool(getattr(ep, "truncated", False)) for ep in eps)
-    return V, N, returns, gamma, alpha, len(eps), n_trunc, history
-
-
 def mc_evaluate(
     episodes,
     gamma: float,
@@ -148,21 +109,46 @@ def mc_evaluate(
     V0: Mapping | float | None = None,
     terminal: Sequence[Hashable] = (END_STATE,),
 ) -> MCResult:
-    """Direct (Monte-Carlo) evaluation of the policy that generated ``episodes``.
+    """Direct (Monte-Carlo) evaluation of the policy that generated ``episodes`` (deck 000
+    "Direct evaluation"; S&B section 5.1, "First-visit MC prediction")::
 
-    Backwards over each episode ``G <- R_{t+1} + gamma G``; the return ``G`` is appended to
-    ``Returns(S_t)`` at every visit, or (``first_visit=True``) only when ``S_t`` does not appear
-    in ``S_0, ..., S_{t-1}``. ``alpha=None``: ``V(S_t) <- average(Returns(S_t))`` (``V0`` only
-    matters for states never visited); else ``V(S_t) <- V(S_t) + alpha (G - V(S_t))`` starting
-    from ``V0`` (a dict, or one number for every state; default 0).
+        G <- 0;  for t = T-1, ..., 0:  G <- R_{t+1} + gamma G
+            unless first-visit and S_t appears in S_0 .. S_{t-1}:
+                append G to Returns(S_t);  V(S_t) <- average(Returns(S_t))
 
-    ``episodes``: a list of episodes, one episode, or the slides' text. ``gamma`` in [0, 1],
-    ``alpha`` in (0, 1].
+    ``alpha`` given: ``V(S_t) <- V(S_t) + alpha (G - V(S_t))`` instead of the average, from
+    ``V0`` (a dict, or one number for every state; default 0). ``episodes``: a list of
+    episodes, one episode, or the slides' text. ``gamma`` in [0, 1], ``alpha`` in (0, 1].
     """
-    V, N, ret, gamma, alpha, m, nt, hist = _mc(
-        episodes, gamma, first_visit, alpha, V0, lambda t: t.s, terminal
-    )
-    return MCResult(V, N, ret, gamma, first_visit, alpha, m, nt, hist)
+    gamma, alpha, first_visit, eps = _mc_inputs(episodes, gamma, first_visit, alpha, terminal)
+    V, default = _initial(V0)
+    returns, history = {}, []
+    for episode in eps:
+        first = {}  # the time of the first visit of each state in this episode
+        for t, step in enumerate(episode):
+            first.setdefault(step.s, t)
+        G = 0.0
+        for t in range(len(episode) - 1, -1, -1):
+            G = episode[t].r + gamma * G
+            s = episode[t].s
+            if first_visit and first[s] != t:
+                continue  # a later visit of s: first-visit MC skips it
+            returns.setdefault(s, []).append(G)
+            if alpha is None:
+                V[s] = sum(returns[s]) / len(returns[s])
+            else:
+                V[s] = V.get(s, default) + alpha * (G - V.get(s, default))
+        history.append(dict(V))
+    N = {s: len(g) for s, g in returns.items()}
+    n_trunc = sum(bool(getattr(ep, "truncated", False)) for ep in eps)
+    return MCResult(V, N, returns, gamma, first_visit, alpha, len(eps), n_trunc, history)
+
+
+def _mc_inputs(episodes, gamma, first_visit, alpha, terminal):
+    gamma = check_gamma(gamma)
+    alpha = None if alpha is None else check_alpha(alpha)
+    first_visit = check_bool("first_visit", first_visit)
+    return gamma, alpha, first_visit, _checked_episodes(episodes, terminal)
 
 
 def mc_evaluate_q(
@@ -173,13 +159,18 @@ def mc_evaluate_q(
     Q0: Mapping | float | None = None,
     terminal: Sequence[Hashable] = (END_STATE,),
 ) -> MCQResult:
-    """Monte-Carlo evaluation of ``Q(s, a)``: as :func:`mc_evaluate` with the pair
-    ``(S_t, A_t)`` in place of ``S_t`` ("instead of visiting S_t we consider visiting of a pair
-    S_t, A_t", deck 000). ``Q0`` is a dict ``{(s, a): value}`` or one number."""
-    Q, N, ret, gamma, alpha, m, nt, hist = _mc(
-        episodes, gamma, first_visit, alpha, Q0, lambda t: (t.s, t.a), terminal
+    """Monte-Carlo evaluation of ``Q(s, a)``: :func:`mc_evaluate` with the pair ``(S_t, A_t)``
+    in place of ``S_t`` ("instead of visiting S_t we consider visiting of a pair S_t, A_t",
+    deck 000). ``Q0`` is a dict ``{(s, a): value}`` or one number."""
+    eps = _checked_episodes(episodes, terminal)
+    pairs = [
+        Episode([replace(t, s=(t.s, t.a)) for t in ep], getattr(ep, "truncated", False))
+        for ep in eps
+    ]
+    r = mc_evaluate(pairs, gamma, first_visit, alpha, Q0, terminal=())
+    return MCQResult(
+        r.V, r.N, r.returns, r.gamma, r.first_visit, r.alpha, r.n_episodes, r.n_truncated, r.history
     )
-    return MCQResult(Q, N, ret, gamma, first_visit, alpha, m, nt, hist)
 
 
 # --------------------------------------------------------------------------------------------
