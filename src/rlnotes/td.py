@@ -125,19 +125,39 @@ def td0_evaluate(
 ) -> TDResult:
     """TD(0) evaluation of the policy behind ``experience``.
 
-    For every transition ``(S, A, S', R)`` in order:
-    ``V(S) <- V(S) + alpha [R + gamma V(S') - V(S)]``, where ``V(S') = 0`` (target ``R``) when
-    ``S'`` is terminal: ``transition.done`` or ``S'`` in ``terminal_states``. Terminal values
-    are never updated or bootstrapped, even if ``V0`` gives them a value.
+    For every transition ``(S, A, S', R)`` in order (deck 000 "TD value learning")::
+
+        sample = R + gamma V(S')             (sample = R when S' is terminal)
+        V(S) <- V(S) + alpha (sample - V(S))
+
+    ``S'`` is terminal when ``transition.done`` or in ``terminal_states``; terminal values are
+    never updated or bootstrapped, even if ``V0`` gives them a value.
 
     ``experience``: a list of episodes, a flat list of transitions (or ``(s, a, s', r)``
     tuples), or the slides' text. ``V0``: dict of initial values (others 0) or one number for
     every state. ``epochs``: how many times the experience is replayed in order (1 = one pass,
     as on the slides). ``alpha`` in (0, 1], ``gamma`` in [0, 1].
     """
-    alpha = check_alpha(alpha)
-    gamma = check_gamma(gamma)
+    alpha, gamma = check_alpha(alpha), check_gamma(gamma)
     epochs = check_int("epochs", epochs, 1)
+    eps, V, terminal = _td_inputs(experience, V0, terminal_states)
+    V_init, trace = dict(V), []
+    for _ in range(epochs):
+        for e, episode in enumerate(eps):
+            for s, a, s_next, r in episode:
+                done = s_next in terminal  # V(terminal) = 0: the sample is R alone
+                sample = r if done else r + gamma * V[s_next]
+                old = V[s]
+                V[s] = old + alpha * (sample - old)
+                v_next = 0.0 if done else V[s_next]
+                trace.append(
+                    TDStep(len(trace), e, s, a, r, s_next, done, v_next, sample, old, V[s])
+                )
+    return TDResult(V, trace, V_init, alpha, gamma, len(eps), frozenset(terminal))
+
+
+def _td_inputs(experience, V0, terminal_states) -> tuple[list, dict, set]:
+    """The episodes, the starting values ``V`` of every non-terminal state, the terminals."""
     eps = as_episodes(experience, terminal_states)
     if not any(eps):
         raise ValueError("experience must contain at least one transition, got none")
@@ -154,20 +174,7 @@ def td0_evaluate(
             for s in (t.s, t.s_next):
                 if s not in term and s not in V:
                     V[s] = default
-    V_init = dict(V)
-    trace: list[TDStep] = []
-    for _ in range(epochs):
-        for e, ep in enumerate(eps):
-            for t in ep:
-                done = t.done or t.s_next in term
-                v_next = 0.0 if done else V[t.s_next]
-                target = t.r if done else t.r + gamma * v_next
-                old = V[t.s]
-                V[t.s] = new = old + alpha * (target - old)
-                trace.append(
-                    TDStep(len(trace), e, t.s, t.a, t.r, t.s_next, done, v_next, target, old, new)
-                )
-    return TDResult(V, trace, V_init, alpha, gamma, len(eps), frozenset(term))
+    return eps, V, term
 
 
 # --------------------------------------------------------------------------------------------
