@@ -12,6 +12,7 @@ weights, the model-free route averages the samples.
 
 from __future__ import annotations
 
+from collections import Counter
 from collections.abc import Hashable, Sequence
 from dataclasses import dataclass, field
 from typing import NamedTuple
@@ -87,38 +88,47 @@ def estimate_model(
     terminal: Sequence[Hashable] = (END_STATE,),
     name: str = "learned model",
 ) -> ModelEstimate:
-    """Learn ``T_hat`` and ``R_hat`` by counting.
+    """Learn ``T_hat`` and ``R_hat`` by counting (deck 000 "Model-based learning")::
 
-    ``T_hat(s, a, s') = N(s, a, s') / N(s, a)``; ``R_hat(s, a, s')`` = average of the rewards
-    observed on ``(s, a, s')``. ``episodes``: a list of episodes, a flat list of transitions,
-    or the slides' text. ``states`` / ``actions`` fix the order of the arrays (e.g.
-    ``env.mdp.states`` to compare with the true model; default: order of first appearance).
+           T_hat(s, a, s') = N(s, a, s') / N(s, a)
+           R_hat(s, a, s') = average of the rewards observed on (s, a, s')
+    ``episodes``: a list of episodes, a flat list of transitions,
+       or the slides' text. ``states`` / ``actions`` fix the order of the arrays (e.g.
+       ``env.mdp.states`` to compare with the true model; default: order of first appearance).
 
-    In the learned MDP only observed ``(s, a)`` are available; a state is terminal if it is in
-    ``terminal`` (default the end state ``x``), is reached by a ``done`` transition, or is
-    never left (nothing is known about what follows it: ``V = 0``).
+       In the learned MDP only observed ``(s, a)`` are available; a state is terminal if it is in
+       ``terminal`` (default the end state ``x``), is reached by a ``done`` transition, or is
+       never left (nothing is known about what follows it: ``V = 0``).
     """
     eps = as_episodes(episodes, terminal)
-    ts = [t for ep in eps for t in ep]
-    if not ts:
+    transitions = [t for ep in eps for t in ep]
+    if not transitions:
         raise ValueError("episodes must contain at least one transition, got none")
+    count, reward_sum, count_sa = Counter(), Counter(), Counter()
+    for s, a, s_next, r in transitions:
+        count[s, a, s_next] += 1  # N(s, a, s')
+        count_sa[s, a] += 1  # N(s, a)
+        reward_sum[s, a, s_next] += r
+    T_hat = {(s, a, s2): n / count_sa[s, a] for (s, a, s2), n in count.items()}
+    R_hat = {key: reward_sum[key] / n for key, n in count.items()}
+    return _estimate(eps, dict(count), T_hat, R_hat, states, actions, terminal, name)
+
+
+def _estimate(eps, counts, T_hat, R_hat, states, actions, terminal, name) -> ModelEstimate:
+    """The counts as arrays, and the learned MDP (what the slide's tables mean as a model)."""
+    ts = [t for ep in eps for t in ep]
     S_lab = _order([x for t in ts for x in (t.s, t.s_next)], states, "states")
     A_lab = _order([t.a for t in ts], actions, "actions")
     si = {s: i for i, s in enumerate(S_lab)}
     ai = {a: i for i, a in enumerate(A_lab)}
     S, A = len(S_lab), len(A_lab)
-
-    N = np.zeros((S, A, S), dtype=np.int64)
-    Rsum = np.zeros((S, A, S))
-    for t in ts:
-        i, j, k = si[t.s], ai[t.a], si[t.s_next]
-        N[i, j, k] += 1
-        Rsum[i, j, k] += t.r
+    N, P, R = np.zeros((S, A, S), dtype=np.int64), np.zeros((S, A, S)), np.zeros((S, A, S))
+    for (s, a, s2), n in counts.items():
+        i, j, k = si[s], ai[a], si[s2]
+        N[i, j, k], P[i, j, k], R[i, j, k] = n, T_hat[s, a, s2], R_hat[s, a, s2]
     N_sa = N.sum(axis=2)
     left = N_sa.sum(axis=1) > 0
-
-    terminal = terminal_labels(terminal)
-    declared = np.array([s in terminal for s in S_lab])
+    declared = np.array([s in terminal_labels(terminal) for s in S_lab])
     for t in ts:
         if t.done:
             declared[si[t.s_next]] = True
@@ -128,44 +138,32 @@ def estimate_model(
         raise ValueError(f"state {s!r} is terminal but the episodes leave it")
     term = declared | ~left
     unexplored = [s for s, d, lft in zip(S_lab, declared, left) if not d and not lft]
-
     obs = N_sa > 0
-    P = np.divide(N, N_sa[:, :, None], out=np.zeros((S, A, S)), where=obs[:, :, None])
-    R = np.divide(Rsum, N, out=np.zeros((S, A, S)), where=N > 0)
-    loops = ~obs
-    P[loops, :] = 0.0
-    P[np.nonzero(loops)[0], np.nonzero(loops)[1], np.nonzero(loops)[0]] = 1.0
-
+    loops = np.nonzero(~obs)
+    P[loops[0], loops[1], loops[0]] = 1.0  # an unobserved (s, a) stays put
     n_s = N_sa.sum(axis=1, keepdims=True)
     pi_hat = np.divide(N_sa, n_s, out=np.zeros((S, A)), where=n_s > 0)
     policy = {S_lab[i]: A_lab[int(np.argmax(N_sa[i]))] for i in range(S) if left[i]}
-
     start = np.zeros(S)
     for ep in eps:
         if ep:
             start[si[ep[0].s]] += 1
     start /= start.sum()
-
-    nz = np.argwhere(N > 0)
-    counts = {(S_lab[i], A_lab[j], S_lab[k]): int(N[i, j, k]) for i, j, k in nz}
-    T_hat = {(S_lab[i], A_lab[j], S_lab[k]): float(P[i, j, k]) for i, j, k in nz}
-    R_hat = {(S_lab[i], A_lab[j], S_lab[k]): float(R[i, j, k]) for i, j, k in nz}
-
-    mdp = TabularMDP(
-        S_lab, A_lab, P, R, terminal=term, start=start, available=obs & ~term[:, None], name=name
-    )
+    order = [(S_lab[i], A_lab[j], S_lab[k]) for i, j, k in np.argwhere(N > 0)]
+    available = obs & ~term[:, None]
+    mdp = TabularMDP(S_lab, A_lab, P, R, terminal=term, start=start, available=available, name=name)
     return ModelEstimate(
         states=S_lab,
         actions=A_lab,
-        counts=counts,
-        T_hat=T_hat,
-        R_hat=R_hat,
+        counts={key: counts[key] for key in order},
+        T_hat={key: T_hat[key] for key in order},
+        R_hat={key: R_hat[key] for key in order},
         N=N,
         N_sa=N_sa,
         P=P,
         R=R,
         terminal=term,
-        available=obs & ~term[:, None],
+        available=available,
         start=start,
         pi_hat=pi_hat,
         policy=policy,
