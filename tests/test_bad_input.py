@@ -18,7 +18,9 @@ from rlnotes import (
     baird,
     bandits,
     control,
+    control_batch,
     experience,
+    exploration,
     mc,
     mdp,
     model_based,
@@ -54,7 +56,7 @@ CASES: list[tuple[str, Callable, str, str]] = [
      "max_iterations", "count"),
     ("q_value_iteration", lambda v: mdp.q_value_iteration(BOOK.mdp, v), "gamma", "gamma"),
     ("policy_evaluation", lambda v: mdp.policy_evaluation(
-        BOOK.mdp, {s: a[0] for s, a in mdp.value_iteration(BOOK.mdp, 0.9).policy.items() if a},
+        BOOK.mdp, {s: a for s, a in mdp.value_iteration(BOOK.mdp, 0.9).policy.items() if a},
         v), "gamma", "gamma"),
     ("policy_iteration", lambda v: mdp.policy_iteration(BOOK.mdp, v), "gamma", "gamma"),
     ("finite_horizon", lambda v: mdp.finite_horizon_value_iteration(BOOK.mdp, v), "horizon",
@@ -98,13 +100,13 @@ CASES: list[tuple[str, Callable, str, str]] = [
     ("sarsa", lambda v: control.sarsa(ENV, 5, 0.5, 1.0, v), "epsilon", "prob"),
     ("sarsa", lambda v: control.sarsa(ENV, 5, 0.5, 1.0, 0.1, max_steps=v), "max_steps",
      "count"),
-    ("epsilon_greedy", lambda v: control.epsilon_greedy([1.0, 2.0], v, 0), "epsilon", "prob"),
-    ("epsilon_greedy", lambda v: control.epsilon_greedy([1.0, 2.0], 0.1, v), "rng", "seed"),
-    ("q_learning_from_batch", lambda v: control.q_learning_from_batch(EPISODE, v, 1.0), "alpha",
-     "alpha"),
-    ("q_learning_from_batch", lambda v: control.q_learning_from_batch(EPISODE, 0.5, v), "gamma",
-     "gamma"),
-    ("q_learning_from_batch", lambda v: control.q_learning_from_batch(EPISODE, 0.5, 1.0, v),
+    ("epsilon_greedy", lambda v: exploration.epsilon_greedy([1.0, 2.0], v, 0), "epsilon", "prob"),
+    ("epsilon_greedy", lambda v: exploration.epsilon_greedy([1.0, 2.0], 0.1, v), "rng", "seed"),
+    ("q_learning_from_batch", lambda v: control_batch.q_learning_from_batch(EPISODE, v, 1.0),
+     "alpha", "alpha"),
+    ("q_learning_from_batch", lambda v: control_batch.q_learning_from_batch(EPISODE, 0.5, v),
+     "gamma", "gamma"),
+    ("q_learning_from_batch", lambda v: control_batch.q_learning_from_batch(EPISODE, 0.5, 1.0, v),
      "sweeps", "count"),
     ("EpsilonGreedy", lambda v: bandits.EpsilonGreedy(v), "epsilon", "prob"),
     ("EpsilonGreedy", lambda v: bandits.EpsilonGreedy(0.1, alpha=v), "alpha", "alpha"),
@@ -174,7 +176,7 @@ M4 = AIMA.mdp
 G3 = GridWorld("S.1")
 M3 = G3.mdp
 _NAN4 = [math.nan] * M3.n_states
-_POLICY = {s: a[0] for s, a in mdp.value_iteration(M4, 0.9).policy.items() if a}
+_POLICY = {s: a for s, a in mdp.value_iteration(M4, 0.9).policy.items() if a}
 
 
 def _mdp3(start):
@@ -341,7 +343,7 @@ def test_the_table_is_large():
         (partial(mc.mc_evaluate, [], 1.0), "episodes"),
         (partial(td.td0_evaluate, [], 0.5, 1.0), "experience"),
         (partial(model_based.expected_age, []), "samples"),
-        (partial(approx.baird, "sideways", 5), "method"),
+        (partial(baird.baird, "sideways", 5), "method"),
         (partial(bandits.UCB, -1.0), "c"),
     ],
 )
@@ -351,8 +353,8 @@ def test_bad_layouts_texts_and_empty_inputs(call, match):
 
 
 def test_rng_accepts_generator_and_seed_alike():
-    a = control.epsilon_greedy(np.zeros(4), 1.0, np.random.default_rng(3))
-    b = control.epsilon_greedy(np.zeros(4), 1.0, 3)
+    a = exploration.epsilon_greedy(np.zeros(4), 1.0, np.random.default_rng(3))
+    b = exploration.epsilon_greedy(np.zeros(4), 1.0, 3)
     assert a == b
 
 

@@ -202,7 +202,7 @@ def test_planners_take_the_environment_as_well_as_its_mdp():
         a, b = plan(env, 1.0), plan(env.mdp, 1.0)
         np.testing.assert_array_equal(a.V, b.V)
     assert round(value_iteration(env, 1.0).table()[(1, 1)], 3) == 0.705
-    pol = {s: a[0] for s, a in value_iteration(env, 1.0).policy.items() if a}
+    pol = {s: a for s, a in value_iteration(env, 1.0).policy.items() if a is not None}
     np.testing.assert_array_equal(
         policy_evaluation(env, pol, 0.9).V, policy_evaluation(env.mdp, pol, 0.9).V
     )

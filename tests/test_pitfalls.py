@@ -42,7 +42,7 @@ def test_terminal_value_is_zero_everywhere(make):
     if m.n_actions > 1:
         q = control.q_learning(env, 10, 0.5, gamma, 0.5, rng=0, Q0=10.0, max_steps=200)
         for s in terminal:
-            assert np.all(q.Q[0, m.index(s)][m.available[m.index(s)]] == 0.0)
+            assert np.all(q.Q[m.index(s)][m.available[m.index(s)]] == 0.0)
 
 
 @pytest.mark.parametrize("make", GRIDS, ids=lambda f: f.__name__)
@@ -51,7 +51,7 @@ def test_arrows_point_the_way_of_their_action_in_every_world(make):
     leads to: from cell (x, y), 'north' points to (x, y + 1) on screen, and so on."""
     env = make()
     res = value_iteration(env.mdp, 0.9)
-    policy = {s: a for s, a in res.policy.items() if env.cell_of(s) is not None}
+    policy = {s: a for s, a in res.ties.items() if env.cell_of(s) is not None}
     policy = {env.cell_of(s): a for s, a in policy.items()}
     view = plots.grid_policy(None, policy, walls=env.walls, layout_shape=(env.width, env.height))
     shown = {k: m for k, m in view.marks.items() if m.get_visible()}

@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 
 from ._learner import ControlResult, Recorder, check_control
+from ._validate import check_int
 from .exploration import epsilon_greedy, exploration_function
 
 __all__ = ["ControlResult", "q_learning", "sarsa"]
@@ -60,7 +61,7 @@ def q_learning(
     update as a record ``s, a, r, s_next, old, sample, new``). ``runs > 1`` (or a list of
     values per run) averages independent runs: see :mod:`rlnotes.fast.control`.
     """
-    if runs != 1 or _per_run(alpha, gamma, epsilon, options):
+    if _many_runs(runs, alpha, gamma, epsilon, options):
         return _fast().learn("q_learning", env, episodes, alpha, gamma, epsilon, runs, rng, options)
     p = check_control(env, episodes, alpha, gamma, epsilon, rng, options)
     Q, N, log = p.Q0.copy(), np.zeros(p.Q0.shape, np.int64), Recorder("q_learning", p)
@@ -103,7 +104,7 @@ def sarsa(
     At a time limit (truncation) ``A'`` is chosen but not taken, and the sample bootstraps from
     it. Parameters and result as for :func:`q_learning`.
     """
-    if runs != 1 or _per_run(alpha, gamma, epsilon, options):
+    if _many_runs(runs, alpha, gamma, epsilon, options):
         return _fast().learn("sarsa", env, episodes, alpha, gamma, epsilon, runs, rng, options)
     p = check_control(env, episodes, alpha, gamma, epsilon, rng, options)
     Q, N, log = p.Q0.copy(), np.zeros(p.Q0.shape, np.int64), Recorder("sarsa", p)
@@ -132,10 +133,11 @@ def sarsa(
 # --------------------------------------------------------------------------------------------
 # plumbing: many runs go to the fast twin
 # --------------------------------------------------------------------------------------------
-def _per_run(alpha: Any, gamma: Any, epsilon: Any, options: dict) -> bool:
-    """Is any parameter given as one value per run (a list or an array)?"""
+def _many_runs(runs: Any, alpha: Any, gamma: Any, epsilon: Any, options: dict) -> bool:
+    """More than one run, or a parameter given as one value per run (a list or an array)?"""
     values = (alpha, gamma, epsilon, options.get("exploration"))
-    return any(isinstance(v, list | tuple | np.ndarray) for v in values)
+    many = any(isinstance(v, list | tuple | np.ndarray) for v in values)
+    return check_int("runs", runs, 1) > 1 or many
 
 
 def _fast():
