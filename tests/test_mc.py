@@ -128,9 +128,10 @@ def test_q_variant_counts_state_action_pairs():
         ("E", "north"): -2.0,
         ("A", "exit"): -10.0,
     }
-    # every-visit over pairs: (1, 2) north is taken twice in trial 1
+    # every-visit over pairs: the policy's (1, 2) north and (1, 3) east, twice each in trial 1
     ev = mc_evaluate_q(RN_TRIALS, 1.0, first_visit=False)
-    assert ev.N[((1, 2), "north")] == 3 and ev.N[((1, 3), "south")] == 1
+    assert ev.N[((1, 2), "north")] == 3 and ev.N[((1, 3), "east")] == 3
+    assert ((1, 3), "south") not in ev.N  # a slip is not an action
 
 
 def test_truncated_episodes_are_counted():

@@ -147,3 +147,42 @@ def test_mc_curves_property(seqs, gamma, first_visit, alpha, r0):
         for seq in seqs
     ]
     _same_as_history(eps, gamma, first_visit, alpha)
+
+
+def test_trials_write_the_policys_action_and_mark_slips():
+    """The R&N trials under deck 000's policy (-> -> -> +1 / ^ ^ -1 / ^ <- <- <-): every
+    action is the policy's; the moves elsewhere are slips (p = 0.1 each under noise 0.2),
+    except trial 3's (2, 1) -> (3, 1): west there reaches (1, 1) with 0.8 and stays put with
+    0.2 (wall north, edge south), so p((3, 1) | (2, 1), west) = 0."""
+    from rlnotes.envs import AIMA_4X3_POLICY, aima_4x3
+    from rlnotes.mc import step_note, trial_text
+
+    mdp = aima_4x3().mdp
+    trials = parse_episodes(RN_TRIALS)
+    for trial in trials:
+        assert all(t.a == AIMA_4X3_POLICY[t.s] for t in trial)
+    notes = [[step_note(t, mdp) for t in trial] for trial in trials]
+    assert notes[0][2] == "east slipped south" and notes[1][4] == "east slipped south"
+    assert notes[2] == [
+        "north slipped east",
+        "impossible: p((3, 1) | (2, 1), west) = 0",
+        "west slipped north",
+        "north slipped east",
+        "",
+    ]
+    assert sum(n != "" for trial in notes for n in trial) == 6
+    P = {
+        (t.s, t.s_next): mdp.P[mdp.index(t.s), mdp.actions.index(t.a), mdp.index(t.s_next)]
+        for trial in trials
+        for t in trial
+    }
+    assert P[((1, 3), (1, 2))] == pytest.approx(0.1) and P[((2, 1), (3, 1))] == 0.0
+    # the text is the package constant, line for line, and reads back to the same trials
+    texts = [trial_text(trial, mdp) for trial in trials]
+    body = [ln for ln in RN_TRIALS.strip().splitlines() if ln and not ln.startswith("Trial")]
+    assert "\n".join(texts).splitlines() == body
+    assert [parse_episodes(t)[0] for t in texts] == trials
+    # without a model a slip is still a slip; the impossible step reads as "west slipped east"
+    assert step_note(trials[2][1]) == "west slipped east"
+    assert step_note(Transition((1, 1), "west", (1, 1), -0.04)) == "west stayed put"
+    assert step_note(Transition("B", "east", "C", -1.0)) == ""

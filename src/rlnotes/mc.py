@@ -34,6 +34,8 @@ __all__ = [
     "mc_curves",
     "mc_evaluate",
     "mc_evaluate_q",
+    "step_note",
+    "trial_text",
 ]
 
 
@@ -211,13 +213,18 @@ A, exit, x, -10
 """
 
 #: Deck 000 "Direct evaluation from episodes": the three Russell & Norvig trials (AIMA
-#: Fig. 21.1) in the 4x3 world, -0.04 per move, +1 / -1 paid by the exit into ``x``. The trials
-#: list only states; each action is the direction of the move made (a slip's direction).
+#: Fig. 21.1) in the 4x3 world, -0.04 per move, +1 / -1 paid by the exit into ``x``. The book
+#: lists only the states; the action written is the one the fixed policy takes there (deck
+#: 000's input policy, ``AIMA_4X3_POLICY``), and a move that went elsewhere is marked as a slip
+#: (noise 0.2: 0.8 intended, 0.1 to each side). Trial 3 *as printed* cannot happen under this
+#: policy: at (2, 1) the policy says west, which reaches (1, 1) or stays put (north is the wall,
+#: south the edge), never (3, 1). From (3, 2) on it is possible (north slipped east, p = 0.1),
+#: so the return of (3, 2), and the slide's v(3, 2) = -0.06, are honest samples.
 RN_TRIALS = """
 Trial 1
 (1, 1), north, (1, 2), -0.04
 (1, 2), north, (1, 3), -0.04
-(1, 3), south, (1, 2), -0.04
+(1, 3), east, (1, 2), -0.04   # east slipped south
 (1, 2), north, (1, 3), -0.04
 (1, 3), east, (2, 3), -0.04
 (2, 3), east, (3, 3), -0.04
@@ -229,18 +236,60 @@ Trial 2
 (1, 2), north, (1, 3), -0.04
 (1, 3), east, (2, 3), -0.04
 (2, 3), east, (3, 3), -0.04
-(3, 3), south, (3, 2), -0.04
+(3, 3), east, (3, 2), -0.04   # east slipped south
 (3, 2), north, (3, 3), -0.04
 (3, 3), east, (4, 3), -0.04
 (4, 3), exit, x, +1
 
 Trial 3
-(1, 1), east, (2, 1), -0.04
-(2, 1), east, (3, 1), -0.04
-(3, 1), north, (3, 2), -0.04
-(3, 2), east, (4, 2), -0.04
+(1, 1), north, (2, 1), -0.04   # north slipped east
+(2, 1), west, (3, 1), -0.04   # impossible: p((3, 1) | (2, 1), west) = 0
+(3, 1), west, (3, 2), -0.04   # west slipped north
+(3, 2), north, (4, 2), -0.04   # north slipped east
 (4, 2), exit, x, -1
 """
+
+_MOVES = {"north": (0, 1), "south": (0, -1), "east": (1, 0), "west": (-1, 0)}
+
+
+def _is_cell(s: Hashable) -> bool:
+    return isinstance(s, tuple) and len(s) == 2 and all(isinstance(v, int) for v in s)
+
+
+def step_note(step: Transition, mdp=None) -> str:
+    """What happened on a grid step, for a comment: ``"east slipped south"`` when the move
+    went elsewhere than the action points, ``"east stayed put"`` when it did not move although
+    the action points elsewhere, ``""`` when it went as intended (or the step is not a move
+    between grid cells). With ``mdp`` (a ``TabularMDP`` of the world) a step the model gives
+    probability 0 is ``"impossible: p(s' | s, a) = 0"``."""
+    s, a, s2 = step.s, step.a, step.s_next
+    if mdp is not None and s in mdp.states and s2 in mdp.states and a in mdp.actions:
+        if mdp.P[mdp.index(s), mdp.actions.index(a), mdp.index(s2)] == 0:
+            return f"impossible: p({_label(s2)} | {_label(s)}, {a}) = 0"
+    if a not in _MOVES or not (_is_cell(s) and _is_cell(s2)):
+        return ""
+    moved = (s2[0] - s[0], s2[1] - s[1])
+    if moved == _MOVES[a]:
+        return ""
+    if moved == (0, 0):
+        return f"{a} stayed put"
+    went = [name for name, d in _MOVES.items() if d == moved]
+    return f"{a} slipped {went[0]}" if went else ""
+
+
+def _label(s: Hashable) -> str:
+    return "(" + ", ".join(str(v) for v in s) + ")" if isinstance(s, tuple) else str(s)
+
+
+def trial_text(episode: Sequence[Transition], mdp=None) -> str:
+    """One episode in the slides' notation, one ``s, a, s', r`` line per step, each slip (and,
+    with ``mdp``, each impossible step) written as a comment, as in :data:`RN_TRIALS`:
+    ``(1, 3), east, (1, 2), -0.04   # east slipped south``. ``parse_episodes`` reads it back."""
+    lines = []
+    for step in as_episodes([list(episode)])[0]:
+        note = step_note(step, mdp)
+        lines.append(f"{step}   # {note}" if note else str(step))
+    return "\n".join(lines)
 
 
 # --------------------------------------------------------------------------------------------
