@@ -34,14 +34,11 @@ def ucb(Q, N, t, c=2.0):
 
 CORRECT = {
     "incremental_average": running_mean,
-    "greedy_action_probability": lambda eps, k: 1 - eps + eps / k,
     "ucb_score": ucb,
 }
 WRONG = {
     # the final mean for every step (not incremental)
     "incremental_average": lambda rewards: [sum(rewards) / len(rewards)] * len(rewards),
-    # forgets that exploring can pick the greedy arm too
-    "greedy_action_probability": lambda eps, k: 1 - eps,
     # an untried arm gets a finite score instead of inf
     "ucb_score": lambda Q, N, t, c=2.0: [
         q + c * math.sqrt(math.log(t) / max(n, 1)) for q, n in zip(Q, N)
@@ -58,7 +55,6 @@ def test_registry():
 def test_expected_values_by_hand():
     (expected,) = [c[2] for c in tb.incremental_average.cases if c[0] == ([1.0, 2.0, 3.0, 6.0],)]
     assert expected == pytest.approx([1.0, 1.5, 2.0, 3.0])
-    assert tb.greedy_action_probability.cases[0][2] == pytest.approx(0.91)
     assert tb.ucb_score.cases[0][2][0] == pytest.approx(2.289788, abs=1e-6)
     assert tb.ucb_score.cases[2][2][1] == math.inf
 
@@ -87,3 +83,32 @@ def test_stub_not_attempted(name, capsys):
     out = capsys.readouterr().out
     assert not res.attempted
     assert out == f"{name}: not attempted yet (it still raises NotImplementedError).\n"
+
+
+def test_greedy_share_prediction(capsys):
+    """S&B p. 28: eps = 0.1, k = 10 takes the greedy arm with 0.9 + 0.1 / 10 = 0.91; the run of
+    100 000 seeded picks agrees to 0.002. Forgetting eps / k (0.9) is outside the tolerance."""
+    assert tb.simulated_greedy_share() == pytest.approx(0.91, abs=0.002)
+    assert tb.simulated_greedy_share(1.0, 4) == pytest.approx(0.25, abs=0.005)
+    assert tb.greedy_share.check(0.91).ok
+    assert not tb.greedy_share.check(0.9).ok
+    out = capsys.readouterr().out
+    assert "you predicted 0.91, the run gives 0.9" in out and "1 - eps + eps / k = 0.91" in out
+    res = tb.greedy_share.check(None)
+    assert not res.attempted
+    assert (
+        capsys.readouterr().out
+        == "greedy_share: not attempted yet (write your prediction first).\n"
+    )
+
+
+def test_drifting_arms_choice(capsys):
+    """S&B 2.5: a constant step size tracks a nonstationary q*; every other option has its own
+    feedback."""
+    assert tb.drifting_arms.correct == "b"
+    assert tb.drifting_arms.check("B").ok
+    for wrong in "acd":
+        assert not tb.drifting_arms.check(wrong).ok
+    out = capsys.readouterr().out
+    assert out.count("not quite") == 3 and "S&B 2.5" in out
+    assert not tb.drifting_arms.check(None).attempted

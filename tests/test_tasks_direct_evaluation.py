@@ -16,7 +16,7 @@ def _stub(*args, **kwargs):
 def test_registry():
     assert set(tasks.EXERCISES) == {
         "returns_backwards",
-        "first_visit_value",
+        "first_visit_mc",
         "constant_alpha_value",
     }
 
@@ -30,8 +30,10 @@ def test_expected_values_are_the_decks_numbers():
     rb = [case[2] for case in tasks.returns_backwards.cases]
     assert rb[0] == pytest.approx([0.72, 0.76, 0.80, 0.84, 0.88, 0.92, 0.96, 1.0])
     assert rb[1] == [8.0, 9.0, 10.0] and rb[2] == [1.0, 4.0, 10.0] and rb[4] == [5.0, 3.0]
-    fv = [case[2] for case in tasks.first_visit_value.cases]
-    assert fv[:4] == pytest.approx([4.0, -2.0, -0.06, 0.76])
+    fv = [case[2] for case in tasks.first_visit_mc.cases]
+    assert fv[0] == {"A": -10.0, "B": 8.0, "C": 4.0, "D": 10.0, "E": -2.0}
+    assert fv[1][(3, 2)] == pytest.approx(-0.06) and fv[1][(1, 2)] == pytest.approx(0.76)
+    assert tasks.v_32.compute() == pytest.approx(-0.06)
     ca = [case[2] for case in tasks.constant_alpha_value.cases]
     assert ca[0] == -1.5625 and ca[1] == -11.0
     assert ca[2] == pytest.approx(2.41796875)
@@ -72,22 +74,20 @@ def test_wrong_answers_fail_with_the_hint(capsys):
     assert not result.ok and "FAILED" in out and "Hint: start with G = 0" in out
 
     # every-visit instead of first-visit: (1, 2) gives 2.36 / 3 instead of 0.76
-    def every_visit(episodes, state, gamma):
-        returns = []
+    def every_visit(episodes, gamma):
+        returns = {}
         for episode in episodes:
-            G, rets = 0.0, []
+            G = 0.0
             for s, _a, _s2, r in reversed(list(episode)):
                 G = r + gamma * G
-                if s == state:
-                    rets.append(G)
-            returns += rets
-        return sum(returns) / len(returns)
+                returns.setdefault(s, []).append(G)
+        return {s: sum(g) / len(g) for s, g in returns.items()}
 
-    result = tasks.first_visit_value.check(every_visit)
+    result = tasks.first_visit_mc.check(every_visit)
     out = capsys.readouterr().out
-    assert result.passed == 3 and result.total == 5
-    assert "FAILED  first_visit_value(RN_EPISODES, (1, 2), 1.0)" in out
-    assert "got      0.7866666667" in out and "Hint: in each episode" in out
+    assert result.passed == 1 and result.total == 5  # only the A-E episodes revisit nothing
+    assert "FAILED  first_visit_mc(RN_EPISODES, 1.0)" in out
+    assert "(at key (3, 3): differs)" in out and "Hint: for each episode" in out
 
     # the sample average instead of the constant step
     result = tasks.constant_alpha_value.check(lambda returns, alpha, v0=0.0: sum(returns) / 4)
@@ -101,3 +101,20 @@ def test_episode_sets_print_by_name_and_iterate():
     s, a, s_next, r = tasks.AE_EPISODES[3][1]
     assert (s, a, s_next, r) == ("C", "east", "A", -1.0)
     assert [len(ep) for ep in tasks.RN_EPISODES] == [8, 8, 5]
+
+
+def test_first_visit_mc_on_sampled_episodes_is_the_package_loop():
+    """The seeded 4x3 episodes all start in (1, 1), so N(1, 1) = M = 30 and the first-visit
+    estimate of (1, 1) is the mean of the 30 episode returns."""
+    assert len(tasks.SAMPLED_4X3) == 30 and repr(tasks.SAMPLED_4X3) == "SAMPLED_4X3"
+    (episodes, gamma), _, expected = tasks.first_visit_mc.cases[3]
+    assert gamma == 1.0
+    mean_return = sum(sum(t.r for t in ep) for ep in episodes) / len(episodes)
+    assert expected[(1, 1)] == pytest.approx(mean_return)
+
+
+def test_m_and_n_choice(capsys):
+    """Deck 000 slide 20 notes: "For first-visit variant, B is correct"."""
+    assert tasks.m_and_n.check("b").ok
+    assert not tasks.m_and_n.check("D").ok
+    assert "Right for every-visit MC" in capsys.readouterr().out

@@ -80,3 +80,11 @@ def test_wrong_answers_fail_with_the_hint(capsys):
     assert res.passed == 0
     out = capsys.readouterr().out
     assert "missing keys" in out and "Hint: return (P_hat, model_based, model_free)" in out
+
+
+def test_learned_v_b_prediction(capsys):
+    """Deck 000 slide 11's learned model, gamma 1: V(C) = 0.75 * 9 + 0.25 * (-11) = 4,
+    V(B) = -1 + 4 = 3 (by hand); direct evaluation's 8 is outside the tolerance."""
+    assert tasks.learned_v_b.compute() == pytest.approx(3.0)
+    assert tasks.learned_v_b.check(3).ok and not tasks.learned_v_b.check(8).ok
+    assert "V(B) = -1 + V(C) = 3" in capsys.readouterr().out

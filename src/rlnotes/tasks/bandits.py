@@ -4,22 +4,26 @@ vs Exploitation"; Sutton & Barto sections 2.4, 2.2-2.3 and 2.7).
 * :data:`incremental_average`: ``Q_{n+1} = Q_n + (1/n) [R_n - Q_n]`` after each reward, the
   sample average without storing the rewards (reference
   :func:`rlnotes.bandits.incremental_estimates`);
-* :data:`greedy_action_probability`: epsilon-greedy takes the greedy arm with probability
-  ``1 - eps + eps / k`` (reference :func:`rlnotes.bandits.greedy_probability`);
+* :data:`greedy_share` (predict, then run): in what fraction of 100 000 epsilon-greedy picks
+  (``eps = 0.1``, ``k = 10``) is the greedy arm taken? The run draws them with
+  :func:`rlnotes.exploration.epsilon_greedy`; the answer is ``1 - eps + eps / k = 0.91``;
+* :data:`drifting_arms` (a choice): which method for arms whose ``q*`` drifts (S&B 2.5)?
 * :data:`ucb_score`: ``Q_t(a) + c sqrt(ln t / N_t(a))``, ``inf`` for an untried arm (reference
   :func:`rlnotes.bandits.ucb_scores`).
 
-Check cell in the notebook: ``tasks.bandits.incremental_average.check(incremental_average)``.
+Check cell in the notebook (``from rlnotes.tasks import bandits as tasks``):
+``tasks.incremental_average.check(incremental_average)``, ``tasks.greedy_share.check(guess)``.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from rlnotes.bandits import greedy_probability, incremental_estimates, ucb_scores
-from rlnotes.exercises import Exercise
+from rlnotes.bandits import incremental_estimates, ucb_scores
+from rlnotes.exercises import Choice, Exercise, Prediction
+from rlnotes.exploration import epsilon_greedy
 
-__all__ = ["EXERCISES", "greedy_action_probability", "incremental_average", "ucb_score"]
+__all__ = ["EXERCISES", "drifting_arms", "greedy_share", "incremental_average", "ucb_score"]
 
 
 def _rewards(n: int, seed: int) -> list[float]:
@@ -42,20 +46,52 @@ incremental_average = Exercise(
     ),
 )
 
-greedy_action_probability = Exercise(
-    "greedy_action_probability",
-    cases=[
-        ((0.1, 10), {}),
-        ((0.01, 10), {}),
-        ((0.0, 10), {}),
-        ((1.0, 10), {}),
-        ((0.5, 3), {}),
-    ],
-    reference=greedy_probability,
-    hint=(
-        "the greedy arm is taken when we exploit (probability 1 - eps) and also when the random "
-        "exploring pick happens to be it (probability eps * 1/k)"
+
+def simulated_greedy_share(epsilon: float = 0.1, k: int = 10, picks: int = 100_000) -> float:
+    """The fraction of ``picks`` epsilon-greedy choices (seed 0) that take the greedy arm:
+    arm 1 of ``k`` is the unique best estimate, the others tie below it."""
+    Q = np.zeros((picks, k))
+    Q[:, 0] = 1.0
+    return float(np.mean(epsilon_greedy(Q, epsilon, rng=0) == 0))
+
+
+greedy_share = Prediction(
+    "greedy_share",
+    simulated_greedy_share,
+    tol=0.005,
+    explain=(
+        "With probability 1 - eps = 0.9 it exploits and takes the greedy arm; with eps = 0.1 it "
+        "explores and picks one of the k = 10 arms at random, the greedy one among them "
+        "(0.1 / 10 = 0.01). Together 1 - eps + eps / k = 0.91: S&B's \"never selected that "
+        'action more than 91% of the time".'
     ),
+)
+
+drifting_arms = Choice(
+    "drifting_arms",
+    {
+        "a": (
+            "epsilon-greedy with sample averages (step 1/n)",
+            "After n pulls a new reward moves the estimate by only 1/n: after 1000 pulls the "
+            "estimate hardly follows a drift. It explores, but it does not forget.",
+        ),
+        "b": (
+            "epsilon-greedy with a constant step alpha",
+            "A constant alpha weighs reward i by alpha (1 - alpha)^(n - i): old rewards fade, the "
+            "estimate follows q* as it moves (S&B 2.5), and epsilon keeps checking the others.",
+        ),
+        "c": (
+            "greedy with optimistic initial values Q_1 = 5",
+            "Optimism explores only at the start: once every estimate has dropped, greedy never "
+            "revisits an arm that has since become the best (S&B 2.6: 'not well suited to "
+            "nonstationary problems').",
+        ),
+        "d": (
+            "greedy with sample averages",
+            "Greedy sticks to one arm for ever: it never learns that another arm got better.",
+        ),
+    },
+    correct="b",
 )
 
 ucb_score = Exercise(
@@ -75,6 +111,5 @@ ucb_score = Exercise(
 
 EXERCISES = {
     "incremental_average": incremental_average,
-    "greedy_action_probability": greedy_action_probability,
     "ucb_score": ucb_score,
 }

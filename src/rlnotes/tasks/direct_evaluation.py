@@ -2,20 +2,26 @@
 
 * :data:`returns_backwards`: the returns ``G_0, ..., G_{T-1}`` of one episode by the deck's
   backward loop ``G <- R_{t+1} + gamma G`` (deck 000 "Direct evaluation algorithm").
-* :data:`first_visit_value`: first-visit MC for one state: the average of the returns that
-  follow the first visit of the state in each episode (deck 001 "First Visit Monte Carlo").
+* :data:`first_visit_mc`: the whole first-visit MC loop, ``{state: V(state)}`` from a list of
+  episodes (deck 000 "Direct evaluation algorithm (first-visit version)"), checked on the
+  decks' episodes and on seeded episodes of the 4x3 world against :func:`rlnotes.mc.mc_evaluate`.
+* :data:`v_32` (predict, then run): ``v(3, 2)`` after the three trials, ``-0.06``.
+* :data:`m_and_n` (a choice): the deck's quiz, how the number ``N`` of averaged returns
+  relates to the number ``M`` of episodes for first-visit MC.
 * :data:`constant_alpha_value`: ``V(s) <- V(s) + alpha (G - V(s))`` over a list of returns.
 
 Expected values come from :mod:`rlnotes.mc`. The checks show episodes by name
-(``AE_EPISODES``, ``RN_EPISODES``: the decks' A-E episodes and Russell & Norvig's trials).
+(``AE_EPISODES``, ``RN_EPISODES``: the decks' A-E episodes and Russell & Norvig's trials;
+``SAMPLED_4X3``: 30 seeded episodes of the deck's policy in the 4x3 world).
 """
 
 from __future__ import annotations
 
-from collections.abc import Hashable, Iterator, Sequence
+from collections.abc import Iterator, Sequence
 
-from rlnotes.exercises import Exercise
-from rlnotes.experience import Episode, Transition, parse_episodes
+from rlnotes.envs import AIMA_4X3_POLICY, aima_4x3
+from rlnotes.exercises import Choice, Exercise, Prediction
+from rlnotes.experience import Episode, Transition, parse_episodes, rollouts
 from rlnotes.mc import DECK_AE, RN_TRIALS, episode_returns, mc_evaluate
 
 __all__ = [
@@ -23,9 +29,12 @@ __all__ = [
     "EXERCISES",
     "EpisodeSet",
     "RN_EPISODES",
+    "SAMPLED_4X3",
     "constant_alpha_value",
-    "first_visit_value",
+    "first_visit_mc",
+    "m_and_n",
     "returns_backwards",
+    "v_32",
 ]
 
 
@@ -55,6 +64,8 @@ class EpisodeSet(Sequence):
 AE_EPISODES = EpisodeSet("AE_EPISODES", parse_episodes(DECK_AE))
 #: Deck 000's three Russell & Norvig trials in the 4x3 world (-0.04 per move).
 RN_EPISODES = EpisodeSet("RN_EPISODES", parse_episodes(RN_TRIALS))
+#: 30 episodes of the deck's policy in the 4x3 world, sampled from the true model (seed 3).
+SAMPLED_4X3 = EpisodeSet("SAMPLED_4X3", rollouts(aima_4x3().mdp, AIMA_4X3_POLICY, 30, rng=3))
 
 
 # ----------------------------------------------------------------------------- references
@@ -63,8 +74,8 @@ def _returns_reference(rewards: Sequence[float], gamma: float) -> list[float]:
     return episode_returns(steps, gamma)
 
 
-def _first_visit_reference(episodes: Sequence[Episode], state: Hashable, gamma: float) -> float:
-    return mc_evaluate(list(episodes), gamma, first_visit=True).V[state]
+def _first_visit_mc_reference(episodes: Sequence[Episode], gamma: float) -> dict:
+    return mc_evaluate(list(episodes), gamma, first_visit=True).V
 
 
 def _constant_alpha_reference(returns: Sequence[float], alpha: float, v0: float = 0.0) -> float:
@@ -91,22 +102,60 @@ returns_backwards = Exercise(
     ),
 )
 
-first_visit_value = Exercise(
-    "first_visit_value",
+first_visit_mc = Exercise(
+    "first_visit_mc",
     [
-        ((AE_EPISODES, "C", 1.0), {}),  # (9 + 9 + 9 - 11) / 4 = 4
-        ((AE_EPISODES, "E", 1.0), {}),  # (8 - 12) / 2 = -2
-        ((RN_EPISODES, (3, 2), 1.0), {}),  # (0.92 - 1.04) / 2 = -0.06
-        ((RN_EPISODES, (1, 2), 1.0), {}),  # (0.76 + 0.76) / 2: the second visit is not used
-        ((RN_EPISODES, (1, 3), 0.9), {}),
+        ((AE_EPISODES, 1.0), {}),  # A -10, B 8, C (9 + 9 + 9 - 11) / 4 = 4, D 10, E -2
+        ((RN_EPISODES, 1.0), {}),  # (3, 2): (0.92 - 1.04) / 2 = -0.06; (1, 2): 0.76, not 0.787
+        ((RN_EPISODES, 0.9), {}),
+        ((SAMPLED_4X3, 1.0), {}),
+        ((SAMPLED_4X3, 0.9), {}),
     ],
-    reference=_first_visit_reference,
+    reference=_first_visit_mc_reference,
     hint=(
-        "in each episode that visits the state, find the FIRST t with S_t == state and take "
-        "G_t = R_{t+1} + gamma R_{t+2} + ... up to the end of that episode; average these "
-        "returns over the episodes (skip the episodes that never visit it; a later visit in "
-        "the same episode adds nothing)"
+        "for each episode: G = 0, walk the steps backwards (t = T-1, ..., 0) with "
+        "G = r + gamma * G, and append G to returns[s] only when s does not appear among the "
+        "states S_0, ..., S_{t-1} before step t; at the end V[s] = mean of returns[s] for every "
+        "state that has a return (no entry for the others)"
     ),
+)
+
+v_32 = Prediction(
+    "v_32",
+    lambda: _first_visit_mc_reference(RN_EPISODES, 1.0)[(3, 2)],
+    tol=0.005,
+    explain=(
+        "Trial 1 never visits (3, 2). Trial 2: (3, 2) -> (3, 3) -> (4, 3) -> exit, "
+        "G = -0.04 - 0.04 + 1 = 0.92. Trial 3: (3, 2) -> (4, 2) -> exit, G = -0.04 - 1 = -1.04. "
+        "v(3, 2) = (0.92 - 1.04) / 2 = -0.06."
+    ),
+)
+
+m_and_n = Choice(
+    "m_and_n",
+    {
+        "A": (
+            "N = M",
+            "Only for a state that every episode visits, such as the start (1, 1). In the A-E "
+            "example A is reached in one episode of four: N(A) = 1 < M = 4.",
+        ),
+        "B": (
+            "N <= M",
+            "First-visit MC takes at most one return per episode, and none from an episode that "
+            "never reaches the state: N(s) = the number of episodes through s <= M.",
+        ),
+        "C": (
+            "N >= M",
+            "That would need a return from every episode, but a state need not be visited in "
+            "every episode (A: N = 1, M = 4).",
+        ),
+        "D": (
+            "N has no relation to M",
+            "Right for every-visit MC (trial 1 alone gives N(1, 2) = 2 > M = 1), but first-visit "
+            "takes one return per episode at most, so N <= M.",
+        ),
+    },
+    correct="B",
 )
 
 constant_alpha_value = Exercise(
@@ -126,6 +175,6 @@ constant_alpha_value = Exercise(
 
 EXERCISES = {
     "returns_backwards": returns_backwards,
-    "first_visit_value": first_visit_value,
+    "first_visit_mc": first_visit_mc,
     "constant_alpha_value": constant_alpha_value,
 }

@@ -5,7 +5,11 @@ A model is ``{state: {action: [(p, s_next, r), ...]}}`` -- ``p = p(s'|s,a)``, ``
 values are ``{state: V(s)}``; Q-values ``{state: {action: Q(s, a)}}``. :func:`model_dict`,
 :func:`value_dict` and :func:`q_table` turn the package's arrays into these.
 
-Exercises (expected values from :mod:`rlnotes.mdp`, never typed in):
+Exercises (expected values from :mod:`rlnotes.mdp`, never typed in; the check cell is
+``tasks.bellman_backup.check(bellman_backup)``):
+
+* ``v2_33`` (predict, then run) -- ``V_2(3, 3)`` of the 4x3 world, gamma 1:
+  ``0.8 (-0.04 + 1) + 0.1 (-0.04 - 0.04) + 0.1 (-0.04 - 0.04) = 0.752``.
 
 * ``bellman_backup(transitions, V, gamma)`` -- one backup of value iteration for one state,
   ``V_{k+1}(s) = max_a sum_s' p(s'|s,a) [r(s,a,s') + gamma V_k(s')]``; cases from the BookGrid
@@ -25,7 +29,7 @@ from collections.abc import Hashable, Mapping
 import numpy as np
 
 from rlnotes.envs import AIMA_4X3_POLICY, aima_4x3, book_grid, swamp
-from rlnotes.exercises import Exercise
+from rlnotes.exercises import Exercise, Prediction
 from rlnotes.mdp import (
     TabularMDP,
     greedy_policy,
@@ -43,6 +47,7 @@ __all__ = [
     "greedy_policy_from_q",
     "model_dict",
     "q_table",
+    "v2_33",
     "value_dict",
 ]
 
@@ -85,19 +90,19 @@ def q_table(mdp: TabularMDP, Q: np.ndarray, display: bool = True) -> dict:
 
 
 # ----------------------------------------------------------------------------- references
-def bellman_backup(transitions: Mapping, V: Mapping, gamma: float) -> float:
+def _bellman_backup(transitions: Mapping, V: Mapping, gamma: float) -> float:
     """``max_a sum_{(p, s', r) in transitions[a]} p (r + gamma V(s'))`` (one state's backup)."""
     return max(sum(p * (r + gamma * V[s2]) for p, s2, r in out) for out in transitions.values())
 
 
-def greedy_policy_from_q(Q: Mapping, minimize: bool = False) -> dict:
+def _greedy_policy_from_q(Q: Mapping, minimize: bool = False) -> dict:
     """``{s: argmax_a Q(s, a)}`` (``argmin`` if ``minimize``), states without actions left out;
     of tied actions the first in ``Q[s]``."""
     pick = min if minimize else max
     return {s: pick(q, key=q.get) for s, q in Q.items() if q}
 
 
-def evaluation_sweep(model: Mapping, policy: Mapping, V: Mapping, gamma: float) -> dict:
+def _evaluation_sweep(model: Mapping, policy: Mapping, V: Mapping, gamma: float) -> dict:
     """``{s: sum_{(p, s', r) in model[s][pi(s)]} p (r + gamma V(s'))}``, 0 for terminal ``s``;
     every right-hand side uses the old ``V``."""
     return {
@@ -159,25 +164,28 @@ def _sweep_cases() -> list:
     return cases
 
 
-BELLMAN_BACKUP = Exercise(
+bellman_backup = Exercise(
     "bellman_backup",
     _backup_cases(),
+    reference=_bellman_backup,
     hint=(
         "V_{k+1}(s) = max over actions a of [sum over (p, s_next, r) in transitions[a] of "
         "p * (r + gamma * V[s_next])]: the sum inside, the max outside"
     ),
 )
-GREEDY_POLICY_FROM_Q = Exercise(
+greedy_policy_from_q = Exercise(
     "greedy_policy_from_q",
     _greedy_cases(),
+    reference=_greedy_policy_from_q,
     hint=(
         "for each state s with a non-empty Q[s], take the action with the largest Q[s][a] "
         "(smallest with minimize=True): max(Q[s], key=Q[s].get); leave out states with no actions"
     ),
 )
-EVALUATION_SWEEP = Exercise(
+evaluation_sweep = Exercise(
     "evaluation_sweep",
     _sweep_cases(),
+    reference=_evaluation_sweep,
     hint=(
         "new[s] = sum over (p, s_next, r) in model[s][policy[s]] of p * (r + gamma * V[s_next]), "
         "and 0 where model[s] is empty (terminal); read the OLD V on the right-hand side: build "
@@ -186,7 +194,24 @@ EVALUATION_SWEEP = Exercise(
 )
 
 EXERCISES = {
-    "bellman_backup": BELLMAN_BACKUP,
-    "greedy_policy_from_q": GREEDY_POLICY_FROM_Q,
-    "evaluation_sweep": EVALUATION_SWEEP,
+    "bellman_backup": bellman_backup,
+    "greedy_policy_from_q": greedy_policy_from_q,
+    "evaluation_sweep": evaluation_sweep,
 }
+
+
+def _v2_33() -> float:
+    return float(value_iteration(aima_4x3().mdp, 1.0).history[2][aima_4x3().mdp.index((3, 3))])
+
+
+v2_33 = Prediction(
+    "v2_33",
+    _v2_33,
+    tol=0.005,
+    explain=(
+        "V_1 is -0.04 in every non-exit cell and +1 / -1 in the exits. From (3, 3) east reaches "
+        "the +1 exit with 0.8: 0.8 (-0.04 + 1); it bumps into the top edge and stays with 0.1, "
+        "or slips south to (3, 2) with 0.1, each worth -0.04 + V_1 = -0.08. "
+        "V_2(3, 3) = 0.768 - 0.008 - 0.008 = 0.752."
+    ),
+)

@@ -7,6 +7,10 @@ Expected age").
 * :data:`expected_age_two_ways`: ``P_hat(a) = num(a) / N``, then ``sum_a P_hat(a) a`` (model
   based) and ``(1/N) sum_i a_i`` (model free).
 
+* :data:`learned_v_b` (predict, then run): ``V(B)`` of the model learned from the slides' four
+  episodes, solved with gamma = 1: ``-1 + 0.75 (-1 + 10) + 0.25 (-1 - 10) = 3``.
+
+Check cells (``from rlnotes.tasks import model_based as tasks``): ``tasks.t_hat.check(t_hat)``.
 The expected answers come from :mod:`rlnotes.model_based` (``estimate_model``,
 ``expected_age``).
 """
@@ -16,12 +20,13 @@ from __future__ import annotations
 from collections.abc import Hashable, Mapping, Sequence
 
 from rlnotes.envs import CROSS_POLICY, cross_grid
-from rlnotes.exercises import Exercise
+from rlnotes.exercises import Exercise, Prediction
 from rlnotes.experience import Transition, parse_episodes, rollouts
 from rlnotes.mc import DECK_AE
+from rlnotes.mdp import value_iteration
 from rlnotes.model_based import estimate_model, expected_age, sample_ages
 
-__all__ = ["EXERCISES", "expected_age_two_ways", "r_hat", "t_hat"]
+__all__ = ["EXERCISES", "expected_age_two_ways", "learned_v_b", "r_hat", "t_hat"]
 
 _SLIDE_POLICY = dict(CROSS_POLICY)
 
@@ -113,3 +118,20 @@ EXERCISES = {
     "r_hat": r_hat,
     "expected_age_two_ways": expected_age_two_ways,
 }
+
+
+def _learned_v_b() -> float:
+    return float(value_iteration(estimate_model(DECK_AE).mdp, 1.0).table()["B"])
+
+
+learned_v_b = Prediction(
+    "learned_v_b",
+    _learned_v_b,
+    tol=0.05,
+    explain=(
+        "The learned model knows one action per state. V(D) = +10, V(A) = -10, "
+        "V(C) = 0.75 (-1 + 10) + 0.25 (-1 - 10) = 4, and B goes east to C for sure: "
+        "V(B) = -1 + V(C) = 3. Both of B's own returns were +8, but the model uses what all four "
+        "episodes taught about C."
+    ),
+)
