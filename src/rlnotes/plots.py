@@ -175,15 +175,30 @@ def _encode_png(rgba: np.ndarray, level: int) -> bytes:
     )
 
 
-def show(obj: Figure | Axes | Drawn) -> Any:
+def show(obj: Figure | Axes | Drawn, alt: str | None = None) -> Any:
     """An ``IPython.display.Image`` of a figure (or of the figure of an Axes or a view).
 
-    Use it as the last line of a cell to show a figure made without pyplot.
+    Use it as the last line of a cell to show a figure made without pyplot. ``alt`` says what
+    it shows (stored as the output's ``metadata["image/png"]["alt"]``, the static site's alt
+    text); by default :func:`describe` of the figure.
     """
     from IPython.display import Image as IPyImage
 
     fig = obj.figure if not isinstance(obj, Figure) else obj
-    return IPyImage(data=to_png(fig), format="png")
+    return IPyImage(data=to_png(fig), format="png", alt=describe(fig) if alt is None else alt)
+
+
+def describe(fig: Figure) -> str:
+    """A one-line description of ``fig`` from its texts: the suptitle, then per Axes its title
+    and axis labels, e.g. ``"Figure: Fig. 2.2; average reward (x: steps, y: reward)"``."""
+    parts = [fig.get_suptitle()] if fig.get_suptitle() else []
+    for ax in fig.axes:
+        title = " ".join(t for t in (ax.get_title(loc) for loc in ("left", "center", "right")) if t)
+        labels = [f"{n}: {t}" for n, t in (("x", ax.get_xlabel()), ("y", ax.get_ylabel())) if t]
+        text = " ".join([title, f"({', '.join(labels)})" if labels else ""]).strip()
+        if text:
+            parts.append(text)
+    return "Figure: " + "; ".join(parts) if parts else "Figure"
 
 
 def _axes(ax: Axes | None, figsize: tuple[float, float] = (7, 5)) -> tuple[Axes, bool]:
