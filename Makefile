@@ -1,18 +1,19 @@
 # Two commands a newcomer needs (README "Quick start"):
 #   make lab    install into .venv and open JupyterLab on notebooks/
 #   make test   install into .venv and run the whole test suite
+# For a course: make student (build/student/), make site (build/site/), make headers.
 PYTHON ?= python3
 VENV   ?= .venv
 BIN    := $(VENV)/bin
 PORT   ?= 8888
 STAMP  := $(VENV)/.installed
 
-.PHONY: lab test install lint format bench bench-widgets doctor clean
+.PHONY: lab test install lint format bench bench-widgets doctor clean student site headers
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e '.[test]'
+	$(BIN)/python -m pip install --quiet -e '.[test,handout]'
 	touch $(STAMP)
 
 install: $(STAMP)
@@ -21,12 +22,12 @@ lab: $(STAMP)
 	$(BIN)/python -m rlnotes lab --port $(PORT)
 
 lint: $(STAMP)
-	$(BIN)/ruff check src tests benchmarks $(wildcard notebooks/*.ipynb)
-	$(BIN)/ruff format --check src tests benchmarks
+	$(BIN)/ruff check src tests benchmarks tools $(wildcard notebooks/*.ipynb)
+	$(BIN)/ruff format --check src tests benchmarks tools
 
 format: $(STAMP)
-	$(BIN)/ruff format src tests benchmarks
-	$(BIN)/ruff check --fix src tests benchmarks
+	$(BIN)/ruff format src tests benchmarks tools
+	$(BIN)/ruff check --fix src tests benchmarks tools
 
 test: lint
 	$(BIN)/python -m pytest
@@ -36,6 +37,16 @@ bench: $(STAMP)
 
 bench-widgets: $(STAMP)
 	$(BIN)/python benchmarks/widgets.py
+
+# Course handouts (README "For a course"); both write under build/ (ignored by git).
+student: $(STAMP)
+	$(BIN)/python -m tools.handout student
+
+site: $(STAMP)
+	$(BIN)/python -m tools.handout site
+
+headers: $(STAMP)
+	$(BIN)/python -m tools.notebook_header
 
 doctor: $(STAMP)
 	$(BIN)/python -m rlnotes doctor

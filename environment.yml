@@ -1,5 +1,5 @@
 # conda env create -f environment.yml && conda activate rlnotes
-# Also what repo2docker (JupyterHub / BinderHub) builds its image from.
+# (repo2docker, i.e. Binder and JupyterHub, builds from binder/ instead.)
 # Keep in step with pyproject.toml: tests/test_environment_sync.py checks it.
 name: rlnotes
 channels:
@@ -22,8 +22,11 @@ dependencies:
   - nbformat>=5.10
   - ipykernel>=6.29
   - ruff>=0.6
+  # handout (make student, make site)
+  - nbconvert>=7.16
   - pip:
       # published on PyPI; installed by pip so the names need no conda-forge twin
       - jupyterlab-slideshow>=0.3.4
       - playwright>=1.50
+      - django-static-mathjax>=3.2.2
       - -e .

@@ -1,0 +1,188 @@
+"""make student and make site (tools/handout.py).
+
+The fixture notebook (tests/fixtures/handout_fixture.ipynb) has one cell of every kind the
+handouts treat differently: a stub with a stored output, a solution, an answer, a live demo
+with an ``image/png`` beside its widget view (with alt text), one without, a plain figure
+without alt text, and a ``launch`` cell. The tests marked ``handout`` build the student edition
+of the real notebooks once per session and run every student notebook in a fresh kernel.
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import nbformat
+import pytest
+from nbclient import NotebookClient
+
+from tools import handout
+
+ROOT = Path(__file__).resolve().parents[1]
+FIXTURE = ROOT / "tests" / "fixtures" / "handout_fixture.ipynb"
+NOT_ATTEMPTED = "not attempted yet"
+LECTURES = handout.lecture_notebooks()
+
+
+def ids(nb) -> list[str]:
+    return [cell.id for cell in nb.cells]
+
+
+def text_of(outputs) -> str:
+    return "".join(o.get("text", "") for o in outputs if o.output_type == "stream")
+
+
+# --- student edition, on the fixture ------------------------------------------------------
+
+
+def test_student_edition_leaves_out_solutions_and_answers_only():
+    original = nbformat.read(FIXTURE, as_version=4)
+    student = handout.student_notebook(FIXTURE)
+    assert ids(student) == [i for i in ids(original) if i not in ("solution", "answer")]
+    assert "double_solution" not in nbformat.writes(student)
+
+
+def test_student_edition_clears_the_stub_outputs_and_keeps_the_rest():
+    original = {c.id: c for c in nbformat.read(FIXTURE, as_version=4).cells}
+    student = {c.id: c for c in handout.student_notebook(FIXTURE).cells}
+    assert student["stub"].outputs == [] and student["stub"].execution_count is None
+    assert student["stub"].source == original["stub"].source
+    for cell_id in ("check", "live-with-image", "live-without-image", "plain-figure"):
+        assert student[cell_id] == original[cell_id], cell_id
+
+
+def test_a_stub_is_tagged_or_holds_the_marker():
+    tagged = nbformat.v4.new_code_cell("def f():\n    pass", metadata={"tags": ["exercise"]})
+    marked = nbformat.v4.new_code_cell("def f():\n    raise NotImplementedError  # your code here")
+    plain = nbformat.v4.new_code_cell("raise NotImplementedError")
+    text = nbformat.v4.new_markdown_cell("# your code here")
+    assert [handout.is_exercise_stub(c) for c in (tagged, marked, plain, text)] == [
+        True,
+        True,
+        False,
+        False,
+    ]
+
+
+def test_build_student_writes_one_file_per_notebook(tmp_path):
+    written = handout.build_student(tmp_path / "student", [FIXTURE])
+    assert [p.name for p in written] == [FIXTURE.name]
+    assert ids(nbformat.read(written[0], as_version=4)) == ids(handout.student_notebook(FIXTURE))
+
+
+# --- site page, on the fixture ------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def fixture_page() -> str:
+    links = {"Binder": "https://example.invalid/binder"}
+    return handout.notebook_page(handout.student_notebook(FIXTURE), "fixture", links)
+
+
+def images(page: str) -> list[dict[str, str]]:
+    tags = re.findall(r"<img\b[^>]*>", page)
+    return [dict(re.findall(r'(\w+)="([^"]*)"', tag)) for tag in tags]
+
+
+def test_site_page_shows_the_image_stored_beside_a_widget(fixture_page):
+    imgs = images(fixture_page)
+    assert len(imgs) == 2  # the live demo's image and the plain figure; no widget
+    assert all(img["src"].startswith("data:image/png;base64,") for img in imgs)
+    assert "No description" not in fixture_page  # nbconvert's text for an image without alt
+    assert imgs[0]["alt"] == "A red square: the fixture's live figure at k = 0"
+    assert "widget-view" not in fixture_page and "widget-state" not in fixture_page
+    assert "LiveFigure(k=0)" not in fixture_page
+
+
+def test_site_page_gives_a_figure_without_alt_its_section(fixture_page):
+    assert images(fixture_page)[1]["alt"] == "Figure: Section B: a figure without alt text"
+
+
+def test_site_page_says_a_live_figure_without_image_needs_a_kernel(fixture_page):
+    assert fixture_page.count('class="rlnotes-live-note"') == 1
+    assert "LiveFigure(k=1)" not in fixture_page
+
+
+def test_site_page_is_the_student_edition_without_launch_cells(fixture_page):
+    for gone in ("double_solution", "forty-two", "launch cell", "a hint printed by the stub"):
+        assert gone not in fixture_page, gone
+    assert "not attempted yet" in fixture_page
+    assert 'href="https://example.invalid/binder"' in fixture_page
+
+
+def external_fetches(page: str) -> list[str]:
+    """URLs the page would load by itself (scripts, styles, images, CSS imports)."""
+    found = re.findall(r"<(?:script|img|iframe|source)\b[^>]*\bsrc=\"(https?:[^\"]*)", page)
+    found += re.findall(r"<link\b[^>]*\bhref=\"(https?:[^\"]*)", page)
+    found += re.findall(r"(?:@import|url\()\s*[\"']?(https?:[^\"')]*)", page)
+    return found
+
+
+def test_site_page_fetches_nothing_from_outside(fixture_page):
+    assert external_fetches(fixture_page) == []
+    assert f'<script src="{handout.MATHJAX_URL}"></script>' in fixture_page
+    assert "$V(s) = \\max_a Q(s, a)$" in fixture_page  # left for MathJax to typeset
+
+
+def test_external_fetches_finds_what_nbconvert_loads_by_default():
+    page = '<script src="https://cdn.example/require.js"></script><img src="http://x/a.png">'
+    assert external_fetches(page) == ["https://cdn.example/require.js", "http://x/a.png"]
+
+
+# --- the course table ---------------------------------------------------------------------
+
+
+def test_course_table_lists_every_notebook_once():
+    rows = handout.course_table()
+    assert [nb for nb, _ in rows] == [p.name for p in LECTURES]
+    assert dict(rows)["01_bandits.ipynb"].startswith("(multi-armed) bandits")
+
+
+def test_course_table_needs_the_section(tmp_path):
+    readme = tmp_path / "README.md"
+    readme.write_text("# x\n\nno table here\n")
+    with pytest.raises(ValueError, match="The notebooks"):
+        handout.course_table(readme)
+
+
+# --- the real notebooks (slow: built once, every student notebook run) ---------------------
+
+
+@pytest.fixture(scope="session")
+def student_edition(tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("student")
+    handout.build_student(out)
+    return out
+
+
+@pytest.mark.handout
+@pytest.mark.parametrize("name", [p.name for p in LECTURES])
+def test_student_notebook_runs_top_to_bottom(student_edition, name):
+    path = student_edition / name
+    nb = nbformat.read(path, as_version=4)
+    assert not [
+        c.id for c in nb.cells if handout.STUDENT_REMOVED_TAGS & set(c.metadata.get("tags", []))
+    ]
+    NotebookClient(
+        nb, timeout=300, kernel_name="python3", resources={"metadata": {"path": str(path.parent)}}
+    ).execute()
+    errors = [o for c in nb.cells for o in c.get("outputs", []) if o.output_type == "error"]
+    assert not errors, f"{name}: {errors[0].ename}: {errors[0].evalue}"
+    # every stub is followed, before the next stub, by a check that says "not attempted yet"
+    stubs = [i for i, c in enumerate(nb.cells) if handout.is_exercise_stub(c)]
+    for here, nxt in zip(stubs, [*stubs[1:], len(nb.cells)]):
+        said = [text_of(c.get("outputs", [])) for c in nb.cells[here:nxt]]
+        assert any(NOT_ATTEMPTED in s for s in said), f"{name}: stub at cell {here} not checked"
+
+
+@pytest.mark.handout
+def test_make_site_writes_a_small_self_contained_site(tmp_path):
+    written = handout.build_site(tmp_path / "site")
+    index = (tmp_path / "site" / "index.html").read_text()
+    assert [p.name for p in written] == ["index.html", *(f"{p.stem}.html" for p in LECTURES)]
+    assert re.findall(r'href="([^"]+\.html)"', index) == [p.name for p in written[1:]]
+    for page in written:
+        assert external_fetches(page.read_text()) == [], page.name
+    assert (tmp_path / "site" / handout.MATHJAX_URL).is_file()
+    size = handout.folder_size(tmp_path / "site")
+    assert size < 20e6, f"the site is {size / 1e6:.1f} MB"

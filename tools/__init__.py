@@ -1,0 +1,1 @@
+"""Course tooling run from the Makefile (``python -m tools.handout``): not part of rlnotes."""
