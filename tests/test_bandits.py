@@ -397,3 +397,13 @@ def test_epsilon_greedy_player_frequencies():
     play = play_epsilon_greedy(Doors([1.0, 0, 0, 0, 0], 0.0), 20000, 0.3, rng=9)
     assert np.mean(play.choices[100:] == 0) == pytest.approx(0.76, abs=5 * 0.003)
     assert play.rewards.shape == (20000,) and play.estimates.shape == (20000, 5)
+
+
+def test_play_epsilon_greedy_uses_a_constant_alpha():
+    """One door paying exactly 1 (std 0), Q0 = 0, epsilon 0. With alpha = 0.5 the estimates
+    after each play are 0.5, 0.75, 0.875 (Q <- Q + 0.5 (1 - Q)); with the sample average
+    (alpha=None) 1, 1, 1 (S&B eqs. 2.3 and 2.5)."""
+    play = play_epsilon_greedy(Doors([1.0], 0.0), 3, 0.0, rng=0, alpha=0.5)
+    assert play.estimates[:, 0].tolist() == [0.5, 0.75, 0.875]
+    play = play_epsilon_greedy(Doors([1.0], 0.0), 3, 0.0, rng=0)
+    assert play.estimates[:, 0].tolist() == [1.0, 1.0, 1.0]

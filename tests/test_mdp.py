@@ -230,3 +230,14 @@ def test_start_distribution_is_checked_and_copied():
     built = TabularMDP(m.states, m.actions, m.P, m.R, m.terminal, start)
     start[0] = 0.5  # the caller's array stays writable and the model keeps its own copy
     assert built.start[0] == 1.0
+
+
+def test_finite_horizon_value_iteration_discounts():
+    """Finite horizon with gamma < 1, by hand on two_state_chain (s0 --go(-1)--> s1
+    --go(+10)--> end; stay pays 0): one step to go V_1 = (max(-1, 0), 10) = (0, 10); two steps
+    V_2(s0) = max(-1 + gamma * 10, 0 + gamma * 0) = 4 at gamma = 0.5 and 9 at gamma = 1 (a
+    planner ignoring gamma would give 9 both times)."""
+    half = finite_horizon_value_iteration(two_state_chain(), 2, gamma=0.5)
+    one = finite_horizon_value_iteration(two_state_chain(), 2, gamma=1.0)
+    assert half.table()["s0"] == 4.0 and one.table()["s0"] == 9.0
+    assert half.table()["s1"] == one.table()["s1"] == 10.0
