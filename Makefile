@@ -8,7 +8,7 @@ BIN    := $(VENV)/bin
 PORT   ?= 8888
 STAMP  := $(VENV)/.installed
 
-.PHONY: lab test install lint format bench bench-widgets doctor clean student site headers
+.PHONY: lab test install lint format bench bench-widgets doctor clean student site headers notebooks
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -47,6 +47,10 @@ site: $(STAMP)
 
 headers: $(STAMP)
 	$(BIN)/python -m tools.notebook_header
+
+# Re-execute the notebooks in place (fresh kernel, top to bottom) after changing one.
+notebooks: $(STAMP)
+	$(BIN)/python -m tools.execute_notebooks $(NB)
 
 doctor: $(STAMP)
 	$(BIN)/python -m rlnotes doctor
