@@ -34,7 +34,7 @@ import nbformat
 import numpy as np
 
 from rlnotes.browser import BROWSER_SETTINGS, LabPage, launch_chromium
-from rlnotes.labserver import LabServer
+from rlnotes.cli.labserver import LabServer
 
 REPO = Path(__file__).resolve().parents[1]
 FIXTURE_DIR = REPO / "tests" / "browser" / "fixtures"

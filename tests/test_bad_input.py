@@ -382,7 +382,7 @@ def test_streams_from_a_seed_a_generator_or_a_list():
 
 @pytest.mark.parametrize("port", ["70000", "-1", "0", "abc", "1e3"])
 def test_lab_port_out_of_range_is_one_line_and_exit_status_2(port, capsys):
-    from rlnotes.__main__ import main
+    from rlnotes.cli.main import main
 
     with pytest.raises(SystemExit) as info:
         main(["lab", f"--port={port}"])

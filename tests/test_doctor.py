@@ -1,4 +1,4 @@
-"""``rlnotes.doctor``: each check on a simulated broken installation, and on this one.
+"""``rlnotes.cli.doctor``: each check on a simulated broken installation, and on this one.
 
 The broken cases pass fake versions, folders and kernel runs into the checks, so nothing in
 the environment is touched. The minimum versions must equal the lower bounds of
@@ -15,9 +15,9 @@ from pathlib import Path
 import pytest
 from packaging.requirements import Requirement
 
-from rlnotes import doctor
-from rlnotes.__main__ import main as cli_main
-from rlnotes.doctor import CheckResult
+from rlnotes.cli import doctor
+from rlnotes.cli.doctor import CheckResult
+from rlnotes.cli.main import main as cli_main
 
 PYPROJECT = Path(__file__).resolve().parents[1] / "pyproject.toml"
 EXT = doctor.WIDGETS_EXTENSION

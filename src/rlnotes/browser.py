@@ -1,7 +1,7 @@
 """Drive a JupyterLab page in headless Chromium: for the browser tests and the widget benchmark.
 
 Nothing here imports Playwright (a test dependency): callers pass a Playwright object or page.
-The server side is :mod:`rlnotes.labserver`.
+The server side is :mod:`rlnotes.cli.labserver`.
 """
 
 from __future__ import annotations
@@ -13,7 +13,7 @@ import re
 import time
 from typing import Any
 
-from .labserver import LabServer
+from .cli.labserver import LabServer
 
 CHROMIUM = os.environ.get("RLNOTES_CHROMIUM", "/usr/bin/chromium")  # where apt puts it
 #: Without these the closed network makes headless Chromium misbehave (shared recipe).

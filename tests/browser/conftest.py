@@ -1,4 +1,4 @@
-"""Browser suite: a real JupyterLab (rlnotes.labserver.LabServer) in headless Chromium.
+"""Browser suite: a real JupyterLab (rlnotes.cli.labserver.LabServer) in headless Chromium.
 
 One server (on the repo root, so ``notebooks/`` and ``tests/browser/fixtures/`` are reachable)
 and one Chromium (fresh profile) per session; a fresh page per test, its kernels shut down after.
@@ -16,7 +16,7 @@ from pathlib import Path
 import pytest
 
 from rlnotes.browser import BROWSER_SETTINGS, CHROMIUM, LabPage, launch_chromium
-from rlnotes.labserver import LabServer
+from rlnotes.cli.labserver import LabServer
 
 REPO = Path(__file__).resolve().parents[2]
 ARTIFACTS = REPO / "artifacts" / "browser"

@@ -28,7 +28,7 @@ import urllib.request
 
 import pytest
 
-from rlnotes.labserver import LabServer, LabServerError
+from rlnotes.cli.labserver import LabServer, LabServerError
 from tests.browser.presenting import check_presenting
 
 pytestmark = pytest.mark.browser
