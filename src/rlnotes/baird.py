@@ -27,6 +27,7 @@ __all__ = [
     "TriadCell",
     "baird",
     "baird_features",
+    "baird_result",
     "check_choice",
     "check_threshold",
     "deadly_triad",
@@ -202,14 +203,23 @@ def baird(
                 diverged_at = k
                 break
     W = np.array(W)
+    return baird_result(method, features, bootstrap, W, X, M, diverged_at, alpha, gamma, threshold)
+
+
+def baird_result(
+    method, features, bootstrap, W, X, M, diverged_at, alpha, gamma, threshold
+) -> BairdResult:
+    """The weights ``W`` of a run as a :class:`BairdResult` (norms, spectral radius, message)."""
     norms = np.linalg.norm(W, axis=1)
-    if diverged_at is not None:
+    threshold_hit = diverged_at is not None
+    if threshold_hit:
         msg = f"diverged at iteration {diverged_at}: ||w|| = {norms[-1]:.3g} > {threshold:g}"
     else:
         msg = (
-            f"{steps} steps: ||w|| from {norms[0]:.3g} to {norms[-1]:.3g} "
+            f"{len(W) - 1} steps: ||w|| from {norms[0]:.3g} to {norms[-1]:.3g} "
             f"(max {norms.max():.3g}); max|v - v_pi| = {np.max(np.abs(X @ W[-1])):.3g}"
         )
+    radius = float(np.max(np.abs(np.linalg.eigvals(M))))
     return BairdResult(
         method,
         features,
@@ -217,8 +227,8 @@ def baird(
         W,
         W @ X.T,
         norms,
-        float(np.max(np.abs(np.linalg.eigvals(M)))),
-        diverged_at is not None,
+        radius,
+        threshold_hit,
         diverged_at,
         len(W) - 1,
         alpha,

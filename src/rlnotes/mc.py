@@ -21,6 +21,7 @@ import numpy as np
 
 from ._validate import check_alpha, check_bool, check_gamma, check_real
 from .experience import END_STATE, Episode, Transition, as_episodes
+from .qtable import initial_values
 
 __all__ = [
     "DECK_AE",
@@ -61,20 +62,13 @@ class MCResult:
     history: list[dict] = field(repr=False, default_factory=list)
 
 
-@dataclass
-class MCQResult:
-    """Result of :func:`mc_evaluate_q`: as :class:`MCResult` with ``Q`` ``{(s, a): value}`` and
-    ``N``, ``returns`` keyed by ``(s, a)``."""
+class MCQResult(MCResult):
+    """Result of :func:`mc_evaluate_q`: as :class:`MCResult`, keyed by ``(s, a)``; ``Q`` is
+    ``V`` under its own name (``{(s, a): value}``)."""
 
-    Q: dict
-    N: dict
-    returns: dict
-    gamma: float
-    first_visit: bool
-    alpha: float | None
-    n_episodes: int
-    n_truncated: int
-    history: list[dict] = field(repr=False, default_factory=list)
+    @property
+    def Q(self) -> dict:
+        return self.V
 
 
 def episode_returns(episode: Sequence[Transition], gamma: float) -> list[float]:
@@ -86,14 +80,6 @@ def episode_returns(episode: Sequence[Transition], gamma: float) -> list[float]:
         G = t.r + gamma * G
         out.append(G)
     return out[::-1]
-
-
-def _initial(V0: Mapping | float | None) -> tuple[dict, float]:
-    if V0 is None:
-        return {}, 0.0
-    if isinstance(V0, Mapping):
-        return {k: check_real(f"V0[{k!r}]", v) for k, v in V0.items()}, 0.0
-    return {}, check_real("V0", V0)
 
 
 def _checked_episodes(episodes, terminal) -> list[Episode]:
@@ -123,7 +109,7 @@ def mc_evaluate(
     episodes, one episode, or the slides' text. ``gamma`` in [0, 1], ``alpha`` in (0, 1].
     """
     gamma, alpha, first_visit, eps = _mc_inputs(episodes, gamma, first_visit, alpha, terminal)
-    V, default = _initial(V0)
+    V, default = initial_values(V0)
     returns, history = {}, []
     for episode in eps:
         first = {}  # the time of the first visit of each state in this episode

@@ -8,6 +8,7 @@ actions" mean the same thing everywhere.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from numbers import Real
 from typing import Any
 
@@ -15,7 +16,15 @@ import numpy as np
 
 from ._validate import check_real
 
-__all__ = ["greedy_actions", "greedy_mask", "initial_q", "max_q", "policy_of", "values_of"]
+__all__ = [
+    "greedy_actions",
+    "greedy_mask",
+    "initial_q",
+    "initial_values",
+    "max_q",
+    "policy_of",
+    "values_of",
+]
 
 
 def max_q(Q: np.ndarray, available: np.ndarray | None = None) -> np.ndarray:
@@ -73,3 +82,13 @@ def initial_q(Q0: Any, available: np.ndarray) -> np.ndarray:
     if not np.all(np.isfinite(q[available])):
         raise ValueError("Q0 must be finite on the available actions")
     return np.where(available, q, -np.inf)
+
+
+def initial_values(V0: Any, name: str = "V0") -> tuple[dict, float]:
+    """``(values, default)`` of the evaluation learners' ``V0``: a dict of starting values (every
+    other state starts at 0), one number for every state, or None (all 0)."""
+    if V0 is None:
+        return {}, 0.0
+    if isinstance(V0, Mapping):
+        return {k: check_real(f"{name}[{k!r}]", v) for k, v in V0.items()}, 0.0
+    return {}, check_real(name, V0)

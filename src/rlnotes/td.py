@@ -30,6 +30,7 @@ from ._validate import (
     check_values,
 )
 from .experience import END_STATE, as_episodes, terminal_labels
+from .qtable import initial_values
 
 __all__ = [
     "TDStep",
@@ -107,14 +108,6 @@ class TDResult:
         )
 
 
-def _init_values(V0: Mapping | float | None) -> tuple[dict, float]:
-    if V0 is None:
-        return {}, 0.0
-    if isinstance(V0, Mapping):
-        return {k: check_real(f"V0[{k!r}]", v) for k, v in V0.items()}, 0.0
-    return {}, check_real("V0", V0)
-
-
 def td0_evaluate(
     experience,
     alpha: float,
@@ -161,7 +154,7 @@ def _td_inputs(experience, V0, terminal_states) -> tuple[list, dict, set]:
     eps = as_episodes(experience, terminal_states)
     if not any(eps):
         raise ValueError("experience must contain at least one transition, got none")
-    init, default = _init_values(V0)
+    init, default = initial_values(V0)
     term = set(terminal_labels(terminal_states, "terminal_states"))
     term |= {t.s_next for ep in eps for t in ep if t.done}
     for ep in eps:

@@ -20,6 +20,7 @@ from ..baird import (
     _baird_update_matrix,
     baird,
     baird_features,
+    baird_result,
     check_choice,
     check_threshold,
 )
@@ -123,26 +124,4 @@ def baird_fast(
             done = np.searchsorted(solid_steps, np.arange(last + 1), side="right")
             W[: last + 1] = Ws[done]
         W = W[: (diverged_at if diverged_at is not None else steps) + 1]
-    norms = np.linalg.norm(W, axis=1)
-    if diverged_at is not None:
-        msg = f"diverged at iteration {diverged_at}: ||w|| = {norms[-1]:.3g} > {threshold:g}"
-    else:
-        msg = (
-            f"{steps} steps: ||w|| from {norms[0]:.3g} to {norms[-1]:.3g} "
-            f"(max {norms.max():.3g}); max|v - v_pi| = {np.max(np.abs(X @ W[-1])):.3g}"
-        )
-    return BairdResult(
-        method,
-        "baird",
-        True,
-        W,
-        W @ X.T,
-        norms,
-        float(np.max(np.abs(np.linalg.eigvals(M)))),
-        diverged_at is not None,
-        diverged_at,
-        len(W) - 1,
-        alpha,
-        gamma,
-        msg,
-    )
+    return baird_result(method, "baird", True, W, X, M, diverged_at, alpha, gamma, threshold)
