@@ -18,6 +18,7 @@ toy-text worlds sample differently, so many runs on them follow the model of the
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 from typing import Any
 
@@ -99,23 +100,51 @@ class Model:
         self.start_cdf = (c / c[-1])[self.start_states]
         self.terminal = mdp.terminal.copy()
 
+        self.A, self.K = mdp.n_actions, self.succ.shape[2]
+        self.succ_f, self.rew_f = self.succ.reshape(-1, self.K), self.rew.reshape(-1, self.K)
+        self.cdf_f = self.cdf.reshape(-1, self.K)
+
     def step(self, s: np.ndarray, a: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        j = (self.cdf[s, a] <= u[:, None]).sum(axis=1)
-        return self.succ[s, a, j], self.rew[s, a, j]
+        sa = s * self.A + a
+        if self.K == 1:  # a deterministic world: the uniform is drawn, but not needed
+            return self.succ_f[sa, 0], self.rew_f[sa, 0]
+        j = (self.cdf_f[sa] <= u[:, None]).sum(axis=1)
+        return self.succ_f[sa, j], self.rew_f[sa, j]
 
     def start(self, u: np.ndarray) -> np.ndarray:
+        if self.start_states.size == 1:
+            return np.full(u.shape, self.start_states[0])
         return self.start_states[(self.start_cdf[None, :] <= u[:, None]).sum(axis=1)]
 
 
 def pick(values: np.ndarray, eps: float | np.ndarray, u: np.ndarray) -> np.ndarray:
     """Epsilon-greedy on rows ``values`` (``-inf`` = unavailable) from uniforms ``u`` ``(n, 2)``:
     :func:`rlnotes.exploration.epsilon_greedy` row by row."""
-    legal = values > -np.inf
-    pool = (values == values.max(axis=1, keepdims=True)) & legal
-    if not (isinstance(eps, float) and eps == 0.0):
-        pool = np.where((u[:, 0] < eps)[:, None], legal, pool)
+    pool = values == values.max(axis=1, keepdims=True)  # the greedy actions (never -inf)
+    explore = np.flatnonzero(u[:, 0] < eps)
+    if explore.size:
+        pool[explore] = values[explore] > -np.inf  # explore: every available action
+    A = pool.shape[1]
+    if A <= 10:  # the pool as a bit code: its size and its j-th member from a table
+        bits, count, nth = _subsets(A)
+        code = pool @ bits
+        return nth[code, (u[:, 1] * count[code]).astype(np.intp)]
     j = (u[:, 1] * pool.sum(axis=1)).astype(np.intp)
     return (np.cumsum(pool, axis=1) > j[:, None]).argmax(axis=1)
+
+
+@functools.cache
+def _subsets(A: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The bit of each of ``A`` actions, and for every subset code its size and its members in
+    ascending order."""
+    codes = np.arange(2**A)
+    members = (codes[:, None] >> np.arange(A)) & 1
+    count = members.sum(axis=1)
+    nth = np.zeros((2**A, A), np.intp)
+    for c in codes:
+        idx = np.flatnonzero(members[c])
+        nth[c, : idx.size] = idx
+    return (1 << np.arange(A)).astype(np.intp), count, nth
 
 
 class Runs:
@@ -256,7 +285,8 @@ class _Batch:
         if b.every is not None:
             self.snaps = np.empty((E // b.every + 1, *self.Q.shape))
             self.snaps[0] = self.Q
-        self.rid = np.arange(R)
+        self.rid, self.every = np.arange(R), np.arange(R)
+        self.ends: list[tuple] = []  # (runs, episodes, returns, lengths, truncated) to fold
         self.ep, self.t, self.ret = np.zeros(R, np.intp), np.zeros(R, np.intp), np.zeros(R)
         self.s = m.start(b.env.take(self.rid, 1)[:, 0])
         e = b.eps
@@ -266,10 +296,10 @@ class _Batch:
         ac = b.alpha_const
         self.alpha_c = float(ac[0]) if ac is not None and np.all(ac == ac[0]) else None
 
-    def choose(self, idx: np.ndarray, s: np.ndarray) -> np.ndarray:
+    def choose(self, idx: np.ndarray, s: np.ndarray, rows: np.ndarray | None = None) -> np.ndarray:
         """Epsilon-greedy actions for the positions ``idx`` in states ``s``."""
         b, rid = self.b, self.rid[idx]
-        rows = rid * self.S + s
+        rows = rid * self.S + s if rows is None else rows
         v = self.Qf.take(rows, axis=0)
         if b.k is not None:
             n = self.Nf.take(rows, axis=0)
@@ -283,8 +313,9 @@ class _Batch:
         a = self.choose(np.arange(self.rid.size), self.s) if sarsa else None
         while self.rid.size:
             rid, s = self.rid, self.s
+            rows = rid * S + s
             if not sarsa:
-                a = self.choose(np.arange(rid.size), s)
+                a = self.choose(self.every[: rid.size], s, rows)
             s2, r = m.step(s, a, b.env.take(rid, 1)[:, 0])
             self.ret += r
             term = m.terminal[s2]
@@ -304,7 +335,6 @@ class _Batch:
             sample = r + g * boot
             if any_term:
                 sample = np.where(term, r, sample)
-            rows = rid * S + s
             n = self.Nf[rows, a] + 1
             self.Nf[rows, a] = n
             alpha = self.alpha_c if self.alpha_c is not None else b.alpha(n, rid)
@@ -322,10 +352,9 @@ class _Batch:
         """Record the episodes that ended at positions ``e``; restart or drop their runs."""
         b, rid = self.b, self.rid[e]
         ep = self.ep[e]
-        self.returns[rid, ep], self.lengths[rid, ep] = self.ret[e], self.t[e]
-        self.truncated[rid, ep] = ~term[e]
+        self.ends.append((rid, ep, self.ret[e], self.t[e], ~term[e]))
         self.ret[e], self.t[e] = 0.0, 0
-        ep += 1
+        ep = ep + 1
         self.ep[e] = ep
         if self.snaps is not None:
             hit = e[ep % b.every == 0]
@@ -348,6 +377,8 @@ class _Batch:
 
     def _result(self, method: str) -> ControlResult:
         b = self.b
+        rid, ep, ret, length, trunc = (np.concatenate(x) for x in zip(*self.ends))
+        self.returns[rid, ep], self.lengths[rid, ep], self.truncated[rid, ep] = ret, length, trunc
         params = {**b.given, "episodes": b.E, "runs": b.R, "max_steps": b.max_steps}
         every = b.every
         return ControlResult(
