@@ -17,23 +17,11 @@ def tvr_update(gamma, epsilon, w):
     return (6 - 4 * epsilon) / 5 * gamma * w
 
 
-def tvr_threshold(epsilon):
-    return 5 / (6 - 4 * epsilon)
-
-
-def in_deadly_triad(function_approximation, bootstrapping, off_policy):
-    return function_approximation and bootstrapping and off_policy
-
-
 def stub(*args, **kwargs):
     raise NotImplementedError  # your code here
 
 
-@pytest.mark.parametrize(
-    "name, solution",
-    [("tvr_update", tvr_update), ("tvr_threshold", tvr_threshold),
-     ("in_deadly_triad", in_deadly_triad)],
-)  # fmt: skip
+@pytest.mark.parametrize("name, solution", [("tvr_update", tvr_update)])
 def test_solution_passes_and_stub_is_not_attempted(name, solution, capsys):
     ex = tasks.EXERCISES[name]
     assert ex.check(solution).ok
@@ -51,8 +39,25 @@ def test_expected_values_by_hand():
     at the threshold (gamma 1, eps 1/4) w stays; thresholds 5/6, 5/5.6, 1, 1.25, 2.5."""
     got = [case[2] for case in tasks.tvr_update.cases]
     assert got == pytest.approx([1.08, 0.96, 2.016, -3.0, 0.8, 0.0], abs=1e-12)
-    got = [case[2] for case in tasks.tvr_threshold.cases]
-    assert got == pytest.approx([5 / 6, 5 / 5.6, 1.0, 1.25, 2.5], abs=1e-12)
+
+
+def test_tvr_sweeps_prediction(capsys):
+    """w_k = 1.08^k from w_0 = 1 (gamma 0.9, eps 0): 1.08^29 = 9.32 < 10 < 1.08^30 = 10.06, so
+    the 30th sweep; a guess within 2 sweeps counts."""
+    assert tasks.tvr_sweeps.compute() == 30
+    assert tasks.tvr_sweeps.check(29).ok and not tasks.tvr_sweeps.check(10).ok
+    assert not tasks.tvr_sweeps.check(None).attempted
+    assert "tvr_sweeps: not attempted yet" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize(("choice", "right"), [("why_quadratic", "b"), ("triad", "d")])
+def test_choices_have_feedback_on_every_option(choice, right, capsys):
+    ex = tasks.EXERCISES[choice]
+    assert ex.correct == right and len(ex.options) == 4
+    assert all(text and feedback for text, feedback in ex.options.values())
+    assert ex.check(right).ok
+    assert not any(ex.check(k).ok for k in ex.options if k != right)
+    assert f"{choice}: ({right})" in capsys.readouterr().out
 
 
 def test_wrong_answers_fail_with_the_hint(capsys):
@@ -64,17 +69,11 @@ def test_wrong_answers_fail_with_the_hint(capsys):
     assert "FAILED  tvr_update(0.9, 0.0, 1.0)" in out and "expected 1.08" in out
     assert "Hint: the targets are gamma * 2 * w_k" in out
 
-    def any_two(function_approximation, bootstrapping, off_policy):
-        return function_approximation + bootstrapping + off_policy >= 2
-
-    result = tasks.in_deadly_triad.check(any_two)
-    assert (result.passed, result.total) == (5, 8)
-    assert "Hint: Sutton & Barto (section 11.3)" in capsys.readouterr().out
-
 
 def test_triad_answers_agree_with_the_runs():
-    """The cases' answers are what rlnotes.approx.deadly_triad demonstrates: exactly the cell
-    with all three ingredients diverged (expected updates, 5000 steps)."""
+    """The triad choice's answer (all three, option d) is what rlnotes.approx.deadly_triad
+    demonstrates: exactly the cell with all three ingredients diverged (expected updates,
+    5000 steps)."""
     runs = {
         (c.function_approximation, c.bootstrapping, c.off_policy): c.diverged
         for c in deadly_triad(5000)

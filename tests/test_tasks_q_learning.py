@@ -7,7 +7,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from rlnotes.exercises import Exercise
 from rlnotes.exploration import epsilon_greedy
+from rlnotes.mdp import q_value_iteration
 from rlnotes.tasks import q_learning as tasks
 
 
@@ -24,15 +26,34 @@ def good_epsilon_greedy_probs(q_values, epsilon):
     return [epsilon / n + ((1 - epsilon) / ties if q == best else 0.0) for q in q_values]
 
 
-def good_exploration_values(q_values, counts, k):
-    return [u + k / n if n > 0 else float("inf") for u, n in zip(q_values, counts)]
+def good_q_learning_grid(env, episodes, alpha, gamma, epsilon, seed):
+    """A student's loop, written independently of the reference (a dict of rows, the update
+    in the (1 - alpha) Q + alpha sample form)."""
+    rng = np.random.default_rng(seed)
+    legal = env.mdp.available
+    Q = np.where(legal, 0.0, -np.inf)
+    for e in range(episodes):
+        s = env.reset(seed=seed)[0] if e == 0 else env.reset()[0]
+        while True:
+            explore = rng.random() < epsilon
+            a = rng.choice(np.flatnonzero(legal[s])) if explore else np.argmax(Q[s])
+            s2, r, terminated, truncated, _ = env.step(a)
+            sample = r if terminated else r + gamma * Q[s2].max()
+            Q[s, a] = (1 - alpha) * Q[s, a] + alpha * sample
+            s = s2
+            if terminated or truncated:
+                break
+    return Q
 
 
 def test_registry():
     assert tasks.EXERCISES == {
         "q_update": tasks.q_update,
         "epsilon_greedy_probs": tasks.epsilon_greedy_probs,
-        "exploration_values": tasks.exploration_values,
+        "q_learning_grid": tasks.q_learning_grid,
+        "q_after_two": tasks.q_after_two,
+        "untried_first": tasks.untried_first,
+        "cliff_online": tasks.cliff_online,
     }
 
 
@@ -74,14 +95,84 @@ def test_epsilon_greedy_probs_match_the_package_sampler(case):
     np.testing.assert_allclose(freq, expected, atol=0.015)
 
 
-def test_exploration_values_by_hand():
-    """f(u, n) = u + k/n: 1 + 2/4 = 1.5, 2 + 2/10 = 2.2, 0.5 + 2/1 = 2.5; n = 0 gives inf;
-    k = 0 gives u; -3 + 10/1 = 7, -1 + 10/50 = -0.8."""
-    got = [c[2] for c in tasks.exploration_values.cases]
-    assert got[0] == pytest.approx([1.5, 2.2, 2.5])
-    assert got[1][:2] == pytest.approx([1.5, 2.2]) and got[1][2] == float("inf")
-    assert got[2] == [1.0, 2.0, 0.5]
-    assert got[3] == pytest.approx([7.0, -0.8])
+def test_q_learning_grid_reference_by_hand():
+    """One episode on the noiseless BookGrid from Q0 = 0 (alpha 1/2, gamma 0.9): every
+    living reward is 0 and every bootstrapped max is 0, so only the last update, the exit,
+    changes Q: Q(exit cell, exit) = 1/2 * (+1 or -1); all other legal pairs stay 0."""
+    Q = tasks.q_learning_grid.cases[0][2]
+    env = tasks.NoiselessBookGrid()
+    legal = env.mdp.available
+    changed = np.argwhere(legal & (Q != 0))
+    assert len(changed) == 1
+    s, a = changed[0]
+    assert env.mdp.actions[a] == "exit" and abs(Q[s, a]) == 0.5
+    assert np.all(np.isneginf(Q[~legal]))
+
+
+def test_q_learning_grid_reference_reaches_q_star():
+    """Noiseless grid, alpha = 1, always random (epsilon = 1), 300 episodes: asynchronous value
+    iteration on a deterministic world with every pair tried many times gives Q* of
+    rlnotes.mdp.q_value_iteration exactly (gamma 0.9: Q*((1, 1), north) = 0.9^5 = 0.59049,
+    five moves to (4, 3) before the exit pays +1)."""
+    env = tasks.NoiselessBookGrid()
+    Q = tasks.reference_q_learning(env, 300, 1.0, 0.9, 1.0, seed=0)
+    plan = q_value_iteration(env.mdp, gamma=0.9)
+    legal = env.mdp.available
+    np.testing.assert_allclose(Q[legal], plan.Q[legal], atol=1e-12)
+    i, j = env.mdp.index((1, 1)), env.mdp.action_index("north")
+    assert Q[i, j] == pytest.approx(0.9**5)
+
+
+def test_q_learning_grid_cases_are_seeded():
+    """The same seed gives the same table; a different seed a different one."""
+    a = tasks.reference_q_learning(tasks.NoiselessBookGrid(), 50, 0.5, 0.9, 0.3, seed=1)
+    b = tasks.reference_q_learning(tasks.NoiselessBookGrid(), 50, 0.5, 0.9, 0.3, seed=1)
+    c = tasks.reference_q_learning(tasks.NoiselessBookGrid(), 50, 0.5, 0.9, 0.3, seed=4)
+    np.testing.assert_array_equal(a, b)
+    assert not np.array_equal(a, c)
+
+
+def test_q_learning_grid_wrong_loops_fail(capsys):
+    def bootstraps_terminal(env, episodes, alpha, gamma, epsilon, seed):
+        rng = np.random.default_rng(seed)
+        legal = env.mdp.available
+        Q = np.where(legal, 0.0, -np.inf)
+        for e in range(episodes):
+            s = env.reset(seed=seed)[0] if e == 0 else env.reset()[0]
+            done = False
+            while not done:
+                explore = rng.random() < epsilon
+                a = rng.choice(np.flatnonzero(legal[s])) if explore else np.argmax(Q[s])
+                s2, r, terminated, truncated, _ = env.step(a)
+                nxt = Q[s2].max() if legal[s2].any() else 0.5  # V(x) = 0.5: wrong
+                Q[s, a] += alpha * (r + gamma * nxt - Q[s, a])
+                s, done = s2, terminated or truncated
+        return Q
+
+    result = tasks.q_learning_grid.check(bootstraps_terminal)
+    out = capsys.readouterr().out
+    assert not result.ok and "FAILED" in out and "Hint: rng = np.random.default_rng(seed)" in out
+
+    def no_rng(env, episodes, alpha, gamma, epsilon, seed):
+        return np.zeros((env.observation_space.n, env.action_space.n))
+
+    assert tasks.q_learning_grid.check(no_rng).passed == 0
+    capsys.readouterr()
+
+
+def test_predictions_and_choices(capsys):
+    """Q(C, east) after the slides' episode twice: -0.5 + 1/2 (-1 + 5 + 0.5) = 1.75 (derived in
+    the notebook's update trace); the choices' right options with feedback on every option."""
+    assert tasks.q_after_two.compute() == 1.75
+    assert tasks.q_after_two.check(1.75).ok and not tasks.q_after_two.check(-0.75).ok
+    assert not tasks.q_after_two.check(None).attempted
+    for choice, right in [(tasks.untried_first, "b"), (tasks.cliff_online, "b")]:
+        assert choice.correct == right
+        assert all(feedback for _, feedback in choice.options.values())
+        assert choice.check(right).ok
+        assert not any(choice.check(k).ok for k in choice.options if k != right)
+    out = capsys.readouterr().out
+    assert "q_after_two: not attempted yet" in out and ": right." in out
 
 
 @pytest.mark.parametrize(
@@ -91,8 +182,8 @@ def test_exploration_values_by_hand():
         (tasks.q_update, tasks.reference_q_update),
         (tasks.epsilon_greedy_probs, good_epsilon_greedy_probs),
         (tasks.epsilon_greedy_probs, tasks.reference_epsilon_greedy_probs),
-        (tasks.exploration_values, good_exploration_values),
-        (tasks.exploration_values, tasks.reference_exploration_values),
+        (tasks.q_learning_grid, good_q_learning_grid),
+        (tasks.q_learning_grid, tasks.reference_q_learning),
     ],
 )
 def test_correct_answers_pass(exercise, fn, capsys):
@@ -142,23 +233,9 @@ def test_epsilon_greedy_probs_wrong_answer_fails(capsys):
     assert not result.ok and "Hint: every action gets epsilon / len(q_values)" in out
 
 
-def test_exploration_values_wrong_answer_fails(capsys):
-    def zero_for_untried(q_values, counts, k):
-        return [u + k / n if n else u for u, n in zip(q_values, counts)]
-
-    result = tasks.exploration_values.check(zero_for_untried)
-    out = capsys.readouterr().out
-    assert result.passed == 3 and "float('inf')" in out
-
-    def division_by_zero(q_values, counts, k):
-        return [u + k / n for u, n in zip(q_values, counts)]
-
-    result = tasks.exploration_values.check(division_by_zero)
-    out = capsys.readouterr().out
-    assert "raised ZeroDivisionError" in out and result.passed == 3
-
-
-@pytest.mark.parametrize("exercise", list(tasks.EXERCISES.values()))
+@pytest.mark.parametrize(
+    "exercise", [e for e in tasks.EXERCISES.values() if isinstance(e, Exercise)]
+)
 def test_stub_is_not_attempted(exercise, capsys):
     def stub(*args, **kwargs):
         raise NotImplementedError  # your code here

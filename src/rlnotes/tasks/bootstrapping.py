@@ -2,33 +2,35 @@
 
 * :data:`tvr_update` - one least-squares sweep of Tsitsiklis & Van Roy's two-state example
   (Sutton & Barto 2nd ed., Example 11.1): ``w_{k+1}`` from ``(gamma, epsilon, w_k)``.
-* :data:`tvr_threshold` - the discount above which that sweep makes ``w`` grow.
-* :data:`in_deadly_triad` - is a combination of function approximation / bootstrapping /
-  off-policy training one that can diverge (S&B section 11.3)?
+* :data:`tvr_sweeps` (predict, then run) - how many sweeps until ``w`` passes 10 from
+  ``w_0 = 1`` at ``gamma = 0.9``.
+* :data:`why_quadratic` (a choice) - why value iteration with a quadratic diverges although the
+  quadratic can represent ``V*`` exactly.
+* :data:`triad` (a choice) - which of four learning set-ups can diverge (the deadly triad,
+  S&B section 11.3)?
 
 Expected values come from the package: :func:`rlnotes.approx.tsitsiklis_van_roy` (which solves
-the least-squares problem with ``np.linalg.lstsq``, not with the closed form) and, for the
-triad, the eight runs of :func:`rlnotes.approx.deadly_triad` (tests/test_tasks_bootstrapping.py
-checks that the cases below agree with those runs).
+the least-squares problem with ``np.linalg.lstsq``, not with the closed form); the triad's
+answer agrees with the eight runs of :func:`rlnotes.approx.deadly_triad`
+(tests/test_tasks_bootstrapping.py checks :data:`TRIAD_CASES` against those runs). One checker
+API: ``tasks.<name>.check(answer)``.
 """
 
 from __future__ import annotations
 
 from itertools import product
 
-from rlnotes.approx import tsitsiklis_van_roy
-from rlnotes.exercises import Exercise
+import numpy as np
 
-__all__ = ["EXERCISES", "in_deadly_triad", "tvr_threshold", "tvr_update"]
+from rlnotes.approx import tsitsiklis_van_roy
+from rlnotes.exercises import Choice, Exercise, Prediction
+
+__all__ = ["EXERCISES", "TRIAD_CASES", "triad", "tvr_sweeps", "tvr_update", "why_quadratic"]
 
 
 def _tvr_update_reference(gamma: float, epsilon: float, w: float) -> float:
     """One sweep of :func:`rlnotes.approx.tsitsiklis_van_roy` from ``w_0 = w``."""
     return float(tsitsiklis_van_roy(gamma, 1, epsilon, w0=w).weights[1])
-
-
-def _tvr_threshold_reference(epsilon: float) -> float:
-    return float(tsitsiklis_van_roy(0.5, 1, epsilon).threshold)
 
 
 tvr_update = Exercise(
@@ -49,40 +51,94 @@ tvr_update = Exercise(
     ),
 )
 
-tvr_threshold = Exercise(
-    "tvr_threshold",
-    [((0.0,), {}), ((0.1,), {}), ((0.25,), {}), ((0.5,), {}), ((1.0,), {})],
-    reference=_tvr_threshold_reference,
-    hint=(
-        "w_k grows when the factor (6 - 4 epsilon) / 5 * gamma is above 1: solve "
-        "(6 - 4 epsilon) / 5 * gamma = 1 for gamma (for epsilon = 0 it is 5/6)."
+
+def _tvr_sweeps() -> int:
+    """The first sweep k with w_k > 10, from w_0 = 1, gamma = 0.9, epsilon = 0 (lstsq runs)."""
+    weights = np.asarray(tsitsiklis_van_roy(0.9, 100, 0.0, w0=1.0).weights)
+    return int(np.argmax(weights > 10))
+
+
+tvr_sweeps = Prediction(
+    "tvr_sweeps",
+    _tvr_sweeps,
+    tol=2,
+    explain=(
+        "Each sweep multiplies w by (6 - 4ε)/5 · γ = 1.2 · 0.9 = 1.08, so w_k = 1.08^k: "
+        "k = ln 10 / ln 1.08 = 29.9, the 30th sweep. A growth of 8 % per sweep looks harmless "
+        "and still runs away: w_100 = 2200."
     ),
 )
 
-
-def _all_three(function_approximation: bool, bootstrapping: bool, off_policy: bool) -> bool:
-    return bool(function_approximation and bootstrapping and off_policy)
+why_quadratic = Choice(
+    "why_quadratic",
+    {
+        "a": (
+            "six features are too few to hold V*",
+            "They are enough: the best quadratic fit of V* has error 0 (printed above). The "
+            "problem is not what the quadratic can represent but where the iteration goes.",
+        ),
+        "b": (
+            "each fit moves every state at once, and the next targets bootstrap from it",
+            "The least-squares fit of one sweep's targets bends below 0 next to the goal; "
+            "those states now look cheaper than the goal, the min picks them in the next targets "
+            "(c + V(s') for a bump into the wall), and the next fit spreads the error further. "
+            "A table would have changed only the one state.",
+        ),
+        "c": (
+            "γ = 1: without discounting nothing converges",
+            "With a table γ = 1 is exact after 20 sweeps, and the quadratic still diverges at "
+            "γ = 0.99 (the table of runs above).",
+        ),
+        "d": (
+            "rounding errors of the least-squares solver",
+            "The first sweeps are already far off (error 13.9 at best, at sweep 16): the drift "
+            "is systematic, not round-off.",
+        ),
+    },
+    correct="b",
+)
 
 
 #: (function_approximation, bootstrapping, off_policy) -> can it diverge? In our Baird runs
 #: (rlnotes.approx.deadly_triad) exactly the cell with all three diverged.
-TRIAD_CASES = {combo: _all_three(*combo) for combo in product((True, False), repeat=3)}
+TRIAD_CASES = {
+    combo: bool(combo[0] and combo[1] and combo[2]) for combo in product((True, False), repeat=3)
+}
 
-in_deadly_triad = Exercise(
-    "in_deadly_triad",
-    [
-        ((), {"function_approximation": fa, "bootstrapping": boot, "off_policy": off}, answer)
-        for (fa, boot, off), answer in TRIAD_CASES.items()
-    ],
-    hint=(
-        "Sutton & Barto (section 11.3): the danger arises only when all three are combined; "
-        "drop any one of them and the instability goes away (look at the table of runs above: "
-        "one row diverged)."
-    ),
+triad = Choice(
+    "triad",
+    {
+        "a": (
+            "tabular Q-learning from a replay buffer of old episodes",
+            "Bootstrapping and off-policy, but a table: every update changes one entry, and "
+            "Q-learning with a table converges when every pair keeps being updated and α is "
+            "annealed (notebook 05).",
+        ),
+        "b": (
+            "linear TD(0) on the data of the policy it evaluates",
+            "Function approximation and bootstrapping, but on-policy: linear TD(0) converges "
+            "there (Tsitsiklis & Van Roy 1997), as the on-policy runs of Baird's example stay "
+            "bounded.",
+        ),
+        "c": (
+            "a neural network fitted to Monte-Carlo returns from a replay buffer",
+            "Function approximation and off-policy data, but no bootstrapping: the targets are "
+            "actual returns, which the fit cannot change. A regression may be poor, it does not "
+            "feed on itself.",
+        ),
+        "d": (
+            "Q-learning with a neural network from a replay buffer (DQN, QT-Opt)",
+            "Function approximation + bootstrapping (the max/min over its own Q) + "
+            "off-policy data, the whole deadly triad. It works in practice with care (target "
+            "networks, lots of data), not by guarantee.",
+        ),
+    },
+    correct="d",
 )
 
 EXERCISES = {
     "tvr_update": tvr_update,
-    "tvr_threshold": tvr_threshold,
-    "in_deadly_triad": in_deadly_triad,
+    "tvr_sweeps": tvr_sweeps,
+    "why_quadratic": why_quadratic,
+    "triad": triad,
 }

@@ -6,13 +6,21 @@
 * :data:`epsilon_greedy_probs`: the probability of each action under epsilon-greedy (deck 000
   "How to explore?"): ``eps / |A|`` for every action, plus ``(1 - eps)`` shared by the greedy
   (tied) ones.
-* :data:`exploration_values`: the exploration function ``f(u, n) = u + k / n`` of each action
-  (``+inf`` for an untried one, ``n = 0``).
+* :data:`q_learning_grid`: the whole Q-learning loop of deck 000's algorithm box, written by the
+  student over ``env.reset()`` / ``env.step()`` on the BookGrid without noise, with a stated
+  use of the random numbers (one ``rng.random()`` per step; a random legal action below
+  epsilon, else the first largest ``Q``); checked on seeded runs against
+  :func:`reference_q_learning`, a loop written the same way, which reaches ``Q*`` of
+  :func:`rlnotes.mdp.q_value_iteration` (tests/test_tasks_q_learning.py).
+* :data:`q_after_two` (predict, then run): ``Q(C, east)`` after the slides' episode twice.
+* :data:`untried_first` (a choice): what an exploration function ``f(u, n) = u + k / n`` does
+  first in a new state.
+* :data:`cliff_online` (a choice): which learner earns more while it explores on the cliff.
 
 The expected answers come from the package: :func:`rlnotes.control.q_learning_from_batch` (one
-transition), :func:`rlnotes.exploration.exploration_function`; the epsilon-greedy
-probabilities are those of :func:`rlnotes.exploration.epsilon_greedy` (checked against its
-sampled frequencies in the tests)::
+transition); the epsilon-greedy probabilities are those of
+:func:`rlnotes.exploration.epsilon_greedy` (checked against its sampled frequencies in the
+tests). One checker API: ``tasks.<name>.check(answer)``::
 
     from rlnotes.tasks import q_learning as tasks
     tasks.q_update.check(my_q_update)
@@ -25,17 +33,22 @@ from collections.abc import Hashable, Mapping, Sequence
 import numpy as np
 
 from ..control_batch import q_learning_from_batch
-from ..exercises import Exercise
-from ..exploration import exploration_function
+from ..envs.gridworld import GridWorld
+from ..envs.worlds import AIMA_4X3
+from ..exercises import Choice, Exercise, Prediction
 
 __all__ = [
     "EXERCISES",
+    "NoiselessBookGrid",
+    "cliff_online",
     "epsilon_greedy_probs",
-    "exploration_values",
+    "q_after_two",
+    "q_learning_grid",
     "q_update",
     "reference_epsilon_greedy_probs",
-    "reference_exploration_values",
+    "reference_q_learning",
     "reference_q_update",
+    "untried_first",
 ]
 
 
@@ -86,14 +99,6 @@ def reference_epsilon_greedy_probs(q_values: Sequence[float], epsilon: float) ->
     greedy = q == q.max()
     p = np.full(q.size, epsilon / q.size) + np.where(greedy, (1 - epsilon) / greedy.sum(), 0.0)
     return p.tolist()
-
-
-def reference_exploration_values(
-    q_values: Sequence[float], counts: Sequence[int], k: float
-) -> list[float]:
-    """``[f(u, n) for each action]`` with ``f(u, n) = u + k / n`` (``+inf`` at ``n = 0``):
-    :func:`rlnotes.exploration.exploration_function`."""
-    return np.asarray(exploration_function(q_values, np.asarray(counts), k)).tolist()
 
 
 _CROSS = {
@@ -158,23 +163,155 @@ epsilon_greedy_probs = Exercise(
     ),
 )
 
-exploration_values = Exercise(
-    "exploration_values",
+
+# ----------------------------------------------------------------------------- the whole loop
+class NoiselessBookGrid(GridWorld):
+    """The checker's small grid: the Berkeley BookGrid (the 4x3 world, living reward 0) without
+    noise, episodes cut after 100 steps; a short ``repr`` for the checker's report.
+
+    Observations are the indices of ``env.mdp.states``, actions those of ``env.mdp.actions``
+    (north, south, east, west, exit); ``env.mdp.available[s, a]`` says whether ``a`` can be
+    taken in ``s`` (the two exits have only ``exit``, the end state none)."""
+
+    def __init__(self) -> None:
+        super().__init__(AIMA_4X3, noise=0.0, living_reward=0.0, max_steps=100, name="book_grid")
+
+    def __repr__(self) -> str:
+        return "book_grid(noise=0)"
+
+
+def reference_q_learning(
+    env: GridWorld, episodes: int, alpha: float, gamma: float, epsilon: float, seed: int
+) -> np.ndarray:
+    """Q-learning (deck 000, "Q-learning: algorithm") with the exercise's use of randomness.
+
+    ``rng = np.random.default_rng(seed)``; ``Q[s, a] = 0`` where ``a`` is available in ``s``,
+    ``-inf`` elsewhere. Each episode starts with ``env.reset(seed=seed)`` (the first) or
+    ``env.reset()``; each step draws ``rng.random()`` once: below ``epsilon`` the action is
+    ``rng.choice`` of the available ones, else ``np.argmax(Q[s])`` (the first largest). Then
+    ``sample = r`` if ``terminated`` else ``r + gamma max_a Q[s', a]`` and
+    ``Q[s, a] += alpha (sample - Q[s, a])``, until terminated or truncated. Returns ``Q``.
+    """
+    rng = np.random.default_rng(seed)
+    legal = env.mdp.available
+    Q = np.where(legal, 0.0, -np.inf)
+    for episode in range(episodes):
+        s, _ = env.reset(seed=seed) if episode == 0 else env.reset()
+        done = False
+        while not done:
+            if rng.random() < epsilon:
+                a = int(rng.choice(np.flatnonzero(legal[s])))
+            else:
+                a = int(np.argmax(Q[s]))
+            s_next, r, terminated, truncated, _ = env.step(a)
+            sample = r if terminated else r + gamma * np.max(Q[s_next])
+            Q[s, a] += alpha * (sample - Q[s, a])
+            s, done = s_next, terminated or truncated
+    return Q
+
+
+q_learning_grid = Exercise(
+    "q_learning_grid",
     cases=[
-        (([1.0, 2.0, 0.5], [4, 10, 1], 2.0), {}),
-        (([1.0, 2.0, 0.5], [4, 10, 0], 2.0), {}),
-        (([1.0, 2.0, 0.5], [4, 10, 1], 0.0), {}),
-        (([-3.0, -1.0], [1, 50], 10.0), {}),
+        ((NoiselessBookGrid(), 1, 0.5, 0.9, 0.3, 0), {}),  # one episode
+        ((NoiselessBookGrid(), 50, 0.5, 0.9, 0.3, 1), {}),
+        ((NoiselessBookGrid(), 50, 1.0, 0.9, 1.0, 2), {}),  # always random, alpha = 1
+        ((NoiselessBookGrid(), 20, 0.2, 1.0, 0.1, 3), {}),  # gamma = 1, little exploration
     ],
-    reference=reference_exploration_values,
+    reference=reference_q_learning,
     hint=(
-        "f(u, n) = u + k / n for each action; an untried action (n = 0) gets float('inf'), "
-        "so the agent tries it first."
+        "rng = np.random.default_rng(seed); legal = env.mdp.available; Q = np.where(legal, 0.0, "
+        "-np.inf). Per episode: s, _ = env.reset(seed=seed) the first time, env.reset() after; "
+        "per step exactly one rng.random(): below epsilon a = rng.choice(np.flatnonzero("
+        "legal[s])), else a = np.argmax(Q[s]); then s_next, r, terminated, truncated, _ = "
+        "env.step(a); sample = r if terminated else r + gamma * max(Q[s_next]); "
+        "Q[s, a] += alpha * (sample - Q[s, a]); s = s_next; stop when terminated or truncated."
     ),
+)
+
+
+# ----------------------------------------------------------------------------- predictions
+def _q_after_two() -> float:
+    """``Q(C, east)`` after deck 000's first episode twice (alpha = 1/2, gamma = 1, Q0 = 0)."""
+    Q = {s: dict(row) for s, row in _CROSS.items()}
+    episode = [("B", "east", -1.0, "C", False), ("C", "east", -1.0, "D", False)]
+    episode += [("D", "exit", 10.0, "x", True)]
+    for s, a, r, s_next, terminal in episode + episode:
+        Q = reference_q_update(Q, s, a, r, s_next, 0.5, 1.0, terminal)
+    return Q["C"]["east"]
+
+
+q_after_two = Prediction(
+    "q_after_two",
+    _q_after_two,
+    tol=0.01,
+    explain=(
+        "First pass: Q(B, east) = -0.5, Q(C, east) = -0.5 (max_a Q(D, a) is still 0), "
+        "Q(D, exit) = 5. Second pass: sample = -1 + 1 · 5 = 4, so "
+        "Q(C, east) = -0.5 + 0.5 · (4 - (-0.5)) = 1.75. One pass moves the +10 back one step."
+    ),
+)
+
+untried_first = Choice(
+    "untried_first",
+    {
+        "a": (
+            "the action with the largest Q(s, a)",
+            "Not while some action is untried: its n = 0 gives f = +inf, larger than any "
+            "u + k/n of a tried one.",
+        ),
+        "b": (
+            "every untried action once, before it repeats any",
+            "An untried action has f(u, 0) = +inf, so the greedy choice on f takes each "
+            "untried action first; afterwards the bonus k/n shrinks with every try.",
+        ),
+        "c": (
+            "a random action with probability ε",
+            "That is ε-greedy. The exploration function needs no random numbers: it is greedy "
+            "on the optimistic values f(u, n).",
+        ),
+        "d": (
+            "the action it has tried most often",
+            "The other way round: k/n is largest for the least tried actions.",
+        ),
+    },
+    correct="b",
+)
+
+cliff_online = Choice(
+    "cliff_online",
+    {
+        "a": (
+            "Q-learning",
+            "Q-learning learns the values of the optimal path along the edge, but it still "
+            "explores with ε = 0.1 there, and an exploring step next to the edge falls in "
+            "(-100). Its return while learning is the worse one.",
+        ),
+        "b": (
+            "SARSA",
+            "SARSA's target uses the action it really takes next, exploration included, so it "
+            "learns that the edge is dangerous for an ε-greedy walker and takes the safer path "
+            "along the top: fewer falls, a better return while it explores.",
+        ),
+        "c": (
+            "both the same: they learn the same Q",
+            "They learn different things: Q-learning the optimal Q*, SARSA the Q of the "
+            "ε-greedy policy it follows. The paths differ, so do the returns.",
+        ),
+        "d": (
+            "neither learns anything with a fixed ε",
+            "Both learn good paths with a fixed ε; what a fixed ε prevents is the return "
+            "reaching the optimum -13 while exploring.",
+        ),
+    },
+    correct="b",
 )
 
 EXERCISES = {
     "q_update": q_update,
     "epsilon_greedy_probs": epsilon_greedy_probs,
-    "exploration_values": exploration_values,
+    "q_learning_grid": q_learning_grid,
+    "q_after_two": q_after_two,
+    "untried_first": untried_first,
+    "cliff_online": cliff_online,
 }

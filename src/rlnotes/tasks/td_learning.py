@@ -2,14 +2,23 @@
 
 * :data:`td_update`: one TD(0) update ``V(s) <- V(s) + alpha (r + gamma V(s') - V(s))`` on a
   dict of values (deck 000 "Example: TD Value learning"; deck 001 "TD learning").
-* :data:`ema_weights`: the weights the exponential moving average puts on ``x_n, x_{n-1}, ...``
-  (deck 000 "Exponential moving average").
+* :data:`td0_random_walk`: the whole TD(0) loop of deck 000's algorithm box, written by the
+  student over ``env.reset()`` / ``env.step()`` on Sutton & Barto's random walk (Example 6.2);
+  checked on seeded episodes against :func:`rlnotes.td.td0_evaluate` run on the very same
+  episodes.
+* :data:`ema_start_weight` (predict, then run): how many samples until the start value of the
+  exponential moving average keeps less than half of its weight (deck 000 "Exponential moving
+  average").
+* :data:`first_episode_changes` (predict, then run): how many of the random walk's five values
+  the first TD(0) episode changes.
+* :data:`incomplete_episodes` (a choice): which method learns from episodes that never end
+  (deck 001 "Can we do better than Monte Carlo?").
 
-The expected answers come from the learners (:func:`rlnotes.td.td0_evaluate`,
-:func:`rlnotes.td.ema_weights`)::
+One checker API: ``tasks.<name>.check(answer)``::
 
     from rlnotes.tasks import td_learning as tasks
     tasks.td_update.check(my_td_update)
+    tasks.first_episode_changes.check(1)
 """
 
 from __future__ import annotations
@@ -18,11 +27,28 @@ from collections.abc import Hashable, Mapping
 
 import numpy as np
 
-from ..exercises import Exercise
+from ..envs.tabular import TabularEnv
+from ..exercises import Choice, Exercise, Prediction
+from ..experience import Transition
 from ..td import ema_weights as _ema_weights
-from ..td import td0_evaluate
+from ..td import td0_episode_values, td0_evaluate
 
-__all__ = ["EXERCISES", "ema_weights", "reference_ema_weights", "reference_td_update", "td_update"]
+__all__ = [
+    "EXERCISES",
+    "WALK_V0",
+    "RandomWalk",
+    "ema_start_weight",
+    "first_episode_changes",
+    "incomplete_episodes",
+    "record_episodes",
+    "reference_td0_random_walk",
+    "reference_td_update",
+    "td0_random_walk",
+    "td_update",
+]
+
+#: Sutton & Barto's start value for every non-terminal state of the random walk.
+WALK_V0 = 0.5
 
 
 def reference_td_update(
@@ -41,12 +67,6 @@ def reference_td_update(
     new = dict(V)
     new[s] = td0_evaluate([(s, "a", s_next, r)], alpha, gamma, V0=dict(V)).V[s]
     return new
-
-
-def reference_ema_weights(alpha: float, n: int) -> np.ndarray:
-    """``[alpha, alpha (1 - alpha), ..., alpha (1 - alpha)^(n-1)]``: the weights on
-    ``x_n, x_{n-1}, ..., x_1`` (:func:`rlnotes.td.ema_weights`)."""
-    return _ema_weights(alpha, n).weights
 
 
 td_update = Exercise(
@@ -69,20 +89,140 @@ td_update = Exercise(
     ),
 )
 
-ema_weights = Exercise(
-    "ema_weights",
+
+# ----------------------------------------------------------------------------- the whole loop
+class RandomWalk(TabularEnv):
+    """Sutton & Barto's random walk as the checker hands it to the student: the environment of
+    :func:`rlnotes.envs.random_walk` (observations 0..4 = A..E, 5 = the end state x, one action
+    0 = "walk") with a short ``repr`` for the checker's report."""
+
+    def __init__(self) -> None:
+        from ..envs import random_walk
+
+        super().__init__(random_walk().mdp)
+
+    def __repr__(self) -> str:
+        return "random_walk()"
+
+
+def record_episodes(env: TabularEnv, episodes: int, seed: int) -> list[list[Transition]]:
+    """The episodes a student's loop sees: ``env.reset(seed=seed)`` before the first episode,
+    ``env.reset()`` before the others, then ``env.step(0)`` until ``terminated``."""
+    states, out = env.mdp.states, []
+    for e in range(episodes):
+        s, _ = env.reset(seed=seed) if e == 0 else env.reset()
+        episode, done = [], False
+        while not done:
+            s_next, r, terminated, truncated, _ = env.step(0)
+            episode.append(Transition(states[s], "walk", states[s_next], r, terminated))
+            s, done = s_next, terminated or truncated
+        out.append(episode)
+    return out
+
+
+def reference_td0_random_walk(
+    env: TabularEnv, episodes: int, alpha: float, gamma: float, seed: int
+) -> np.ndarray:
+    """``V`` (one value per observation, the end state last, 0) after ``episodes`` episodes of
+    TD(0) from ``V = 0.5``: :func:`rlnotes.td.td0_evaluate` on :func:`record_episodes`."""
+    states = env.mdp.states
+    result = td0_evaluate(record_episodes(env, episodes, seed), alpha, gamma, V0=WALK_V0)
+    return np.array([0.0 if s == "x" else result.V.get(s, WALK_V0) for s in states])
+
+
+td0_random_walk = Exercise(
+    "td0_random_walk",
     cases=[
-        ((0.5, 4), {}),
-        ((0.1, 3), {}),
-        ((1.0, 3), {}),
-        ((0.3, 1), {}),
-        ((0.2, 6), {}),
+        ((RandomWalk(), 1, 0.1, 1.0, 0), {}),  # one episode: only the last state moves
+        ((RandomWalk(), 10, 0.1, 1.0, 0), {}),
+        ((RandomWalk(), 100, 0.1, 1.0, 1), {}),  # Sutton & Barto's Figure 6.2 setting
+        ((RandomWalk(), 30, 0.5, 0.9, 2), {}),  # discounted, a large step
     ],
-    reference=reference_ema_weights,
+    reference=reference_td0_random_walk,
     hint=(
-        "unroll xbar_n = (1 - alpha) xbar_{n-1} + alpha x_n: the weight on x_{n-k} is "
-        "alpha * (1 - alpha)**k, for k = 0 (newest) .. n-1; return the n weights newest first."
+        "V = np.full(env.observation_space.n, 0.5) with V[-1] = 0 (the end state); for each "
+        "episode s, _ = env.reset(seed=seed) the first time, env.reset() after that; then "
+        "s_next, r, terminated, truncated, _ = env.step(0); target = r if terminated else "
+        "r + gamma * V[s_next]; V[s] += alpha * (target - V[s]); s = s_next; stop when "
+        "terminated or truncated. Return V."
     ),
 )
 
-EXERCISES = {"td_update": td_update, "ema_weights": ema_weights}
+
+# ----------------------------------------------------------------------------- predictions
+def _ema_start_weight() -> int:
+    """The smallest n with (1 - 0.1)^n < 1/2, read off :func:`rlnotes.td.ema_weights`."""
+    n = 1
+    while _ema_weights(0.1, n).residual >= 0.5:
+        n += 1
+    return n
+
+
+ema_start_weight = Prediction(
+    "ema_start_weight",
+    _ema_start_weight,
+    tol=0,
+    explain=(
+        "After n samples the start value keeps (1 - α)^n: 0.9^6 = 0.531, 0.9^7 = 0.478. "
+        "With α = 0.1 the average 'remembers' about 1/α = 10 samples; its start value "
+        "has lost half of its weight after 7."
+    ),
+)
+
+
+def _first_episode_changes() -> int:
+    from ..envs import random_walk
+    from ..experience import rollouts
+
+    walk = random_walk()
+    episodes = rollouts(walk.mdp, {s: "walk" for s in "ABCDE"}, 1, rng=0)
+    _, values = td0_episode_values(episodes, 0.1, 1.0, states=list("ABCDE"), V0=WALK_V0)
+    return int(np.sum(values[1] != values[0]))
+
+
+first_episode_changes = Prediction(
+    "first_episode_changes",
+    _first_episode_changes,
+    tol=0,
+    explain=(
+        "Inside the walk every reward is 0 and every value 0.5, so each TD error is "
+        "0 + 0.5 - 0.5 = 0. Only the last step, into the end state, has a different target "
+        "(1 on the right, 0 on the left): one value moves, by α · (±0.5) = ±0.05."
+    ),
+)
+
+
+incomplete_episodes = Choice(
+    "incomplete_episodes",
+    {
+        "a": (
+            "first-visit Monte-Carlo",
+            "It needs the return G_t, the discounted sum of the rewards up to the end of the "
+            "episode. Without an end there is no G_t to average.",
+        ),
+        "b": (
+            "every-visit Monte-Carlo",
+            "Every visit still waits for G_t, and G_t needs the episode's end: same problem as "
+            "first-visit.",
+        ),
+        "c": (
+            "TD(0)",
+            "Each update needs only one step (s, r, s') and the current estimate V(s'): it "
+            "learns during the patrol, with γ < 1 so that the values stay finite.",
+        ),
+        "d": (
+            "neither: without episodes nothing can be learned",
+            "The Bellman equation relates V(s) to V(s') one step later; TD uses exactly that, "
+            "no episode end needed.",
+        ),
+    },
+    correct="c",
+)
+
+EXERCISES = {
+    "td_update": td_update,
+    "td0_random_walk": td0_random_walk,
+    "ema_start_weight": ema_start_weight,
+    "first_episode_changes": first_episode_changes,
+    "incomplete_episodes": incomplete_episodes,
+}
