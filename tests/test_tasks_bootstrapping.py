@@ -6,15 +6,17 @@ from __future__ import annotations
 
 import pytest
 
-from rlnotes.approx import deadly_triad
+from rlnotes.approx import deadly_triad, tsitsiklis_van_roy
 from rlnotes.tasks import bootstrapping as tasks
 
 pytestmark = pytest.mark.filterwarnings("error")
 
 
-def tvr_update(gamma, epsilon, w):
-    """S&B eq. 11.10 (derived by hand in the notebook): w_{k+1} = (6 - 4 eps)/5 gamma w_k."""
-    return (6 - 4 * epsilon) / 5 * gamma * w
+def tvr_update(gamma, epsilon, w, phi=2.0):
+    """Derived by hand: targets y1 = gamma phi w, y2 = (1 - eps) gamma phi w; the minimiser of
+    (v - y1)^2 + (phi v - y2)^2 is v = (y1 + phi y2) / (1 + phi^2) = gamma phi (1 + phi (1 - eps))
+    / (1 + phi^2) w; phi = 2 gives S&B's (6 - 4 eps) / 5 gamma w."""
+    return gamma * phi * (1 + phi * (1 - epsilon)) / (1 + phi**2) * w
 
 
 def stub(*args, **kwargs):
@@ -38,7 +40,23 @@ def test_expected_values_by_hand():
     """gamma 0.9, eps 0: 1.08 (the notebook's printed factor); eps 0.1, w 2: 2 * 0.9 * 1.12;
     at the threshold (gamma 1, eps 1/4) w stays; thresholds 5/6, 5/5.6, 1, 1.25, 2.5."""
     got = [case[2] for case in tasks.tvr_update.cases]
-    assert got == pytest.approx([1.08, 0.96, 2.016, -3.0, 0.8, 0.0], abs=1e-12)
+    assert got == pytest.approx([1.08, 0.96, 2.016, -3.0, 0.0, 1.0, 0.6, 20 / 17, 0.75], abs=1e-12)
+
+
+@pytest.mark.parametrize(("gamma", "epsilon", "w"), [(0.9, 0.0, 1.0), (1.0, 0.1, -2.0)])
+def test_tvr_update_reference_is_the_package_sweep_for_phi_2(gamma, epsilon, w):
+    """With the book's features (1, 2) the reference is one sweep of approx.tsitsiklis_van_roy."""
+    package = tsitsiklis_van_roy(gamma, 1, epsilon, w0=w).weights[1]
+    assert tasks._tvr_update_reference(gamma, epsilon, w) == pytest.approx(package, abs=1e-12)
+
+
+def test_copying_the_phi_2_formula_fails(capsys):
+    def book_formula(gamma, epsilon, w, phi=2.0):
+        return (6 - 4 * epsilon) / 5 * gamma * w
+
+    result = tasks.tvr_update.check(book_formula)
+    assert (result.passed, result.total) == (5, 9)  # only the phi = 2 cases
+    assert "Hint: the targets are y1 = gamma * phi * w" in capsys.readouterr().out
 
 
 def test_tvr_sweeps_prediction(capsys):
@@ -67,7 +85,7 @@ def test_wrong_answers_fail_with_the_hint(capsys):
     assert not tasks.tvr_update.check(forgot_the_second_state).ok
     out = capsys.readouterr().out
     assert "FAILED  tvr_update(0.9, 0.0, 1.0)" in out and "expected 1.08" in out
-    assert "Hint: the targets are gamma * 2 * w_k" in out
+    assert "Hint: the targets are y1 = gamma * phi * w" in out
 
 
 def test_triad_answers_agree_with_the_runs():

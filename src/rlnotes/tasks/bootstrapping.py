@@ -1,7 +1,8 @@
 """Exercises of notebook 06: when function approximation meets bootstrapping.
 
 * :data:`tvr_update` - one least-squares sweep of Tsitsiklis & Van Roy's two-state example
-  (Sutton & Barto 2nd ed., Example 11.1): ``w_{k+1}`` from ``(gamma, epsilon, w_k)``.
+  (Sutton & Barto 2nd ed., Example 11.1) with the second state's feature ``phi`` instead of 2:
+  ``w_{k+1}`` from ``(gamma, epsilon, w_k, phi)`` (the student redoes the derivation).
 * :data:`tvr_sweeps` (predict, then run) - how many sweeps until ``w`` passes 10 from
   ``w_0 = 1`` at ``gamma = 0.9``.
 * :data:`why_quadratic` (a choice) - why value iteration with a quadratic diverges although the
@@ -28,26 +29,37 @@ from rlnotes.exercises import Choice, Exercise, Prediction
 __all__ = ["EXERCISES", "TRIAD_CASES", "triad", "tvr_sweeps", "tvr_update", "why_quadratic"]
 
 
-def _tvr_update_reference(gamma: float, epsilon: float, w: float) -> float:
-    """One sweep of :func:`rlnotes.approx.tsitsiklis_van_roy` from ``w_0 = w``."""
-    return float(tsitsiklis_van_roy(gamma, 1, epsilon, w0=w).weights[1])
+def _tvr_update_reference(gamma: float, epsilon: float, w: float, phi: float = 2.0) -> float:
+    """One least-squares sweep with features ``1`` and ``phi`` (values ``w`` and ``phi w``).
+
+    Targets ``y_1 = gamma phi w`` (state 1 moves to state 2) and ``y_2 = (1 - epsilon) gamma
+    phi w`` (state 2 stays, else terminates with value 0); the new weight is
+    ``argmin_v (v - y_1)^2 + (phi v - y_2)^2``, solved with ``np.linalg.lstsq``. For
+    ``phi = 2`` it is one sweep of :func:`rlnotes.approx.tsitsiklis_van_roy` (tested).
+    """
+    X = np.array([[1.0], [phi]])
+    y = np.array([gamma * phi * w, (1 - epsilon) * gamma * phi * w])
+    return float(np.linalg.lstsq(X, y, rcond=None)[0][0])
 
 
 tvr_update = Exercise(
     "tvr_update",
     [
-        ((0.9, 0.0, 1.0), {}),  # the notebook's example: 1.08
+        ((0.9, 0.0, 1.0), {}),  # the book's features (phi = 2): 1.08
         ((0.8, 0.0, 1.0), {}),  # 0.96: below the threshold 5/6
         ((0.9, 0.1, 2.0), {}),  # 2 * 0.9 * 5.6 / 5 = 2.016
         ((1.0, 0.25, -3.0), {}),  # exactly at the threshold: w stays -3
-        ((0.5, 1.0, 4.0), {}),  # the second state always terminates: 4 * 0.5 * 2 / 5 = 0.8
         ((0.0, 0.0, 7.0), {}),  # gamma = 0: every target is 0
+        ((1.0, 0.0, 1.0, 1.0), {}),  # phi = 1: 1 * (1 + 1) / 2 = 1, w stays
+        ((1.0, 0.0, 1.0, 0.5), {}),  # phi = 1/2: 0.5 * 1.5 / 1.25 = 0.6
+        ((1.0, 0.0, 1.0, 4.0), {}),  # phi = 4: 4 * 5 / 17 = 1.176...
+        ((1.0, 0.5, 1.0, 3.0), {}),  # 3 * (1 + 1.5) / 10 = 0.75
     ],
     reference=_tvr_update_reference,
     hint=(
-        "the targets are gamma * 2 * w_k (first state, it moves to the second) and "
-        "(1 - epsilon) * gamma * 2 * w_k (second state); minimise (w - target_1)^2 + "
-        "(2 w - target_2)^2: set the derivative to 0 and solve for w."
+        "the targets are y1 = gamma * phi * w (state 1 moves to state 2, value phi * w) and "
+        "y2 = (1 - epsilon) * gamma * phi * w (state 2); minimise (v - y1)^2 + (phi v - y2)^2: "
+        "the derivative 2 (v - y1) + 2 phi (phi v - y2) = 0 gives v = (y1 + phi y2) / (1 + phi^2)."
     ),
 )
 
