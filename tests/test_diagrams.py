@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import pytest
 from matplotlib.figure import Figure
 
 from rlnotes import diagrams
@@ -32,28 +31,3 @@ def test_goal_directed_system_is_a_closed_loop():
     assert all((a, b) in edges for a, b in zip(loop, loop[1:]))
     assert ("goal", "compare") in edges
     assert "goal" in _texts(fig)
-
-
-@pytest.mark.parametrize(("n_actions", "n_outcomes"), [(2, 2), (3, 1), (1, 4)])
-def test_backup_tree_levels(n_actions, n_outcomes):
-    """(s) - (s, a) - (s') - (s', a'): 1 state, A actions, A * O next states, 2 actions each."""
-    fig = diagrams.backup_tree(n_actions, n_outcomes)
-    count = {}
-    for kind, level, _ in fig.nodes:
-        count[(kind, level)] = count.get((kind, level), 0) + 1
-    n_next = n_actions * n_outcomes
-    assert count == {
-        ("state", 0): 1,
-        ("action", 1): n_actions,
-        ("state", 2): n_next,
-        ("action", 3): 2 * n_next,
-    }
-    assert "$\\max_a$" in _texts(fig)
-
-
-@pytest.mark.parametrize("bad", [0, 5])
-def test_backup_tree_bad_sizes(bad):
-    with pytest.raises(ValueError, match="n_actions"):
-        diagrams.backup_tree(n_actions=bad)
-    with pytest.raises(TypeError, match="n_outcomes"):
-        diagrams.backup_tree(n_outcomes=2.0)

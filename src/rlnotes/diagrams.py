@@ -1,20 +1,22 @@
 """Diagrams of the decks drawn with matplotlib (no data, no learning): boxes, arrows, trees.
 
-Each function returns a :class:`matplotlib.figure.Figure` made without pyplot (show it with
-:func:`rlnotes.plots.show`). The figure keeps what it drew as attributes a test can read:
-``fig.boxes`` (label -> centre), ``fig.arrows`` (list of ``(from, to, label)``), and for the
-tree ``fig.nodes`` (``[(kind, level, x)]``, ``kind`` ``"state"`` or ``"action"``).
+Each function returns a figure made without pyplot (show it with :func:`rlnotes.plots.show`).
+The agent-environment loop and the goal-directed system are a :class:`matplotlib.figure.Figure`
+that keeps what it drew as attributes a test can read (``fig.boxes``: label -> centre,
+``fig.arrows``: ``(from, to, label)``); the backup tree is a :class:`Diagram`.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
+
+from matplotlib.axes import Axes
 from matplotlib.figure import Figure
-from matplotlib.patches import Circle, FancyBboxPatch
+from matplotlib.patches import FancyBboxPatch
 
-from ._validate import check_int
-from .plots import new_figure
+from .plots import FONT_SIZE, new_figure
 
-__all__ = ["agent_environment_loop", "backup_tree", "goal_directed_system"]
+__all__ = ["Diagram", "agent_environment_loop", "backup_tree", "goal_directed_system"]
 
 FONT = 14
 BOX = {"boxstyle": "round,pad=0.02,rounding_size=0.08", "linewidth": 2}
@@ -139,56 +141,94 @@ def goal_directed_system() -> Figure:
     return fig
 
 
-def backup_tree(n_actions: int = 2, n_outcomes: int = 2) -> Figure:
-    """The (s) - (s, a) - (s') - (s', a') tree of value / Q-value iteration (deck 000,
-    "Reminder: V, Q-value iteration"): open circles are states, black dots actions.
+@dataclass
+class Diagram:
+    """A drawn diagram: ``fig``, ``ax``, and ``nodes`` ``{level: [(x, y), ...]}``."""
 
-    ``V_{k+1}(s) = max_a sum_s' p(s'|s,a) [r(s,a,s') + gamma V_k(s')]`` reads from the top:
-    a max over the actions below ``s``, an expectation over the outcomes below ``(s, a)``; one
-    level down, ``V_k(s') = max_a' Q_k(s', a')``. ``n_actions`` actions per state and
-    ``n_outcomes`` next states per action (1 to 4 each)."""
-    n_actions = check_int("n_actions", n_actions, 1, 4)
-    n_outcomes = check_int("n_outcomes", n_outcomes, 1, 4)
-    width = n_actions * n_outcomes
-    fig, ax = _canvas((9, 5.6), (-0.8, width + 1.6), (-0.6, 4.8))
-    ys = {0: 4.2, 1: 3.0, 2: 1.6, 3: 0.2}
+    fig: Figure
+    ax: Axes
+    nodes: dict[str, list[tuple[float, float]]] = field(default_factory=dict)
+    labels: list[str] = field(default_factory=list)
 
-    def node(kind: str, level: int, x: float) -> tuple[float, float]:
-        y = ys[level]
-        fill = "white" if kind == "state" else "black"
-        ax.add_patch(
-            Circle(
-                (x, y),
-                0.22 if kind == "state" else 0.1,
-                facecolor=fill,
-                edgecolor="black",
-                linewidth=2,
-                zorder=3,
-            )
+
+# ------------------------------------------------------------------ notebooks 04-05 (nb-b)
+_STATE = "#4c72b0"  # states: blue triangles (max nodes)
+_CHANCE = "#dd8452"  # (state, action) pairs: orange circles (chance nodes)
+_SAMPLE = "#c44e52"  # the one sampled branch of Q-learning
+
+
+def _spread(n: int, width: float) -> list[float]:
+    """``n`` x positions spread evenly over ``[-width / 2, width / 2]``."""
+    if n == 1:
+        return [0.0]
+    return [-width / 2 + i * width / (n - 1) for i in range(n)]
+
+
+def backup_tree(sample: bool = False, ax: Axes | None = None) -> Diagram:
+    """The ``(s) - (s, a) - (s') - (s', a')`` tree of the V / Q-value iteration reminder.
+
+    Deck 000, "Reminder: V, Q-value iteration for MDPs" (note: "Draw the (s)-(s,a)-(s')-(s',a')
+    tree"). Two actions per state, two outcomes per action. Q-value iteration backs up
+    ``Q(s, a) = sum_s' p(s' | s, a) [r + gamma max_a' Q(s', a')]`` over *every* branch below
+    ``(s, a)``; with ``sample=True`` the one branch a Q-learning step sees is drawn in red:
+    the action the agent took, the one ``s'`` the environment chose, and the max over that
+    ``s'``'s ``(s', a')``.
+    """
+    if ax is None:
+        fig, ax = new_figure((11, 4.6))
+    else:
+        fig = ax.figure
+    levels = {
+        "s": [(0.0, 3.0)],
+        "(s, a)": [(x, 2.0) for x in _spread(2, 4.0)],
+        "s'": [(x, 1.0) for x in _spread(4, 6.0)],
+        "(s', a')": [(x, 0.0) for x in _spread(8, 7.0)],
+    }
+    on = {"s": {0}, "(s, a)": {1}, "s'": {2}, "(s', a')": {4, 5}} if sample else {}
+    names = list(levels)
+    for upper, lower in zip(names, names[1:], strict=False):
+        per = len(levels[lower]) // len(levels[upper])
+        for i, (x0, y0) in enumerate(levels[upper]):
+            for j in range(per):
+                k = i * per + j
+                x1, y1 = levels[lower][k]
+                hit = i in on.get(upper, ()) and k in on.get(lower, ())
+                color, lw = (_SAMPLE, 3.5) if hit else ("0.65", 1.5)
+                ax.plot([x0, x1], [y0, y1], color=color, lw=lw, zorder=1)
+    for name, points in levels.items():
+        xs, ys = zip(*points, strict=True)
+        state = name in ("s", "s'")
+        edges = [_SAMPLE if k in on.get(name, ()) else "white" for k in range(len(points))]
+        ax.scatter(
+            xs,
+            ys,
+            s=420 if state else 200,
+            marker="^" if state else "o",
+            c=_STATE if state else _CHANCE,
+            edgecolors=edges,
+            linewidths=2.5,
+            zorder=2,
         )
-        fig.nodes.append((kind, level, x))
-        return x, y
+    text = {
+        "s": "s: the agent picks an action a",
+        "(s, a)": "(s, a): the world picks s' with p(s' | s, a)",
+        "s'": "s': reward r(s, a, s'), the next state",
+        "(s', a')": "(s', a'): the next Q-values, max_a' Q(s', a')",
+    }
+    labels = [text[name] for name in levels]
+    for name, points in levels.items():
+        ax.text(4.2, points[0][1], text[name], va="center", ha="left", fontsize=FONT_SIZE)
+    if sample:
+        ax.set_title(
+            "red: what one Q-learning step sees (the action taken, one sampled s')",
+            color=_SAMPLE,
+            fontsize=FONT_SIZE,
+            loc="left",
+        )
+    ax.set_xlim(-3.8, 11.5)
+    ax.set_ylim(-0.4, 3.4)
+    ax.axis("off")
+    return Diagram(fig, ax, levels, labels)
 
-    def edge(a, b):
-        ax.plot([a[0], b[0]], [a[1], b[1]], color="black", linewidth=1.5, zorder=1)
 
-    centre = (width - 1) / 2
-    root = node("state", 0, centre)
-    for i in range(n_actions):
-        xa = i * n_outcomes + (n_outcomes - 1) / 2
-        sa = node("action", 1, xa)
-        edge(root, sa)
-        for j in range(n_outcomes):
-            xs = i * n_outcomes + j
-            s2 = node("state", 2, xs)
-            edge(sa, s2)
-            for dx in (-0.25, 0.25):
-                edge(s2, node("action", 3, xs + dx))
-    label = {"fontsize": FONT, "va": "center"}
-    ax.text(centre + 0.4, ys[0], "$s$", **label)
-    ax.text(width - 0.3, ys[1], "$(s, a)$: $\\sum_{s'} p(s'|s,a)\\,[\\,\\cdot\\,]$", **label)
-    ax.text(width - 0.3, ys[2], "$s'$, reward $r(s,a,s')$ on the edge", **label)
-    ax.text(width - 0.3, ys[3], "$(s', a')$: $\\max_{a'} Q_k(s', a')$", **label)
-    ax.text(centre - 0.4, ys[0] + 0.1, "$\\max_a$", ha="right", **label)
-    ax.set_title("one backup: max over actions, expectation over next states", fontsize=FONT)
-    return fig
+# ------------------------------------------------------------------ end of notebooks 04-05
