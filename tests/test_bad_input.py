@@ -25,6 +25,7 @@ from rlnotes import (
     mdp,
     model_based,
     plots,
+    rollouts,
     td,
     widgets,
 )
@@ -70,11 +71,11 @@ CASES: list[tuple[str, Callable, str, str]] = [
     ("swamp", lambda v: swamp(max_steps=v), "max_steps", "count"),
     ("random_walk", lambda v: random_walk(n=v), "n", "count"),
     # experience
-    ("rollout", lambda v: experience.rollout(BOOK, {s: "north" for s in BOOK.mdp.states}, v),
+    ("rollout", lambda v: rollouts.rollout(BOOK, {s: "north" for s in BOOK.mdp.states}, v),
      "rng", "seed"),
-    ("rollout", lambda v: experience.rollout(BOOK, {s: "north" for s in BOOK.mdp.states}, 0,
+    ("rollout", lambda v: rollouts.rollout(BOOK, {s: "north" for s in BOOK.mdp.states}, 0,
                                              max_steps=v), "max_steps", "count"),
-    ("rollouts", lambda v: experience.rollouts(BOOK, {s: "north" for s in BOOK.mdp.states}, v,
+    ("rollouts", lambda v: rollouts.rollouts(BOOK, {s: "north" for s in BOOK.mdp.states}, v,
                                                0), "n", "count"),
     # learners
     ("mc_evaluate", lambda v: mc.mc_evaluate(EPISODE, v), "gamma", "gamma"),

@@ -23,7 +23,6 @@ from rlnotes.control import q_learning, sarsa
 from rlnotes.control_batch import q_learning_from_batch
 from rlnotes.envs import TabularEnv, book_grid, cliff_walking, cross_grid, swamp
 from rlnotes.envs.toy_text import mdp_from_gymnasium
-from rlnotes.experience import rollouts
 from rlnotes.exploration import (
     constant,
     decaying,
@@ -33,6 +32,7 @@ from rlnotes.exploration import (
 )
 from rlnotes.mdp import TabularMDP, q_value_iteration
 from rlnotes.model_based import estimate_model
+from rlnotes.rollouts import rollouts
 
 LEARNERS = [q_learning, sarsa]
 

@@ -11,16 +11,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from rlnotes.envs import aima_4x3, cross_grid, random_walk
-from rlnotes.experience import (
-    Episode,
-    Transition,
-    as_episodes,
-    format_episodes,
-    parse_episodes,
-    rollout,
-    rollouts,
-)
+from rlnotes.experience import Episode, Transition, as_episodes, format_episodes, parse_episodes
 from rlnotes.mdp import value_iteration
+from rlnotes.rollouts import rollout, rollouts
 
 # Deck 000, slide 11/39 "Model-based learning: Grid example", "Observed Episodes (Training)",
 # copied as extracted from the slide (headers, blank lines).

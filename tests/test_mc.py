@@ -8,8 +8,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from rlnotes.envs import random_walk
-from rlnotes.experience import Episode, Transition, parse_episodes, rollouts
+from rlnotes.experience import Episode, Transition, parse_episodes
 from rlnotes.mc import episode_returns, mc_evaluate, mc_evaluate_q
+from rlnotes.rollouts import rollouts
 from tests.slides import DECK_AE, RN_TRIALS  # noqa: E402  (the slides' text)
 
 

@@ -13,7 +13,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from rlnotes.envs import random_walk
-from rlnotes.experience import Episode, Transition, parse_episodes, rollouts
+from rlnotes.experience import Episode, Transition, parse_episodes
 from rlnotes.mc import (
     DECK_AE,
     RN_TRIALS,
@@ -22,6 +22,7 @@ from rlnotes.mc import (
     mc_curves,
     mc_evaluate,
 )
+from rlnotes.rollouts import rollouts
 
 
 def _test_mc_module():

@@ -6,9 +6,10 @@ import numpy as np
 import pytest
 
 from rlnotes.envs import aima_4x3, cross_grid
-from rlnotes.experience import Episode, Transition, parse_episodes, rollouts
+from rlnotes.experience import Episode, Transition, parse_episodes
 from rlnotes.mdp import TabularMDP, policy_evaluation, value_iteration
 from rlnotes.model_based import estimate_model, expected_age, expected_age_curve
+from rlnotes.rollouts import rollouts
 from tests.slides import DECK_AE  # noqa: E402  (deck 000 slide 11, as on the slide)
 
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from rlnotes.envs import cross_grid
-from rlnotes.experience import parse_episodes, rollouts
+from rlnotes.experience import parse_episodes
 from rlnotes.mc import DECK_AE
 from rlnotes.mdp import policy_evaluation
 from rlnotes.model_based import (
@@ -16,6 +16,7 @@ from rlnotes.model_based import (
     model_curve,
     sample_ages,
 )
+from rlnotes.rollouts import rollouts
 
 SLIDE_POLICY = {"B": "east", "C": "east", "D": "exit", "E": "north", "A": "exit"}
 

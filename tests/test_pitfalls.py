@@ -18,8 +18,8 @@ import pytest
 
 from rlnotes import control, mc, plots, td
 from rlnotes.envs import aima_4x3, book_grid, cliff_walking, cross_grid, random_walk, swamp
-from rlnotes.experience import rollouts
 from rlnotes.mdp import policy_iteration, q_value_iteration, value_iteration
+from rlnotes.rollouts import rollouts
 
 GRIDS = [aima_4x3, book_grid, cliff_walking, swamp]
 STEP = {"north": (0, 1), "south": (0, -1), "east": (1, 0), "west": (-1, 0)}

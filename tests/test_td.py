@@ -10,9 +10,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from rlnotes.envs import random_walk
-from rlnotes.experience import Episode, Transition, rollouts
+from rlnotes.experience import Episode, Transition
 from rlnotes.mc import mc_evaluate
 from rlnotes.mdp import policy_evaluation
+from rlnotes.rollouts import rollouts
 from rlnotes.td import ema, ema_weights, mc_vs_td_random_walk, td0_evaluate
 
 

@@ -42,7 +42,7 @@ def test_episode_values_two_episodes_terminal_and_unseen():
 
 def test_episode_values_last_row_is_td0_evaluate():
     """The last row equals td0_evaluate's V on sampled random-walk episodes (alpha 0.1, V0 0.5)."""
-    from rlnotes.experience import rollouts
+    from rlnotes.rollouts import rollouts
 
     env = random_walk()
     eps = rollouts(env, {s: "walk" for s in "ABCDE"}, 20, rng=3)

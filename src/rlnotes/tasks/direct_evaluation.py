@@ -21,8 +21,9 @@ from collections.abc import Iterator, Sequence
 
 from rlnotes.envs import AIMA_4X3_POLICY, aima_4x3
 from rlnotes.exercises import Choice, Exercise, Prediction
-from rlnotes.experience import Episode, Transition, parse_episodes, rollouts
+from rlnotes.experience import Episode, Transition, parse_episodes
 from rlnotes.mc import DECK_AE, RN_TRIALS, episode_returns, mc_evaluate
+from rlnotes.rollouts import rollouts
 
 __all__ = [
     "AE_EPISODES",

@@ -21,10 +21,11 @@ from collections.abc import Hashable, Mapping, Sequence
 
 from rlnotes.envs import CROSS_POLICY, cross_grid
 from rlnotes.exercises import Exercise, Prediction
-from rlnotes.experience import Transition, parse_episodes, rollouts
+from rlnotes.experience import Transition, parse_episodes
 from rlnotes.mc import DECK_AE
 from rlnotes.mdp import value_iteration
 from rlnotes.model_based import estimate_model, expected_age, sample_ages
+from rlnotes.rollouts import rollouts
 
 __all__ = ["EXERCISES", "expected_age_two_ways", "learned_v_b", "r_hat", "t_hat"]
 

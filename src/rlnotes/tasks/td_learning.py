@@ -172,7 +172,7 @@ ema_start_weight = Prediction(
 
 def _first_episode_changes() -> int:
     from ..envs import random_walk
-    from ..experience import rollouts
+    from ..rollouts import rollouts
 
     walk = random_walk()
     episodes = rollouts(walk.mdp, {s: "walk" for s in "ABCDE"}, 1, rng=0)
