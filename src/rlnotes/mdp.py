@@ -1,7 +1,10 @@
 """Tabular MDPs and exact planning (value iteration, Q-value iteration, policy iteration).
 
-A :class:`TabularMDP` holds ``P[s, a, s'] = p(s' | s, a)`` and ``R[s, a, s'] = r(s, a, s')``
-as arrays; every planner here is array arithmetic over them (no Python loop over states).
+A :class:`TabularMDP` holds ``p(s' | s, a)`` and ``r(s, a, s')`` by successors: for every
+``(s, a)`` its few possible next states (:attr:`TabularMDP.successors`, three ``(S, A, K)``
+arrays), so a 100 x 100 grid fits in a few MB; the dense ``P[s, a, s']`` and ``R[s, a, s']`` are
+views built on demand for small worlds. Every planner here is array arithmetic over the
+successors (no Python loop over states).
 Control maximises rewards (deck 000). The cost deck (001) uses costs and min: a cost world stores
 ``reward = -cost`` and has ``convention == "cost"``; :meth:`TabularMDP.to_display` turns values
 back into costs for printing and plotting, so ``min_a`` cost is ``max_a`` reward.
@@ -15,6 +18,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import _successors
 from ._validate import check_gamma, check_int, check_real
 
 _ATOL = 1e-9
@@ -32,6 +36,10 @@ class TabularMDP:
         ``(S, A, S)`` array, ``P[s, a, s'] = p(s' | s, a)``; every row sums to 1 (within 1e-9).
     R:
         ``(S, A, S)`` array of finite rewards ``r(s, a, s')`` (``-cost`` for a cost world).
+    successors:
+        Instead of ``P`` and ``R`` (keyword only, for large worlds): ``(next, prob, reward)``,
+        each ``(S, A, K)``, the ``K`` possible outcomes of every ``(s, a)`` (see
+        :attr:`successors`); rows of ``prob`` sum to 1.
     terminal:
         ``(S,)`` bool, absorbing states: ``V(terminal) = 0`` and no action is available there.
     start:
@@ -47,13 +55,15 @@ class TabularMDP:
         self,
         states: Sequence[Hashable],
         actions: Sequence[Hashable],
-        P: np.ndarray,
-        R: np.ndarray,
+        P: np.ndarray | None = None,
+        R: np.ndarray | None = None,
         terminal: np.ndarray | Sequence[bool] | None = None,
         start: np.ndarray | Sequence[float] | None = None,
         available: np.ndarray | None = None,
         convention: str = "reward",
         name: str = "",
+        *,
+        successors: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
     ) -> None:
         self.states = list(states)
         self.actions = list(actions)
@@ -64,14 +74,9 @@ class TabularMDP:
             raise ValueError("states must be distinct labels")
         if len(set(self.actions)) != A:
             raise ValueError("actions must be distinct labels")
-        self.P = np.array(P, dtype=float)
-        self.R = np.array(R, dtype=float)
-        for nm, arr in (("P", self.P), ("R", self.R)):
-            if arr.shape != (S, A, S):
-                raise ValueError(f"{nm} must have shape (S, A, S) = {(S, A, S)}, got {arr.shape}")
-        if not np.all(np.isfinite(self.P)) or np.any(self.P < 0):
-            raise ValueError("P must have finite entries >= 0")
-        sums = self.P.sum(axis=2)
+        self._next, self._prob, self._reward = self._tables(P, R, successors)
+        self._dense: tuple[np.ndarray, np.ndarray] | None = None
+        sums = self._prob.sum(axis=2)
         bad = np.argwhere(np.abs(sums - 1.0) > _ATOL)
         if bad.size:
             s, a = bad[0]
@@ -79,8 +84,6 @@ class TabularMDP:
                 f"P[{self.states[s]!r}, {self.actions[a]!r}, :] must sum to 1 (within 1e-9), "
                 f"got {sums[s, a]:.12g}"
             )
-        if not np.all(np.isfinite(self.R)):
-            raise ValueError("R must be finite")
         self.terminal = (
             np.zeros(S, bool) if terminal is None else np.asarray(terminal, dtype=bool).copy()
         )
@@ -106,9 +109,8 @@ class TabularMDP:
             raise ValueError(f"convention must be 'reward' or 'cost', got {convention!r}")
         self.convention = convention
         self.name = name
-        for arr in (self.P, self.R, self.terminal, self.available, self.start):
-            arr.setflags(write=False)  # the model is fixed: cached successor lists stay valid
-        self._successors: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+        for arr in (*self.successors, self.terminal, self.available, self.start):
+            arr.setflags(write=False)  # the model is fixed: cached dense views stay valid
         self._sidx = {s: i for i, s in enumerate(self.states)}
         self._aidx = {a: i for i, a in enumerate(self.actions)}
 
@@ -146,25 +148,61 @@ class TabularMDP:
             raise ValueError(f"values must have shape ({self.n_states},), got {v.shape}")
         return {s: float(x) for s, x in zip(self.states, v)}
 
+    def _tables(self, P, R, successors) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Check the model as given (dense ``P`` and ``R``, or ``successors``); store it by
+        successors in the canonical layout (``_successors.py``)."""
+        S, A = len(self.states), len(self.actions)
+        if successors is not None:
+            if P is not None or R is not None:
+                raise ValueError("give either P and R, or successors, not both")
+            return _successors.from_tables(*_successors.check_tables(successors, S, A))
+        if P is None or R is None:
+            raise ValueError("give the model: P and R, each of shape (S, A, S), or successors")
+        P, R = np.asarray(P, dtype=float), np.asarray(R, dtype=float)
+        for nm, arr in (("P", P), ("R", R)):
+            if arr.shape != (S, A, S):
+                raise ValueError(f"{nm} must have shape (S, A, S) = {(S, A, S)}, got {arr.shape}")
+        if not np.all(np.isfinite(P)) or np.any(P < 0):
+            raise ValueError("P must have finite entries >= 0")
+        if not np.all(np.isfinite(R)):
+            raise ValueError("R must be finite")
+        return _successors.from_dense(P, R)
+
     @property
     def successors(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``(next, prob, reward)``, each ``(S, A, K)``: the ``K`` possible successors of every
-        ``(s, a)`` (padded with probability 0), so a backup costs ``O(S A K)`` instead of
-        ``O(S A S)``: a grid has ``K <= 3`` whatever its size."""
-        if self._successors is None:
-            nz = self.P > 0
-            K = max(1, int(nz.sum(axis=2).max()))
-            order = np.argsort(~nz, axis=2, kind="stable")[:, :, :K]
-            prob = np.take_along_axis(self.P, order, axis=2)
-            reward = np.take_along_axis(self.R, order, axis=2)
-            reward = np.where(prob > 0, reward, 0.0)
-            self._successors = (order, prob, reward)
-        return self._successors
+        """``(next, prob, reward)``, each ``(S, A, K)``: the model as stored. ``next[s, a, k]``
+        is a state index ``s'``, ``prob[s, a, k] = p(s'|s, a)``, ``reward[s, a, k] =
+        r(s, a, s')``; real outcomes first (by ascending ``s'``), then padding with
+        probability 0. A backup costs ``O(S A K)`` instead of ``O(S A S)``: a grid has
+        ``K <= 3`` whatever its size. Read-only."""
+        return self._next, self._prob, self._reward
+
+    @property
+    def P(self) -> np.ndarray:
+        """``(S, A, S)``: ``P[s, a, s'] = p(s'|s, a)``, a dense read-only view built on first
+        use. A world too large for it raises a ``ValueError`` saying how large (use
+        :attr:`successors`)."""
+        return self._dense_view()[0]
+
+    @property
+    def R(self) -> np.ndarray:
+        """``(S, A, S)``: ``R[s, a, s'] = r(s, a, s')`` (0 where ``p(s'|s, a) = 0``), dense
+        and read-only like :attr:`P`. Where one ``s'`` is reached with two rewards, their
+        probability-weighted mean."""
+        return self._dense_view()[1]
+
+    def _dense_view(self) -> tuple[np.ndarray, np.ndarray]:
+        if self._dense is None:
+            P, R = _successors.to_dense(*self.successors)
+            P.setflags(write=False)
+            R.setflags(write=False)
+            self._dense = (P, R)
+        return self._dense
 
     @property
     def expected_reward(self) -> np.ndarray:
         """``(S, A)``: ``sum_s' p(s'|s,a) r(s,a,s')``."""
-        return np.einsum("ijk,ijk->ij", self.P, self.R)
+        return np.einsum("ijk,ijk->ij", self._prob, self._reward)
 
     # -- the cost view -----------------------------------------------------------------------
     @property
@@ -236,10 +274,10 @@ def q_from_v(mdp: TabularMDP, V: np.ndarray, gamma: float) -> np.ndarray:
 
 def _max_q(mdp: TabularMDP, Q: np.ndarray) -> np.ndarray:
     """``max_a Q(s, a)`` over legal actions; 0 where a state has none (terminal)."""
-    has = mdp.available.any(axis=1)
-    out = np.zeros(mdp.n_states)
-    out[has] = Q[has].max(axis=1)
-    return out
+    best = Q[:, 0]
+    for j in range(1, Q.shape[1]):  # column by column: faster than Q.max(axis=1) for small A
+        best = np.maximum(best, Q[:, j])
+    return np.where(mdp.available.any(axis=1), best, 0.0)
 
 
 def greedy_policy(mdp: TabularMDP, Q: np.ndarray, atol: float = 1e-9) -> dict:
@@ -395,10 +433,10 @@ def policy_evaluation(
     if method not in ("iterative", "exact"):
         raise ValueError(f"method must be 'iterative' or 'exact', got {method!r}")
     pi = policy_matrix(mdp, policy)
-    P_pi = np.einsum("ij,ijk->ik", pi, mdp.P)
     r_pi = np.einsum("ij,ij->i", pi, mdp.expected_reward)
     nt = ~mdp.terminal
     if method == "exact":
+        P_pi = _successors.transition_matrix(mdp.successors, pi)
         M = np.eye(int(nt.sum())) - gamma * P_pi[np.ix_(nt, nt)]
         cond = np.linalg.cond(M)
         if not np.isfinite(cond) or cond > 1e12:
@@ -416,7 +454,8 @@ def policy_evaluation(
         hist = [V.copy()]
         converged, delta, k = False, np.inf, 0
         for k in range(1, max_iterations + 1):
-            V_new = np.where(nt, r_pi + gamma * P_pi @ V, 0.0)
+            PV = _successors.expected_next(mdp.successors, pi, V)  # sum_s' P_pi(s, s') V(s')
+            V_new = np.where(nt, r_pi + gamma * PV, 0.0)
             delta = float(np.max(np.abs(V_new - V)))
             V = V_new
             hist.append(V.copy())

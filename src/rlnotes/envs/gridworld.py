@@ -31,6 +31,8 @@ from collections.abc import Hashable, Mapping, Sequence
 
 import numpy as np
 
+from .. import _successors
+from .._successors import size_text
 from .._validate import check_probability, check_real
 from ..mdp import TabularMDP
 from .tabular import TabularEnv
@@ -43,6 +45,8 @@ PERPENDICULAR = {
     "west": ("south", "north"),
 }
 END = "x"
+#: Peak memory to build the model of one cell (measured: 3.0 kB on 100 x 100 and 300 x 300).
+BYTES_PER_CELL = 3 * 2**10
 ARROWS = {"north": "^", "south": "v", "east": ">", "west": "<", "exit": "*"}
 
 
@@ -57,7 +61,8 @@ def _parse_number(tok: str) -> float | None:
 def parse_layout(layout: str | Sequence[str]) -> dict:
     """Parse an ASCII layout into ``{(x, y): token}`` (walls and cliffs included) and its size.
 
-    Raises ``ValueError`` naming the row, column and token of anything malformed.
+    Raises ``ValueError`` naming the row, column and token of anything malformed, and one
+    saying how much memory a layout too large to build would need (before building it).
     """
     if isinstance(layout, str):
         rows = [r for r in layout.strip("\n").split("\n")]
@@ -79,6 +84,13 @@ def parse_layout(layout: str | Sequence[str]) -> dict:
                 f"cells, row 1 has {width}"
             )
     height = len(tokenised)
+    _successors.check_size(
+        f"a {width} x {height} grid world: building its model ({width * height:,} cells, "
+        f"about {size_text(BYTES_PER_CELL)} each at the peak)",
+        width * height * BYTES_PER_CELL,
+        _successors.MAX_MODEL_BYTES,
+        "use a smaller layout",
+    )
     cells: dict = {}
     for i, toks in enumerate(tokenised):
         y = height - i
@@ -163,48 +175,57 @@ class GridWorld(TabularEnv):
             return t, True
         return t, False
 
+    def _moves(self, free: list, idx: dict, restart: int | None) -> tuple[np.ndarray, ...]:
+        """Outcomes ``(s, a, s', p, r)`` of the four moves in the ordinary cells ``free``: the
+        intended move with ``1 - noise``, each perpendicular one with ``noise / 2``."""
+        reach = np.empty((len(free), 4), np.intp)  # the state each move leads to ...
+        pay = np.empty((len(free), 4))  # ... and what it pays
+        for n, c in enumerate(free):
+            for m, move in enumerate(MOVES):
+                t, cliff = self._target(c, move)
+                reach[n, m] = restart if cliff else idx[self._label[t]]
+                pay[n, m] = self.cliff_reward if cliff else self.living_reward
+        names = list(MOVES)
+        # row j: the intended move j, then its two perpendicular moves
+        tried = np.array([[j, *map(names.index, PERPENDICULAR[mv])] for j, mv in enumerate(names)])
+        p = np.array([1 - self.noise, self.noise / 2, self.noise / 2])
+        s = np.repeat([idx[self._label[c]] for c in free], tried.size)
+        a = np.tile(np.repeat(np.arange(4), 3), len(free))
+        return s, a, reach[:, tried].ravel(), np.tile(p, 4 * len(free)), pay[:, tried].ravel()
+
     def _build_mdp(self, cells, states, actions, s_cells, start, convention, name) -> TabularMDP:
         S, A = len(states), len(actions)
         idx = {s: i for i, s in enumerate(states)}
-        P = np.zeros((S, A, S))
-        R = np.zeros((S, A, S))
+        out: list[tuple[int, int, int, float, float]] = []  # outcomes (s, a, s', p, r)
         available = np.zeros((S, A), bool)
         terminal = np.zeros(S, bool)
         restart = idx[self._label[s_cells[0]]] if s_cells else None
+        free = []
         for c in cells:
             i, tok = idx[self._label[c]], self.layout_cells[c]
             if tok == "G":
                 terminal[i] = True
-                P[i, :, i] = 1.0
+                out += [(i, j, i, 1.0, 0.0) for j in range(A)]
             elif tok == "W":
-                P[i, :, i] = 1.0
-                R[i, :, i] = self.living_reward
+                out += [(i, j, i, 1.0, self.living_reward) for j in range(A)]
                 available[i, :4] = True
             elif c in self.exits:
-                P[i, :, idx[END]] = 1.0
-                R[i, :, idx[END]] = self.exits[c]
+                out += [(i, j, idx[END], 1.0, self.exits[c]) for j in range(A)]
                 available[i, actions.index("exit")] = True
             else:
-                for j, move in enumerate(MOVES):
-                    side1, side2 = PERPENDICULAR[move]
-                    for mv, p in (
-                        (move, 1 - self.noise),
-                        (side1, self.noise / 2),
-                        (side2, self.noise / 2),
-                    ):
-                        if p == 0:
-                            continue
-                        t, cliff = self._target(c, mv)
-                        k = restart if cliff else idx[self._label[t]]
-                        P[i, j, k] += p
-                        R[i, j, k] = self.cliff_reward if cliff else self.living_reward
+                free.append(c)
                 available[i, :4] = True
-                if self.exits:
-                    P[i, 4, i] = 1.0
+                if self.exits:  # "exit" is unavailable here and stays put
+                    out.append((i, 4, i, 1.0, 0.0))
         if self.exits:
             e = idx[END]
             terminal[e] = True
-            P[e, :, e] = 1.0
+            out += [(e, j, e, 1.0, 0.0) for j in range(A)]
+        moves = self._moves(free, idx, restart)
+        special = np.array(out).reshape(-1, 5).T
+        successors = _successors.from_transitions(
+            S, A, *(np.concatenate([m, o]) for m, o in zip(moves, special))
+        )
         if start is not None:
             st = np.zeros(S)
             for s in start:
@@ -217,7 +238,16 @@ class GridWorld(TabularEnv):
             start_dist[idx[self._label[s_cells[0]]]] = 1.0
         else:
             start_dist = None
-        return TabularMDP(states, actions, P, R, terminal, start_dist, available, convention, name)
+        return TabularMDP(
+            states,
+            actions,
+            terminal=terminal,
+            start=start_dist,
+            available=available,
+            convention=convention,
+            name=name,
+            successors=successors,
+        )
 
     # -- drawing helpers ---------------------------------------------------------------------
     def cell_of(self, state: Hashable) -> tuple[int, int] | None:

@@ -15,21 +15,33 @@ from ..mdp import TabularMDP
 def sample_step(
     mdp: TabularMDP, s: int, a: int, rng: None | int | np.random.Generator = None
 ) -> tuple[int, float]:
-    """Draw ``s' ~ p(. | s, a)``; return ``(s', r(s, a, s'))`` as indices and a float."""
-    rng = as_rng(rng)
-    s_next = int(rng.choice(mdp.n_states, p=mdp.P[s, a]))
-    return s_next, float(mdp.R[s, a, s_next])
+    """Draw ``s' ~ p(. | s, a)``; return ``(s', r(s, a, s'))`` as indices and a float.
+
+    Draws one of the outcomes of ``mdp.successors[s, a]``: the same ``s'`` as
+    ``rng.choice(S, p=mdp.P[s, a])`` for the same generator state.
+    """
+    s_next, r, _ = _draw(mdp, s, a, as_rng(rng))
+    return s_next, r
+
+
+def _draw(mdp: TabularMDP, s: int, a: int, rng: np.random.Generator) -> tuple[int, float, float]:
+    """``(s', r, p(s'|s, a))``, one outcome of ``(s, a)`` drawn by ``rng``."""
+    nxt, prob, reward = (x[s, a] for x in mdp.successors)
+    k = int(rng.choice(prob.size, p=prob))
+    s_next = int(nxt[k])
+    return s_next, float(reward[k]), float(prob[nxt == s_next].sum())
 
 
 class TabularEnv(gym.Env):
     """A ``gymnasium.Env`` that samples a known tabular model.
 
     Observation space ``Discrete(S)`` (the index of ``mdp.states``), action space
-    ``Discrete(A)`` (the index of ``mdp.actions``). ``step`` draws ``s' ~ P[s, a]`` and pays
-    ``R[s, a, s']``; ``terminated`` when ``s'`` is terminal, ``truncated`` after ``max_steps``
-    steps (a time limit, which learners bootstrap through). Actions unavailable in a state
-    follow the model's row for them (documented by each world), so any action is legal for
-    Gymnasium's checker; learners pick only ``mdp.available`` actions.
+    ``Discrete(A)`` (the index of ``mdp.actions``). ``step`` draws ``s' ~ p(. | s, a)`` and pays
+    ``r(s, a, s')`` (from ``mdp.successors``: a large world needs no dense ``P``);
+    ``terminated`` when ``s'`` is terminal, ``truncated`` after ``max_steps`` steps (a time
+    limit, which learners bootstrap through). Actions unavailable in a state follow the
+    model's row for them (documented by each world), so any action is legal for Gymnasium's
+    checker; learners pick only ``mdp.available`` actions.
     """
 
     metadata = {"render_modes": ["ansi"]}
@@ -73,9 +85,7 @@ class TabularEnv(gym.Env):
         a = int(action)
         if not 0 <= a < self.mdp.n_actions:
             raise ValueError(f"action must be in [0, {self.mdp.n_actions - 1}], got {action!r}")
-        p = self.mdp.P[self.s, a]
-        s_next = int(self.np_random.choice(self.mdp.n_states, p=p))
-        r = float(self.mdp.R[self.s, a, s_next])
+        s_next, r, p = _draw(self.mdp, self.s, a, self.np_random)
         self.s, self.t, self.last_action = s_next, self.t + 1, a
         terminated = bool(self.mdp.terminal[s_next])
         truncated = bool(self.max_steps is not None and self.t >= self.max_steps and not terminated)
@@ -84,7 +94,7 @@ class TabularEnv(gym.Env):
             r,
             terminated,
             truncated,
-            {"state": self.mdp.states[s_next], "prob": p[s_next]},
+            {"state": self.mdp.states[s_next], "prob": p},
         )
 
     def state_label(self, obs: int) -> Hashable:

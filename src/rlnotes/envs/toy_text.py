@@ -6,13 +6,13 @@ They expose their dynamics as ``env.unwrapped.P``; :func:`mdp_from_gymnasium` tu
 
 from __future__ import annotations
 
-import warnings
 from collections.abc import Hashable, Mapping, Sequence
 from numbers import Integral
 from typing import Any
 
 import numpy as np
 
+from .. import _successors
 from ..mdp import TabularMDP
 
 _GYM_ACTIONS = {
@@ -63,11 +63,12 @@ def mdp_from_gymnasium(env: Any, action_names: Sequence[Hashable] | None = None)
     index = gym observation for every gym state. CliffWalking-v1's cliff is not terminal
     (``-100`` and back to the start, ``done=False``), as in Sutton & Barto, Example 6.6; its
     cliff cells stay in the model as states that are never entered.
-    Outcomes of one ``(s, a)`` landing in the same ``s'`` are merged (their probability-weighted
-    mean reward is kept; a warning says so if their rewards differ). Start distribution:
-    ``initial_state_distrib`` when the env has it, else the state of ``env.reset(seed=0)``.
-    Action labels: ``action_names``, Gymnasium's names for the three envs above (lower case),
-    else the integers.
+    Outcomes of one ``(s, a)`` landing in the same ``s'`` with the same reward are merged (with
+    different rewards they stay apart; the dense ``mdp.R`` shows their weighted mean). The
+    model is stored by successors: its size grows with the number of outcomes, not ``S^2``.
+    Start distribution: ``initial_state_distrib`` when the env has it, else the state of
+    ``env.reset(seed=0)``. Action labels: ``action_names``, Gymnasium's names for the three
+    envs above (lower case), else the integers.
     """
     u = getattr(env, "unwrapped", env)
     table = getattr(u, "P", None)
@@ -85,33 +86,24 @@ def mdp_from_gymnasium(env: Any, action_names: Sequence[Hashable] | None = None)
     n = S + copies.size
     keep = ~terminal[s]
     tgt = np.where(done & mixed[s2], copy_of[s2], s2)
-    P = np.zeros((n, A, n))
-    Rsum = np.zeros((n, A, n))
-    R2 = np.zeros((n, A, n))
-    np.add.at(P, (s[keep], a[keep], tgt[keep]), p[keep])
-    np.add.at(Rsum, (s[keep], a[keep], tgt[keep]), (p * r)[keep])
-    np.add.at(R2, (s[keep], a[keep], tgt[keep]), (p * r * r)[keep])
-    pos = P > 0
-    R = np.divide(Rsum, P, out=np.zeros_like(P), where=pos)
-    var = np.divide(R2, P, out=np.zeros_like(P), where=pos) - R**2
-    if np.any(var[pos] > 1e-9 * np.maximum(1.0, R[pos] ** 2)):
-        warnings.warn(
-            "mdp_from_gymnasium: outcomes of one (s, a) reach the same s' with different rewards;"
-            " the model keeps their probability-weighted mean reward",
-            UserWarning,
-            stacklevel=2,
-        )
     term = np.concatenate([terminal, np.ones(copies.size, bool)])
-    for t in np.flatnonzero(term):
-        P[t], R[t] = 0.0, 0.0
-        P[t, :, t] = 1.0
+    t = np.flatnonzero(term)  # absorbing: every action stays, pays 0
+    successors = _successors.from_transitions(
+        n,
+        A,
+        np.concatenate([s[keep], np.repeat(t, A)]),
+        np.concatenate([a[keep], np.tile(np.arange(A), t.size)]),
+        np.concatenate([tgt[keep], np.repeat(t, A)]),
+        np.concatenate([p[keep], np.ones(t.size * A)]),
+        np.concatenate([r[keep], np.zeros(t.size * A)]),
+    )
     start = _gym_start(env, u, n)
     names = action_names if action_names is not None else _GYM_ACTIONS.get(type(u).__name__)
     actions = list(names) if names is not None and len(names) == A else list(range(A))
     states = list(range(S)) + [("done", int(c)) for c in copies]
     spec = getattr(env, "spec", None)
     name = spec.id if spec is not None else type(u).__name__
-    return TabularMDP(states, actions, P, R, term, start, None, "reward", name)
+    return TabularMDP(states, actions, terminal=term, start=start, name=name, successors=successors)
 
 
 def _gym_start(env: Any, u: Any, n: int) -> np.ndarray:
