@@ -16,6 +16,9 @@ copy of each notebook's own figure: it compares the fixture's way of redrawing (
 lecture notebooks' numbers.
 
     python benchmarks/widgets.py [--moves 15] [--json artifacts/bench-widgets.json]
+
+The JSON (written by default) holds ``meta`` (CPUs, load average), ``baseline`` (the naive
+notebook's rows of this run) and ``results`` (every row, the baseline included).
 """
 
 from __future__ import annotations
@@ -33,10 +36,12 @@ from pathlib import Path
 import nbformat
 import numpy as np
 
-from rlnotes.browser import BROWSER_SETTINGS, LabPage, launch_chromium
-from rlnotes.labserver import LabServer
-
 REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO))  # the page driver lives with the browser tests
+
+from rlnotes.labserver import LabServer  # noqa: E402
+from tests.browser.driver import BROWSER_SETTINGS, LabPage, launch_chromium  # noqa: E402
+
 FIXTURE_DIR = REPO / "tests" / "browser" / "fixtures"
 
 BASELINE_CODE = '''\
@@ -197,7 +202,9 @@ def print_table(rows: list[dict]) -> None:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--moves", type=int, default=15, help="timed moves per slider (>= 10)")
-    parser.add_argument("--json", type=Path, default=None, help="write the results here")
+    parser.add_argument(
+        "--json", type=Path, default=REPO / "artifacts" / "bench-widgets.json", help="results"
+    )
     parser.add_argument("--no-baseline", action="store_true", help="skip the naive baseline")
     args = parser.parse_args(argv)
     if args.moves < 10:
@@ -234,11 +241,17 @@ def main(argv: list[str] | None = None) -> int:
     print(
         f"\n{len(rows)} slider(s), {args.moves} moves each, {elapsed:.0f} s; {os.cpu_count()} CPUs"
     )
-    if args.json:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        meta = {"cpus": os.cpu_count(), "platform": platform.platform(), "moves": args.moves}
-        args.json.write_text(json.dumps({"meta": meta, "results": rows}, indent=1) + "\n")
-        print(f"wrote {args.json}")
+    args.json.parent.mkdir(parents=True, exist_ok=True)
+    meta = {
+        "cpus": os.cpu_count(),
+        "platform": platform.platform(),
+        "moves": args.moves,
+        "load_average_1min": os.getloadavg()[0],
+    }
+    baseline = [r for r in rows if r["kind"] == "baseline"]  # the naive way, same run
+    out = {"meta": meta, "baseline": baseline, "results": rows}
+    args.json.write_text(json.dumps(out, indent=1) + "\n")
+    print(f"wrote {args.json}")
     return 0 if rows else 1
 
 

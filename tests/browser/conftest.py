@@ -15,8 +15,8 @@ from pathlib import Path
 
 import pytest
 
-from rlnotes.browser import BROWSER_SETTINGS, CHROMIUM, LabPage, launch_chromium
 from rlnotes.labserver import LabServer
+from tests.browser.driver import BROWSER_SETTINGS, CHROMIUM, LabPage, launch_chromium
 
 REPO = Path(__file__).resolve().parents[2]
 ARTIFACTS = REPO / "artifacts" / "browser"

@@ -13,7 +13,7 @@ import re
 import time
 from typing import Any
 
-from .labserver import LabServer
+from rlnotes.labserver import LabServer
 
 CHROMIUM = os.environ.get("RLNOTES_CHROMIUM", "/usr/bin/chromium")  # where apt puts it
 #: Without these the closed network makes headless Chromium misbehave (shared recipe).
