@@ -28,8 +28,10 @@ format: $(STAMP)
 	$(BIN)/ruff format src tests benchmarks
 	$(BIN)/ruff check --fix src tests benchmarks
 
+# Two workers (the CI machine has 2 cores): one runs the browser suite (one JupyterLab, one
+# Chromium), both share the unit tests and the notebooks (each notebook in one worker).
 test: lint
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest -n 2 --dist loadgroup
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/run.py

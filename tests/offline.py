@@ -5,7 +5,10 @@
   an IPython startup file in a temporary ``IPYTHONDIR`` (kernels inherit the environment).
 - Matplotlib's cache goes to a temporary ``MPLCONFIGDIR``, not the home folder.
 - At the end, the work tree must be as it was: a test that writes into the repository (outside
-  git-ignored folders) fails the session.
+  git-ignored folders) fails the session (checked by the controller under pytest-xdist).
+- Under pytest-xdist (``make test``: ``-n 2 --dist loadgroup``) the cells of one notebook stay
+  in one worker (nbval runs them in order in one kernel) and the browser suite runs in one
+  worker (one JupyterLab server and one Chromium); every other test goes where there is room.
 """
 
 from __future__ import annotations
@@ -16,6 +19,8 @@ import socket
 import subprocess
 import tempfile
 from pathlib import Path
+
+import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 GUARD = '''
@@ -77,12 +82,24 @@ def pytest_configure(config):
 
 
 def pytest_sessionfinish(session, exitstatus):
+    if hasattr(session.config, "workerinput"):
+        return  # a pytest-xdist worker: the controller checks the tree once, at the very end
     before = getattr(session.config, "_rlnotes_tree", None)
     after = _tree_state()
     if before is not None and after is not None and before != after:
         new = sorted(set(after.splitlines()) - set(before.splitlines()))
         print("\nthe test session changed the work tree:\n  " + "\n  ".join(new))
         session.exitstatus = 1
+
+
+def pytest_collection_modifyitems(config, items):
+    """Group items for ``--dist loadgroup``: a notebook's cells, and the browser suite."""
+    for item in items:
+        path = Path(str(item.path))
+        if path.suffix == ".ipynb":
+            item.add_marker(pytest.mark.xdist_group(f"nbval-{path.stem}"))
+        elif path.is_relative_to(ROOT / "tests" / "browser"):
+            item.add_marker(pytest.mark.xdist_group("browser"))
 
 
 def is_loopback(host: str) -> bool:
