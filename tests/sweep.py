@@ -1,8 +1,11 @@
 """One slider sweep for the per-notebook demo tests (the full sweep is test_slider_sweep.py).
 
 Moves a slider through min, max and a few interior values; every redraw must raise nothing,
-warn nothing and take under ``budget_ms`` of CPU time (CPU, not wall-clock: the 2-core CI
-machine runs browsers and kernels beside the tests).
+warn nothing and stay under ``BUDGET_MS`` of CPU time. That bound is not the latency target
+(80 ms from key press to new image, measured by ``make bench-widgets``; 200 ms of CPU per
+redraw in the lecture notebooks): it is 10x that, so it catches a regression of an order of
+magnitude and never a busy machine (a 293 ms redraw was seen on an unchanged tree). Time
+belongs in benchmarks; CPU time, not wall-clock, so other processes count for little.
 """
 
 from __future__ import annotations
@@ -10,7 +13,8 @@ from __future__ import annotations
 import time
 import warnings
 
-BUDGET_MS = 200.0
+#: 10 x the 200 ms CPU a redraw may take: only a regression of 10x fails a test.
+BUDGET_MS = 2000.0
 
 
 def sweep_values(slider) -> list:

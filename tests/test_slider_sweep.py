@@ -3,9 +3,9 @@
 For each live demo (``rlnotes.demos.all_demos()``: the notebooks' live plots) and each slider:
 its minimum, its maximum, and hypothesis-drawn interior values, with every other slider at its
 own extremes too. Each redraw must raise nothing (``last_error``), warn nothing, put no NaN or
-inf into the figure's text, and take under 200 ms of CPU time (CPU, not wall-clock, time: the
-2-core CI machine runs the browser and kernels beside this process; the interactive target of
-80 ms from key press to new image is measured by ``make bench-widgets`` in a real browser).
+inf into the figure's text, and stay under ``tests.sweep.BUDGET_MS`` of CPU time: 10x the
+200 ms budget, so only a regression of 10x fails (the interactive target of 80 ms from key
+press to new image is measured by ``make bench-widgets`` in a real browser, not here).
 """
 
 from __future__ import annotations
@@ -24,9 +24,9 @@ from hypothesis import strategies as st
 from matplotlib.text import Text
 
 from rlnotes.demos import all_demos
+from tests.sweep import BUDGET_MS
 
 DEMOS = all_demos()
-BUDGET_MS = 200.0
 
 
 def extremes(w) -> list:
