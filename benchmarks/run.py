@@ -4,6 +4,8 @@
   version (``bench_bandits.py``);
 - cliff walking, SARSA and Q-learning, batched against one run at a time (``bench_control.py``);
 - value iteration on a 50 x 50 grid world: sweeps per second, ours against a loop over states;
+- 100 x 100 and 300 x 300 grid worlds built and solved, each in a fresh process: time, sweeps
+  per second and peak memory (``bench_grid.py``);
 - each notebook's Run All time in a fresh kernel, and the kernel's peak memory after it;
 - with ``--test-command``: the README's test command (``make test``) end to end.
 
@@ -18,6 +20,7 @@ import os
 import platform
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -28,6 +31,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import bench_bandits  # noqa: E402
 import bench_control  # noqa: E402
+import bench_grid  # noqa: E402
 
 from rlnotes.envs import GridWorld  # noqa: E402
 from rlnotes.mdp import _max_q, q_from_v, value_iteration  # noqa: E402
@@ -48,7 +52,8 @@ def loop_value_iteration(mdp, gamma: float, sweeps: int) -> np.ndarray:
     """The textbook loop: for each sweep, for each state, for each action, for each s'."""
     S, A = mdp.n_states, mdp.n_actions
     V = np.zeros(S)
-    succ = [[np.flatnonzero(mdp.P[s, a]) for a in range(A)] for s in range(S)]
+    nxt, prob, rew = mdp.successors
+    succ = [[np.flatnonzero(prob[s, a]) for a in range(A)] for s in range(S)]
     for _ in range(sweeps):
         new = np.zeros(S)
         for s in range(S):
@@ -57,8 +62,8 @@ def loop_value_iteration(mdp, gamma: float, sweeps: int) -> np.ndarray:
                 if not mdp.available[s, a]:
                     continue
                 q = 0.0
-                for s2 in succ[s][a]:
-                    q += mdp.P[s, a, s2] * (mdp.R[s, a, s2] + gamma * V[s2])
+                for k in succ[s][a]:
+                    q += prob[s, a, k] * (rew[s, a, k] + gamma * V[nxt[s, a, k]])
                 best = q if best is None or q > best else best
             new[s] = 0.0 if best is None else best
         V = new
@@ -98,6 +103,7 @@ def bench_value_iteration(n: int = 50, sweeps: int = 100, loop_sweeps: int = 3) 
 
 def bench_notebooks() -> list[dict]:
     import nbformat
+    from jupyter_client.manager import KernelManager
     from nbclient import NotebookClient
 
     out = []
@@ -110,15 +116,19 @@ def bench_notebooks() -> list[dict]:
                 " if ln.startswith('VmHWM')))"
             )
         )
-        client = NotebookClient(
-            nb,
-            timeout=300,
-            kernel_name="python3",
-            resources={"metadata": {"path": str(path.parent)}},
-        )
-        t = time.perf_counter()
-        client.execute()
-        total = time.perf_counter() - t
+        with tempfile.TemporaryDirectory(prefix="rlnotes-bench-kernel-") as tmp:
+            # local IPC sockets, not TCP: nothing to encrypt, so no kernel warning about it
+            km = KernelManager(kernel_name="python3", transport="ipc", ip=f"{tmp}/kernel")
+            client = NotebookClient(
+                nb, km=km, timeout=300, resources={"metadata": {"path": str(path.parent)}}
+            )
+            t = time.perf_counter()
+            try:
+                client.execute()
+            finally:
+                total = time.perf_counter() - t
+                if km.has_kernel:  # nbclient shuts down only the kernels it started itself
+                    km.shutdown_kernel(now=True)
         rss_kb = int(nb.cells[-1].outputs[0]["text"].strip())
         out.append({"notebook": path.name, "run_all_s": total, "peak_rss_mb": rss_kb / 1024})
     return out
@@ -148,6 +158,8 @@ def main(argv: list[str] | None = None) -> dict:
         f"{vi['loop_sweeps_per_s']:.2f} sweeps/s ({vi['speedup']:.0f}x); full solve "
         f"{vi['full_solve_s']:.2f} s in {vi['full_solve_sweeps']} sweeps"
     )
+    print("\n== large grid worlds: build + value iteration (targets: 100 x 100 < 1 s, < 600 MB)")
+    figures["large_grids"] = bench_grid.main([])
     print("\n== notebooks: Run All in a fresh kernel (target <= 5 s)")
     figures["notebooks"] = bench_notebooks()
     for row in figures["notebooks"]:
