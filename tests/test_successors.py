@@ -85,7 +85,7 @@ def test_sampling_draws_each_outcome_with_its_reward():
 def test_large_grid_is_stored_small_and_its_dense_view_refused():
     m = open_grid(100).mdp
     assert m.n_states == 100 * 100 + 1
-    assert sum(a.nbytes for a in m.successors) < 4 * 2**20  # 3.6 MB; dense P alone: 3.7 GB
+    assert sum(a.nbytes for a in m.successors) < 4 * 2**20  # 3.4 MB; dense P alone: 3.7 GB
     with pytest.raises(ValueError, match=r"\(10001, 5, 10001\).*3\.73 GB.*mdp\.successors"):
         _ = m.P
     with pytest.raises(ValueError, match=r"dense 10001 x 10001 system .*763 MB.*iterative"):

@@ -7,7 +7,7 @@ size of the grid), so a model is three ``(S, A, K)`` arrays instead of two ``(S,
     prob[s, a, k]     p(s' | s, a)
     reward[s, a, k]   r(s, a, s')
 
-Memory grows as ``S A K``, not ``S^2 A``: a 100 x 100 grid needs 3.6 MB instead of 8 GB.
+Memory grows as ``S A K``, not ``S^2 A``: a 100 x 100 grid needs 3.4 MB instead of 7.5 GB.
 A row lists its real outcomes first (``prob > 0``, by ascending ``s'``), then padding
 (``prob = 0``, ``reward = 0``, ``next = s``), so ``K`` is the largest number of outcomes of any
 ``(s, a)``. One ``s'`` appears twice in a row only when it is reached with two different
