@@ -20,7 +20,7 @@ from pathlib import Path
 
 import pytest
 
-from rlnotes.browser import launch_chromium
+from tests.browser.driver import launch_chromium
 from tools import handout
 
 pytestmark = pytest.mark.browser

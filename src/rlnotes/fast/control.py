@@ -77,24 +77,15 @@ class Streams:
 
 class Model:
     """A world's successors for inverse-CDF sampling: ``succ``, ``cdf``, ``rew`` ``(S, A, K)``
-    (``cdf`` as ``Generator.choice`` computes it: running sums divided by the total; padding
-    entries 2.0, never drawn), the start states and their CDF."""
+    (``cdf`` as ``Generator.choice`` computes it over ``mdp.successors``: running sums divided
+    by the total, as :class:`~rlnotes.envs.TabularEnv` draws), the start states and their CDF."""
 
     def __init__(self, mdp: TabularMDP) -> None:
-        P, R = mdp.P, mdp.R
-        S, A = mdp.n_states, mdp.n_actions
-        K = max(1, int((P > 0).sum(axis=-1).max()))
-        self.succ = np.zeros((S, A, K), np.intp)
-        self.cdf = np.full((S, A, K), 2.0)
-        self.rew = np.zeros((S, A, K))
-        for s in range(S):
-            for a in range(A):
-                nz = np.flatnonzero(P[s, a] > 0)
-                if nz.size:
-                    c = np.cumsum(P[s, a])
-                    self.succ[s, a, : nz.size] = nz
-                    self.cdf[s, a, : nz.size] = (c / c[-1])[nz]
-                    self.rew[s, a, : nz.size] = R[s, a, nz]
+        nxt, prob, reward = mdp.successors  # (S, A, K): what TabularEnv.step draws from
+        c = np.cumsum(prob, axis=-1)
+        last = c[..., -1:]
+        self.succ, self.rew = nxt.astype(np.intp), reward
+        self.cdf = np.divide(c, last, out=np.full(c.shape, 2.0), where=last > 0)
         c = np.cumsum(mdp.start)
         self.start_states = np.flatnonzero(mdp.start > 0)
         self.start_cdf = (c / c[-1])[self.start_states]
