@@ -132,12 +132,14 @@ def test_per_run_validation_messages():
 
 @pytest.mark.parametrize("learner", LEARNERS)
 def test_twin_equals_the_readable_loop_on_every_kind_of_world(learner):
-    """One parameter for all runs: the cliff (runs end at different steps), cross_grid with
+    """One parameter for all runs: the cliff (runs end at different steps), the noisy cliff
+    (two outcomes of one (s, a) can land in the same state with different rewards), cross_grid with
     1/N alpha and the exploration function (two start states), BookGrid with a decaying
     epsilon and truncation at 7 steps, the swamp (costs, horizon 30) with snapshots; and a
     result does not depend on how many runs there are (runs=3 is a prefix of runs=5)."""
     cases = [
         (cliff_walking(), dict(alpha=0.5, epsilon=0.1)),
+        (cliff_walking(noise=0.2), dict(alpha=0.5, epsilon=0.1, max_steps=40)),
         (cross_grid(), dict(alpha=visit_count_alpha(), epsilon=0.05, exploration=2.0)),
         (book_grid(), dict(alpha=0.3, epsilon=decaying(1.0, 0.1, steps=20), max_steps=7)),
         (swamp(), dict(alpha=0.5, epsilon=0.2, record_Q_every=10)),
