@@ -30,14 +30,13 @@ import pytest
 from rlnotes import bandits as bd
 from rlnotes.bandits import (
     UCB,
-    Doors,
     EpsilonGreedy,
     greedy_probability,
-    play_epsilon_greedy,
     run_testbed,
     sample_q_star,
     sample_reward_distributions,
 )
+from rlnotes.doors import Doors, play_epsilon_greedy
 from tests.bandit_loop import run_testbed_loop
 
 LAST = slice(900, 1000)  # the last 100 of 1000 steps
