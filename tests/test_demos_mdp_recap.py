@@ -93,7 +93,7 @@ def test_value_iteration_demo_book_grid_second_sweep():
 
 def test_q_value_iteration_demo_bold_best_action():
     lf = demos.q_value_iteration_demo(k=50)
-    view = plots._GRIDS[lf.figure.axes[0]]
+    view = plots._grid._GRIDS[lf.figure.axes[0]]
     best = {key for key, t in view.texts.items() if t.get_fontweight() == "bold"}
     assert ((3, 3), "east") in best and ((1, 1), "north") in best  # R&N Fig. 17.2 policy
     assert view.texts[((3, 3), "east")].get_text() == "0.92"  # Q*((3,3), east) = V*(3, 3)

@@ -1,0 +1,78 @@
+"""What every view shares: a new figure without pyplot, the ``ax=None`` rule, :class:`Drawn`."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from matplotlib.artist import Artist
+from matplotlib.axes import Axes
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+from .encoding import to_png
+
+__all__ = ["Drawn", "new_figure", "show"]
+
+
+def new_figure(
+    figsize: tuple[float, float] = (7, 5),
+    *,
+    nrows: int = 1,
+    ncols: int = 1,
+    dpi: float = 96,
+    layout: str | None = "constrained",
+) -> tuple[Figure, Any]:
+    """A new ``Figure`` with an Agg canvas (not pyplot) and its axes (one, or an array)."""
+    fig = Figure(figsize=figsize, dpi=dpi, layout=layout)
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(nrows, ncols, squeeze=True)
+    return fig, axes
+
+
+def show(obj: Figure | Axes | Drawn) -> Any:
+    """An ``IPython.display.Image`` of a figure (or of the figure of an Axes or a view).
+
+    Use it as the last line of a cell to show a figure made without pyplot.
+    """
+    from IPython.display import Image as IPyImage
+
+    fig = obj.figure if not isinstance(obj, Figure) else obj
+    return IPyImage(data=to_png(fig), format="png")
+
+
+def _axes(ax: Axes | None, figsize: tuple[float, float] = (7, 5)) -> tuple[Axes, bool]:
+    if ax is None:
+        _, ax = new_figure(figsize)
+        return ax, True
+    if not isinstance(ax, Axes):
+        raise TypeError(f"ax must be a matplotlib Axes or None, got {type(ax).__name__}")
+    return ax, False
+
+
+class Drawn:
+    """What a plotting function drew: ``ax``, its artists, and ``update`` for live figures."""
+
+    def __init__(self, ax: Axes, owns_figure: bool = False) -> None:
+        self.ax = ax
+        self._owns_figure = owns_figure
+
+    @property
+    def figure(self) -> Figure:
+        return self.ax.get_figure(root=True)
+
+    @property
+    def artists(self) -> list[Artist]:
+        """The artists an ``update`` may change (drawn on top of the static rest)."""
+        return []
+
+    def set_visible(self, visible: bool) -> list[Artist]:
+        """Show or hide every artist of this view (e.g. to make room for :func:`no_answer`)."""
+        for artist in self.artists:
+            artist.set_visible(visible)
+        return self.artists
+
+    def _repr_png_(self) -> bytes | None:
+        return to_png(self.figure) if self._owns_figure else None
+
+    def __repr__(self) -> str:
+        return f"<{type(self).__name__}>"
