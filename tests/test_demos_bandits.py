@@ -16,8 +16,10 @@ import warnings
 import numpy as np
 import pytest
 
+from rlnotes import widgets
 from rlnotes.bandits import EpsilonGreedy, final_averages, run_testbed
 from rlnotes.demos import bandits as db
+from rlnotes.demos import doors as dd
 
 BUDGET_MS = 200.0
 
@@ -60,7 +62,7 @@ def test_epsilon_alpha_demo_precomputes_its_slider_grids():
     db._CURVES.clear()
     lf = db.epsilon_alpha_demo(runs=20, steps=50)
     assert len(db._CURVES) == 101 + 34
-    assert db._key(lf.sliders["alpha"].step) == db.ALPHA_STEP
+    assert widgets.slider_key(lf.sliders["alpha"].step) == db.ALPHA_STEP
     for name, value in (("alpha", 0.01 + 12 * 0.03), ("epsilon", 0.37), ("alpha", 1.0)):
         lf.sliders[name].value = value
         assert len(db._CURVES) == 135, (name, value)
@@ -118,7 +120,7 @@ def test_testbed_figure_rejects_unknown_methods():
 def test_doors_player_draws_the_cached_play():
     lf = db.doors_player_demo(steps=100)
     lf.sliders["epsilon"].value = 0.25
-    play, doors = db._doors_play(0.25, 0, 100, 0)
+    play, doors = dd._doors_play(0.25, 0, 100, 0)
     assert play.counts.sum() == 100 and len(doors.history) == 100
     ax_q, ax_r = lf.figure.axes
     np.testing.assert_array_equal(ax_r.lines[0].get_ydata(), play.regret)

@@ -294,3 +294,43 @@ def test_full_redraw_after_blitted_frames_draws_every_artist():
     x, y = ax.transData.transform((0.5, 0.25))  # a point on the line (0, 0) -> (1, 0.5)
     row, col = png.shape[0] - int(round(y)), int(round(x))
     assert png[row - 2 : row + 3, col - 2 : col + 3].max() < 60  # black: the line is drawn
+
+
+# ----------------------------------------------------------------------------- slider caches
+def test_slider_key_merges_float_noise():
+    from rlnotes.widgets import slider_key
+
+    assert slider_key(0.1 + 0.2) == slider_key(0.3) == 0.3
+    assert slider_key(0.07000000000000001) == 0.07
+
+
+def test_run_cache_drops_least_recently_used():
+    from rlnotes.widgets import RunCache
+
+    cache = RunCache(2)
+    cache.put("a", 1)
+    cache.put("b", 2)
+    assert cache.get("a") == 1  # "a" is now the most recent
+    cache.put("c", 3)  # drops "b"
+    assert "b" not in cache and cache.get("a") == 1 and cache.get("c") == 3
+    assert len(cache) == 2 and cache.get("missing") is None
+    with pytest.raises(ValueError, match="size"):
+        RunCache(0)
+
+
+def test_slider_window_and_moved_slider():
+    from rlnotes.widgets import LINE_STEPS, moved_slider, slider_window
+
+    s = widgets.epsilon_slider(0.5)  # 0 .. 1 step 0.01
+    # moving up from 0.49: 1 value behind (8 // 8), 6 ahead, and the value itself
+    assert slider_window(0.5, 0.49, s, 8) == [0.49, 0.5, 0.51, 0.52, 0.53, 0.54, 0.55, 0.56]
+    # moving down: the other way round; at the top end the window stays inside [0, 1]
+    assert slider_window(0.5, 0.51, s, 8) == [0.44, 0.45, 0.46, 0.47, 0.48, 0.49, 0.5, 0.51]
+    assert slider_window(1.0, 0.99, s, 4) == [0.97, 0.98, 0.99, 1.0]
+    sliders = {"epsilon": s, "gamma": widgets.gamma_slider(0.9)}
+    last = {"epsilon": 0.5, "gamma": 0.9}
+    assert moved_slider({"epsilon": 0.52, "gamma": 0.9}, last, sliders) == "epsilon"
+    far = 0.5 + (LINE_STEPS + 1) * 0.01
+    assert moved_slider({"epsilon": far, "gamma": 0.9}, last, sliders) is None  # a jump
+    assert moved_slider({"epsilon": 0.52, "gamma": 0.8}, last, sliders) is None  # two moved
+    assert moved_slider(last, None, sliders) is None

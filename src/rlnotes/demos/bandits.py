@@ -21,12 +21,9 @@ Rewards here are rewards (maximised), also in the doors game.
 from __future__ import annotations
 
 import functools
-import time
-from collections import OrderedDict
 from collections.abc import Sequence
 from typing import Any
 
-import ipywidgets as ipw
 import numpy as np
 from matplotlib.figure import Figure
 
@@ -34,14 +31,14 @@ from rlnotes import plots, widgets
 from rlnotes._validate import check_epsilon, check_int
 from rlnotes.bandits import (
     UCB,
-    Doors,
-    DoorsPlay,
     EpsilonGreedy,
     Method,
     TestbedResult,
-    play_epsilon_greedy,
     run_testbed,
 )
+from rlnotes.widgets import slider_key
+
+from .doors import DoorsGame, doors_game, doors_player_demo
 
 __all__ = [
     "BOOK_METHODS",
@@ -89,11 +86,6 @@ ALPHA_STEP = 0.03
 
 _Y_REWARD = (-0.1, 1.7)
 _Y_OPTIMAL = (0.0, 100.0)
-
-
-def _key(x: float) -> float:
-    """A slider float as a cache key and label (0.30000000000000004 and 0.3 are one)."""
-    return round(float(x), 6)
 
 
 # ----------------------------------------------------------------------------- the testbed
@@ -162,8 +154,9 @@ def regret_figure(
     return fig
 
 
-_CURVES: OrderedDict[tuple, tuple[np.ndarray, np.ndarray, float]] = OrderedDict()
-_CURVES_SIZE = 512
+#: ``(method, runs, steps, seed) -> (mean reward, % optimal, best mean)``, least recently
+#: used dropped first.
+_CURVES = widgets.RunCache(512)
 
 
 def testbed_curves(
@@ -179,20 +172,14 @@ def testbed_curves(
         res = run_testbed(missing, runs=runs, steps=steps, rng=seed)
         for i, m in enumerate(missing):
             reward, optimal = res.mean_reward[i], 100.0 * res.optimal_action[i]
-            _CURVES[(m, runs, steps, seed)] = (reward, optimal, res.best_mean)
-    out = []
-    for k in keys:
-        _CURVES.move_to_end(k)
-        out.append(_CURVES[k])
-    while len(_CURVES) > _CURVES_SIZE:
-        _CURVES.popitem(last=False)
-    return out
+            _CURVES.put((m, runs, steps, seed), (reward, optimal, res.best_mean))
+    return [_CURVES.get(k) for k in keys]
 
 
 def _grid(low: float, high: float, step: float) -> list[float]:
     """The values of a float slider ``low, low + step, .., high`` as cache keys."""
     n = int(round((high - low) / step))
-    return [_key(min(high, low + i * step)) for i in range(n + 1)]
+    return [slider_key(min(high, low + i * step)) for i in range(n + 1)]
 
 
 def epsilon_alpha_demo(
@@ -217,7 +204,7 @@ def epsilon_alpha_demo(
     :class:`rlnotes.widgets.LiveFigure`.
     """
     runs, steps = check_int("runs", runs), check_int("steps", steps)
-    a_eps = _key(check_epsilon(alpha_epsilon, "alpha_epsilon"))
+    a_eps = slider_key(check_epsilon(alpha_epsilon, "alpha_epsilon"))
     names = (
         "ε-greedy, 1/n (sample average)",
         f"ε-greedy (ε = {a_eps:g}), constant α",
@@ -235,13 +222,13 @@ def epsilon_alpha_demo(
         testbed_curves(grid, runs, steps, seed)
 
     def methods(eps: float, a: float) -> list[Method]:
-        return [EpsilonGreedy(_key(eps)), EpsilonGreedy(a_eps, alpha=_key(a)), GREEDY]
+        return [EpsilonGreedy(slider_key(eps)), EpsilonGreedy(a_eps, alpha=slider_key(a)), GREEDY]
 
     def headline(epsilon, alpha, got) -> str:
         (r1, o1, _), (r2, o2, _) = got[0], got[1]
         return (
-            f"last {last} steps: ε = {_key(epsilon):g}, 1/n: {r1[-last:].mean():.2f} "
-            f"({o1[-last:].mean():.0f} % optimal); α = {_key(alpha):g} (ε = {a_eps:g}): "
+            f"last {last} steps: ε = {slider_key(epsilon):g}, 1/n: {r1[-last:].mean():.2f} "
+            f"({o1[-last:].mean():.0f} % optimal); α = {slider_key(alpha):g} (ε = {a_eps:g}): "
             f"{r2[-last:].mean():.2f} ({o2[-last:].mean():.0f} %)   [{runs} runs]"
         )
 
@@ -280,294 +267,6 @@ def epsilon_alpha_demo(
         epsilon=eps_slider,
         alpha=alpha_slider,
     )
-
-
-# ----------------------------------------------------------------------------- the doors game
-DOOR_COLORS = (
-    plots.OKABE_ITO["blue"],
-    plots.OKABE_ITO["vermillion"],
-    plots.OKABE_ITO["bluish green"],
-)
-
-
-def _door_rng(seed: int, run: int, who: int) -> np.random.Generator:
-    return np.random.default_rng([seed, run, who])
-
-
-@functools.lru_cache(maxsize=256)
-def _doors_play(epsilon: float, run: int, steps: int, seed: int) -> tuple[DoorsPlay, Doors]:
-    doors = Doors(rng=_door_rng(seed, run, 0))
-    play = play_epsilon_greedy(doors, steps, epsilon, rng=_door_rng(seed, run, 1))
-    return play, doors
-
-
-def doors_player_demo(epsilon: float = 0.1, run: int = 0, steps: int = 300, seed: int = 0):
-    """An epsilon-greedy player of deck 001's doors (three doors, 5 +- 1, 6 +- 4, 2 +- 0.5):
-    its estimates ``Q_t(door)`` (sample averages from ``Q1 = 0``) against the true means, and its
-    cumulative regret next to greedy (epsilon = 0) and random (epsilon = 1) players of the same
-    run. Sliders ``epsilon`` and ``run`` (the seed of doors and player)."""
-    steps = check_int("steps", steps)
-    t = np.arange(1, steps + 1)
-    means = Doors().means
-
-    def plays(epsilon, run):
-        run = int(run)
-        return [_doors_play(e, run, steps, seed)[0] for e in (_key(epsilon), 0.0, 1.0)]
-
-    def headline(epsilon, run, play) -> str:
-        counts = ", ".join(str(int(n)) for n in play.counts)
-        return (
-            f"ε = {_key(epsilon):g}, run {int(run)}: doors opened N = ({counts}), total reward "
-            f"{play.rewards.sum():.0f} (reward, max), regret {play.regret[-1]:.0f}"
-        )
-
-    def draw(axes, epsilon, run):
-        ax_q, ax_r = axes
-        lines = []
-        for d in range(means.size):
-            color = DOOR_COLORS[d % len(DOOR_COLORS)]
-            ax_q.axhline(means[d], color=color, ls=":", lw=1.5)
-            (line,) = ax_q.plot(t, np.zeros(steps), color=color, lw=2, label=f"Q(door {d + 1})")
-            lines.append(line)
-        ax_q.set_xlim(1, steps)
-        ax_q.set_ylim(-2, 12)
-        ax_q.set_xlabel("plays", fontsize=plots.LABEL_SIZE)
-        ax_q.set_ylabel("estimate Q(door) (reward, max)", fontsize=plots.LABEL_SIZE)
-        ax_q.tick_params(labelsize=plots.FONT_SIZE)
-        ax_q.grid(True, alpha=0.3)
-        ax_q.set_title("estimates (dotted: true means)", fontsize=plots.TITLE_SIZE)
-        (mine,) = ax_r.plot(t, np.zeros(steps), color="black", lw=2.5, label="regret, this ε")
-        (greedy,) = ax_r.plot(t, np.zeros(steps), color="grey", ls="--", lw=1.5,
-                              label="ε = 0 (greedy)")  # fmt: skip
-        (rand,) = ax_r.plot(t, np.zeros(steps), color="grey", ls=":", lw=1.5,
-                            label="ε = 1 (random)")  # fmt: skip
-        ax_r.set_xlim(1, steps)
-        # fixed scale (no rescaling per move): 1.2 x what a random player loses on average; a
-        # greedy player stuck on a poor door leaves the plot at the top (the title has its number)
-        ax_r.set_ylim(0, 1.2 * float(np.mean(means.max() - means)) * steps)
-        ax_r.set_xlabel("plays", fontsize=plots.LABEL_SIZE)
-        ax_r.set_ylabel("cumulative regret", fontsize=plots.LABEL_SIZE)
-        ax_r.tick_params(labelsize=plots.FONT_SIZE)
-        ax_r.grid(True, alpha=0.3)
-        ax_r.set_title("the cost of exploring, and of not exploring", fontsize=plots.TITLE_SIZE)
-        fig = ax_q.get_figure(root=True)
-        fig.legend(handles=[*lines, mine, greedy, rand], loc="outside lower center", ncols=6,
-                   fontsize=plots.SMALL_SIZE, frameon=False)  # fmt: skip
-        head = fig.suptitle(headline(epsilon, run, plays(epsilon, run)[0]),
-                            fontsize=plots.TITLE_SIZE)  # fmt: skip
-
-        def update(epsilon, run):
-            play, ref0, ref1 = plays(epsilon, run)
-            for d, line in enumerate(lines):
-                line.set_ydata(play.estimates[:, d])
-            mine.set_ydata(play.regret)
-            greedy.set_ydata(ref0.regret)
-            rand.set_ydata(ref1.regret)
-            head.set_text(headline(epsilon, run, play))
-            return [*lines, mine, greedy, rand, head]
-
-        return update
-
-    return widgets.live(
-        draw,
-        figsize=(13, 5.2),
-        subplots=(1, 2),
-        cache=128,  # PNGs of the last 128 settings: moving back to one costs ~1 ms
-        epsilon=widgets.epsilon_slider(epsilon),
-        run=widgets.int_slider("run", 0, 19, run, description="run (seed)"),
-    )
-
-
-class DoorsGame(ipw.VBox):
-    """Deck 001's doors, played by hand: one button per door, "reveal" (true means and regret),
-    "new game". An epsilon-greedy player (:func:`rlnotes.bandits.play_epsilon_greedy`) plays the
-    same doors as often as you do, with its own rewards.
-
-    Attributes: ``doors`` (your :class:`rlnotes.bandits.Doors`), ``player`` (the player's whole
-    game, a :class:`rlnotes.bandits.DoorsPlay`), ``plays`` (game length), ``revealed``,
-    ``buttons`` (``{label: Button}``), ``image``, ``redraw_ms``, ``last_error``.
-    ``click(label)`` does what the button does.
-    """
-
-    DOOR_LABELS = ("door 1", "door 2", "door 3")
-
-    def __init__(self, seed: int = 0, epsilon: float = 0.1, plays: int = 30) -> None:
-        self.seed, self.epsilon = int(seed), check_epsilon(epsilon)
-        self.plays = check_int("plays", plays)
-        self.game = 0
-        self.revealed = False
-        self.redraw_ms: list[float] = []
-        self.last_error: BaseException | None = None
-        labels = [*self.DOOR_LABELS, "reveal", "new game"]
-        row = widgets.button_row(labels, self.click)
-        self.buttons = dict(zip(labels, row.children, strict=True))
-        for label in self.DOOR_LABELS:
-            self.buttons[label].button_style = "info"
-        self.fig, (self.ax_q, self.ax_t, self.ax_r) = plots.new_figure((14, 4.6), ncols=3)
-        self.image = ipw.Image(format="png", layout=ipw.Layout(width="1344px", max_width="100%"))
-        self._new_game()
-        self._build()
-        self.redraw()
-        self.fig.set_layout_engine("none")  # laid out once: later draws skip the solver
-        super().__init__([row, self.image])
-
-    def __repr__(self) -> str:
-        return f"DoorsGame(plays={len(self.doors.history)} of {self.plays})"
-
-    # -- game ---------------------------------------------------------------------------------
-    def _new_game(self) -> None:
-        self.doors = Doors(rng=_door_rng(self.seed, self.game, 0))
-        player_doors = Doors(rng=_door_rng(self.seed, self.game, 1))
-        self.player = play_epsilon_greedy(
-            player_doors, self.plays, self.epsilon, rng=_door_rng(self.seed, self.game, 2)
-        )
-        self.revealed = False
-
-    def click(self, label: str) -> None:
-        """A door ("door 1".."door 3"), "reveal" or "new game"."""
-        if label in self.DOOR_LABELS:
-            if len(self.doors.history) >= self.plays:
-                return
-            self.doors.open(self.DOOR_LABELS.index(label))
-            if len(self.doors.history) == self.plays:
-                self.revealed = True
-        elif label == "reveal":
-            self.revealed = True
-        elif label == "new game":
-            self.game += 1
-            self._new_game()
-        else:
-            raise ValueError(f"unknown button {label!r}")
-        over = len(self.doors.history) >= self.plays
-        for name in self.DOOR_LABELS:
-            self.buttons[name].disabled = over
-        self.redraw()
-
-    # -- view ---------------------------------------------------------------------------------
-    def _build(self) -> None:
-        n = self.doors.n_doors
-        x = np.arange(1, n + 1)
-        blue, red = plots.OKABE_ITO["blue"], plots.OKABE_ITO["vermillion"]
-        ax = self.ax_q
-        self.bars_you = ax.bar(x - 0.2, np.zeros(n), 0.38, color=blue, label="you")
-        self.bars_eg = ax.bar(x + 0.2, np.zeros(n), 0.38, color=red, alpha=0.8,
-                              label=f"ε-greedy (ε = {self.epsilon:g})")  # fmt: skip
-        box = {"facecolor": "white", "alpha": 0.85, "edgecolor": "none", "pad": 1}
-        label = {"ha": "center", "va": "bottom", "fontsize": plots.SMALL_SIZE, "zorder": 5}
-        label["bbox"] = box
-        self.text_you = [ax.text(xi - 0.2, 0, "", **label) for xi in x]
-        self.text_eg = [ax.text(xi + 0.2, 0, "", **label) for xi in x]
-        self.true_means = ax.hlines(self.doors.means, x - 0.45, x + 0.45, colors="black",
-                                    lw=2.5, ls="--", label="true mean (on reveal)")  # fmt: skip
-        ax.axhline(0, color="grey", lw=1)
-        ax.set_xticks(x, [f"door {i}" for i in x])
-        ax.set_xlim(0.4, n + 0.6)
-        ax.set_ylabel("estimate Q (reward, max)", fontsize=plots.LABEL_SIZE)
-        ax.tick_params(labelsize=plots.FONT_SIZE)
-        ax.set_title("sample averages, N = times opened", fontsize=plots.TITLE_SIZE)
-
-        steps = np.arange(0, self.plays + 1)
-        for ax_, ylabel, title in (
-            (self.ax_t, "total reward (max)", "what you collected"),
-            (self.ax_r, "cumulative regret", "regret: reward lost to the best door"),
-        ):
-            ax_.set_xlim(0, self.plays)
-            ax_.set_xlabel("plays", fontsize=plots.LABEL_SIZE)
-            ax_.set_ylabel(ylabel, fontsize=plots.LABEL_SIZE)
-            ax_.tick_params(labelsize=plots.FONT_SIZE)
-            ax_.grid(True, alpha=0.3)
-            ax_.set_title(title, fontsize=plots.TITLE_SIZE)
-        self.lines = {}
-        for ax_, kind in ((self.ax_t, "total"), (self.ax_r, "regret")):
-            (you,) = ax_.plot(steps[:1], [0.0], color=blue, lw=2.5, marker="o", ms=4,
-                              label="you")  # fmt: skip
-            (eg,) = ax_.plot(steps[:1], [0.0], color=red, lw=2, marker="o", ms=3,
-                             label="ε-greedy")  # fmt: skip
-            self.lines[kind] = (you, eg)
-        self.fig.legend(handles=[self.bars_you, self.bars_eg, self.true_means],
-                        loc="outside lower center", ncols=3, fontsize=plots.FONT_SIZE,
-                        frameon=False)  # fmt: skip
-        self.hidden = plots.no_answer(
-            self.ax_r, "press “reveal”: the regret tells which door is best"
-        )
-        self.head = self.fig.suptitle("", fontsize=plots.TITLE_SIZE)
-
-    def _update(self) -> None:
-        h = self.doors.history
-        n = len(h)
-        you_q, you_n = self.doors.estimates, self.doors.counts
-        eg_ch = self.player.choices[:n]
-        eg_n = np.bincount(eg_ch, minlength=self.doors.n_doors)
-        eg_q = self.player.estimates[n - 1] if n else np.zeros(self.doors.n_doors)
-        heights = []
-        for bars, texts, q, counts in (
-            (self.bars_you, self.text_you, you_q, you_n),
-            (self.bars_eg, self.text_eg, eg_q, eg_n),
-        ):
-            for bar, text, qi, ni in zip(bars, texts, q, counts, strict=True):
-                h_ = float(qi) if ni > 0 else 0.0
-                bar.set_height(h_)
-                text.set_position((text.get_position()[0], max(h_, 0.0) + 0.1))
-                text.set_text(f"{h_:.1f}\nN={int(ni)}" if ni > 0 else "–\nN=0")
-                heights.append(h_)
-        self.true_means.set_visible(self.revealed)
-        lo = min(0.0, *heights) - 0.5
-        hi = max(8.0, max(heights) + 2.5)
-        if self.revealed:
-            hi = max(hi, float(self.doors.means.max()) + 1.0)
-        self.ax_q.set_ylim(lo, hi)
-
-        steps = np.arange(0, n + 1)
-        rewards = np.concatenate([[0.0], np.cumsum(self.doors.rewards)])
-        eg_rewards = np.concatenate([[0.0], np.cumsum(self.player.rewards[:n])])
-        means = self.doors.means
-        regret = np.concatenate([[0.0], np.cumsum(means.max() - means[self.doors.choices])])
-        eg_regret = np.concatenate([[0.0], self.player.regret[:n]])
-        you, eg = self.lines["total"]
-        you.set_data(steps, rewards)
-        eg.set_data(steps, eg_rewards)
-        both = np.concatenate([rewards, eg_rewards])
-        self.ax_t.set_ylim(min(0.0, both.min()) - 1, max(10.0, both.max() * 1.08))
-        you, eg = self.lines["regret"]
-        you.set_data(steps, regret)
-        eg.set_data(steps, eg_regret)
-        for line in (you, eg):
-            line.set_visible(self.revealed)
-        self.hidden.set_visible(not self.revealed)
-        top = max(5.0, 1.1 * max(regret[-1], eg_regret[-1])) if self.revealed else 5.0
-        self.ax_r.set_ylim(0, top)  # hidden: a fixed scale that gives nothing away
-
-        if n == 0:
-            text = f"click a door: {self.plays} plays; the ε-greedy player plays as often as you"
-        else:
-            door, r = h[-1]
-            text = (
-                f"play {n} of {self.plays}: door {door + 1} paid {r:.1f}; total reward: you "
-                f"{rewards[-1]:.1f}, ε-greedy {eg_rewards[-1]:.1f}"
-            )
-            if self.revealed:
-                text += f"; regret: you {regret[-1]:.0f}, ε-greedy {eg_regret[-1]:.0f}"
-        self.head.set_text(text)
-
-    def redraw(self) -> None:
-        """Update every artist, draw, put the PNG into the image (errors shown, not raised)."""
-        start = time.perf_counter()
-        try:
-            self._update()
-            png = plots.to_png(self.fig)
-            self.last_error = None
-        except Exception as exc:  # shown in the figure, never as a traceback
-            self.last_error = exc
-            fig, ax = plots.new_figure((14, 4.6))
-            plots.no_answer(ax, f"{type(exc).__name__}: {exc}")
-            png = plots.to_png(fig)
-        self.image.value = png
-        self.redraw_ms.append((time.perf_counter() - start) * 1000.0)
-
-
-def doors_game(seed: int = 0, epsilon: float = 0.1, plays: int = 30) -> DoorsGame:
-    """The doors game by hand next to an epsilon-greedy player (a :class:`DoorsGame`)."""
-    return DoorsGame(seed=seed, epsilon=epsilon, plays=plays)
 
 
 #: Live figures with sliders (the slider sweep drives every one); the button game is not here.

@@ -30,6 +30,7 @@ from rlnotes.envs.gridworld import GridWorld
 from rlnotes.experience import Episode, rollouts
 from rlnotes.mc import EpisodeArrays, MCCurves, episode_arrays, mc_curves
 from rlnotes.mdp import policy_evaluation
+from rlnotes.widgets import slider_key
 
 __all__ = [
     "DEMOS",
@@ -92,16 +93,12 @@ def estimate_ylim(
     lo, hi = 0.0, 0.0
     for g in np.linspace(0.0, 1.0, 11):
         for fv in VARIANTS.values():
-            V = _curves(_key(g), fv, None, n, seed).V[:, cols]
+            V = _curves(slider_key(g), fv, None, n, seed).V[:, cols]
             lo, hi = min(lo, float(np.nanmin(V))), max(hi, float(np.nanmax(V)))
-        exact = [exact_values(_key(g))[s] for s in states]
+        exact = [exact_values(slider_key(g))[s] for s in states]
         lo, hi = min(lo, *exact), max(hi, *exact)
     pad = 0.05 * (hi - lo)
     return lo - pad, hi + pad
-
-
-def _key(x: float) -> float:
-    return round(float(x), 6)  # slider floats: one cache entry per position
 
 
 # ----------------------------------------------------------------------------- demo 1
@@ -131,7 +128,7 @@ def mc_convergence_demo(
             info[c] = ax_grid.text(c[0], c[1] - 0.4, "", ha="center", va="bottom", fontsize=10)
         names = [f"V({x}, {y})" for x, y in TRACKED]
         cols = [index[c] for c in TRACKED]
-        mc0 = _curves(_key(gamma), VARIANTS[visits], None, n, seed)
+        mc0 = _curves(slider_key(gamma), VARIANTS[visits], None, n, seed)
         curves = plots.learning_curves(
             ax_err,
             {name: mc0.V[:, j] for name, j in zip(names, cols)},
@@ -143,7 +140,7 @@ def mc_convergence_demo(
         ax_err.set_xscale("log")
         colors = [curves.lines[name].get_color() for name in names]
         exact_lines = [
-            ax_err.axhline(exact_values(_key(gamma))[c], color=col, ls="--", lw=1.5)
+            ax_err.axhline(exact_values(slider_key(gamma))[c], color=col, ls="--", lw=1.5)
             for c, col in zip(TRACKED, colors)
         ]
         exact_key = Line2D([], [], color="grey", ls="--", lw=1.5)
@@ -159,7 +156,7 @@ def mc_convergence_demo(
         marker = ax_err.axvline(episodes, color="grey", lw=1.5, ls=":")
 
         def update(gamma: float, episodes: int, visits: str) -> list:
-            g, k = _key(gamma), int(episodes)
+            g, k = slider_key(gamma), int(episodes)
             first = VARIANTS[visits]
             mc = _curves(g, first, None, n, seed)
             exact = exact_values(g)
@@ -207,13 +204,13 @@ def constant_alpha_demo(
     ``V(s) = 0``, and the exact ``v^pi(s)`` (dashed). Slider: ``alpha``."""
     env, _, _ = sampled_episodes(n, seed)
     j = env.mdp.index(state)
-    g = _key(gamma)
+    g = slider_key(gamma)
     exact = exact_values(g)[state]
     label = f"({state[0]}, {state[1]})"
 
     def series(alpha: float) -> dict:
         avg = _curves(g, True, None, n, seed).V[:, j]
-        const = _curves(g, True, _key(alpha), n, seed).V[:, j]
+        const = _curves(g, True, slider_key(alpha), n, seed).V[:, j]
         return {"sample average (1/N)": avg, "constant α": const}
 
     every = _curves(g, True, 1.0, n, seed).V[:, j]  # alpha = 1: V is the last return

@@ -41,6 +41,9 @@ from rlnotes.mdp import (
     q_value_iteration,
     value_iteration,
 )
+from rlnotes.widgets import slider_key
+
+from ._common import CELL_NAMES, grid_cells
 
 __all__ = [
     "DEMOS",
@@ -77,11 +80,6 @@ _SUBSCRIPT = str.maketrans("0123456789", "₀₁₂₃₄₅₆₇₈₉")
 def sub(n: int) -> str:
     """``n`` in subscript digits (V₁₂): plain text, no mathtext to parse on every redraw."""
     return str(n).translate(_SUBSCRIPT)
-
-
-def _key(x: float) -> float:
-    """A slider float as a cache key (0.9000000000000001 and 0.9 are one setting)."""
-    return round(float(x), 6)
 
 
 # ----------------------------------------------------------------------------- worlds, solvers
@@ -175,17 +173,17 @@ def value_iteration_demo(
     env = grid_world(world, noise)
 
     def subtitle(k: int, gamma: float, noise: float) -> str:
-        run = value_iteration_run(world, _key(gamma), _key(noise))
+        run = value_iteration_run(world, slider_key(gamma), slider_key(noise))
         return f"k = {k} · {_settings(gamma, noise)} · {_sweeps_text(run, k)}"
 
     def draw(ax, k, gamma, noise):
-        V, pi = _vi_step(world, _key(gamma), _key(noise), k)
+        V, pi = _vi_step(world, slider_key(gamma), slider_key(noise), k)
         values = plots.grid_values(ax, V, walls=env.walls, vmin=-1.0, vmax=1.0, fmt=fmt)
         policy = plots.grid_policy(ax, pi)
         line = _headline(ax, "Vₖ after k sweeps and its greedy policy", subtitle(k, gamma, noise))
 
         def update(k, gamma, noise):
-            V, pi = _vi_step(world, _key(gamma), _key(noise), k)
+            V, pi = _vi_step(world, slider_key(gamma), slider_key(noise), k)
             line.set_text(subtitle(k, gamma, noise))
             return [*values.update(V), *policy.update(pi), line]
 
@@ -222,7 +220,7 @@ def q_value_iteration_demo(
     env = grid_world(world, noise)
 
     def state(k, gamma, noise):
-        run = q_value_iteration_run(world, _key(gamma), _key(noise))
+        run = q_value_iteration_run(world, slider_key(gamma), slider_key(noise))
         qh = run.extra["Q_history"]
         Q = plots.q_dict(run.mdp, qh[min(k, len(qh) - 1)])
         return Q, f"k = {k} · {_settings(gamma, noise)} · {_sweeps_text(run, k)}"
@@ -250,7 +248,6 @@ def q_value_iteration_demo(
 
 
 # ----------------------------------------------------------------------------- swamp
-_CORNER_NAMES = {"S": "start", "G": "goal", "W": "swamp"}
 
 
 def _swamp_marks(ax, env: GridWorld) -> dict:
@@ -259,11 +256,11 @@ def _swamp_marks(ax, env: GridWorld) -> dict:
     marks = {}
     for state, cell in env.positions.items():
         token = env.layout_cells[cell]
-        if token in _CORNER_NAMES:
+        if token in CELL_NAMES:
             marks[state] = ax.text(
                 cell[0] - 0.45,
                 cell[1] + 0.45,
-                _CORNER_NAMES[token],
+                CELL_NAMES[token],
                 ha="left",
                 va="top",
                 fontsize=plots.SMALL_SIZE,
@@ -307,7 +304,7 @@ def policy_iteration_demo(
     cells = [s for s in env.mdp.states if plots.is_cell(s)]
 
     def state(iteration, gamma, noise):
-        run = policy_iteration_run(_key(gamma), _key(noise))
+        run = policy_iteration_run(slider_key(gamma), slider_key(noise))
         if run is None:
             return None, None, f"Iter: {iteration} · {_settings(gamma, noise)} · no answer"
         pols, vals = run.extra["policies"], run.extra["values"]
@@ -387,7 +384,7 @@ def finite_horizon_demo(
     env = grid_world("swamp", noise)
 
     def state(t, gamma, noise):
-        run = finite_horizon_run(horizon, _key(gamma), _key(noise))
+        run = finite_horizon_run(horizon, slider_key(gamma), slider_key(noise))
         costs = run.mdp.table(run.mdp.to_display(run.history[t]))
         pi = _moves_only(env, run.extra["policies"][t - 1]) if t > 0 else {}
         text = f"t = {t} · {_settings(gamma, noise)} · start cost {costs[(1, 2)]:.2f}"
@@ -430,19 +427,17 @@ DEMOS = {
 
 # ----------------------------------------------------------------------------- printed tables
 def _grid_rows(env: GridWorld, cell_text: Callable[[Any, str], str], width: int) -> str:
+    """A table with ``x = ..`` columns and ``y = ..`` rows; walls ``####``."""
+
+    def text(_cell, token, state):
+        return "####" if token == "#" else cell_text(state, token)
+
     head = " " * 4 + "".join(f"{f'x={x}':>{width}}" for x in range(1, env.width + 1))
-    lines = [head]
-    for y in range(env.height, 0, -1):
-        row = []
-        for x in range(1, env.width + 1):
-            token = env.layout_cells[(x, y)]
-            if token == "#":
-                row.append("####")
-            else:
-                state = next(s for s, c in env.positions.items() if c == (x, y))
-                row.append(cell_text(state, token))
-        lines.append(f"y={y} " + "".join(f"{t:>{width}}" for t in row))
-    return "\n".join(lines)
+    rows = grid_cells(env, text)
+    lines = [
+        f"y={env.height - i} " + "".join(f"{t:>{width}}" for t in row) for i, row in enumerate(rows)
+    ]
+    return "\n".join([head, *lines])
 
 
 def value_grid_text(env: GridWorld, values: np.ndarray, fmt: str = "{:.3f}", width: int = 8) -> str:
@@ -479,7 +474,7 @@ def policy_grid_text(env: GridWorld, policy: Mapping[Any, Any], width: int = 8) 
 
 def layout_grid_text(env: GridWorld, width: int = 8) -> str:
     """The layout as text: ``start``, ``goal``, ``swamp``, exits with their reward, ``.`` free."""
-    names = {"S": "start", "G": "goal", "W": "swamp"}
+    names = CELL_NAMES
 
     def text(state, token):
         if token in names:

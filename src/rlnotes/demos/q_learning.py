@@ -30,19 +30,27 @@ from __future__ import annotations
 
 import dataclasses
 import functools
-from collections import OrderedDict
-from collections.abc import Hashable, Mapping, Sequence
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
 
 from .. import plots, widgets
 from .._validate import check_alpha, check_epsilon, check_gamma, check_int, check_real
-from ..control import ControlResult, decaying, q_learning, q_learning_from_batch
-from ..envs import GridWorld, book_grid, cross_grid
-from ..mdp import PlanResult, TabularMDP, q_value_iteration
+from ..control import ControlResult, decaying, q_learning
+from ..envs import DISCOUNT_GRID, GridWorld, book_grid, cross_grid, discount_grid
+from ..mdp import PlanResult, q_value_iteration
+from ..widgets import RunCache, moved_slider, slider_key, slider_window
+from .q_tables import (
+    cliff_figure,
+    cost_q_figure,
+    greedy_path,
+    max_q_error,
+    path_text,
+    policy_text,
+    q_update_lines,
+    value_text,
+)
 
 __all__ = [
     "DEMOS",
@@ -92,75 +100,8 @@ LINE_EXPLORATION = {"epsilon": 4, "k": 8}
 #: Settings kept in the run caches (least recently used dropped first).
 RUN_CACHE = 256
 
-#: The Berkeley CS188 ``DiscountGrid``: a close +1 exit, a far +10 exit, a row of -10 exits.
-DISCOUNT_GRID = """
-.   .   .   .   .
-.   #   .   .   .
-.   #   1   #   10
-S   .   .   .   .
--10 -10 -10 -10 -10
-"""
-
 _WORLDS = {"book_grid": book_grid, "cross_grid": cross_grid}
 _NAMES = {"book_grid": "BookGrid", "cross_grid": "A–E grid", "discount_grid": "DiscountGrid"}
-_ARROWS = {"north": "^", "south": "v", "east": ">", "west": "<", "exit": "*"}
-_ARROWS.update({"up": "^", "down": "v", "right": ">", "left": "<"})  # Gymnasium's names
-
-
-def _key(x: float) -> float:
-    """A slider float as a cache key (0.30000000000000004 and 0.3 are one setting)."""
-    return round(float(x), 6)
-
-
-def _cache_get(cache: OrderedDict, key: Hashable) -> Any:
-    hit = cache.get(key)
-    if hit is not None:
-        cache.move_to_end(key)
-    return hit
-
-
-def _cache_put(cache: OrderedDict, key: Hashable, value: Any) -> None:
-    cache[key] = value
-    cache.move_to_end(key)
-    while len(cache) > RUN_CACHE:
-        cache.popitem(last=False)
-
-
-def _window(value: float, prev: float | None, slider: Any, width: int) -> list[float]:
-    """``width`` grid values ``slider.min + j slider.step`` near ``value`` (and ``value``
-    itself), all but ``width // 8`` of them ahead in the direction of the move from ``prev``
-    (the values behind were mostly seen already)."""
-    low, high, step = float(slider.min), float(slider.max), float(slider.step)
-    n = int(round((high - low) / step))
-    i = int(round((float(value) - low) / step))
-    behind = width // 8
-    ahead = width - 1 - behind
-    if prev is not None and value < prev:
-        ahead, behind = behind, ahead
-    lo = max(0, min(i - behind, n + 1 - width))
-    hi = min(n, lo + width - 1)
-    vals = {_key(min(high, low + j * step)) for j in range(lo, hi + 1)}
-    vals.add(_key(value))
-    return sorted(vals)
-
-
-#: A move of at most this many slider steps walks along the line (arrow keys, PageUp/Down,
-#: a drag): it computes a stretch of the line. A longer jump (a click, Home/End) computes its
-#: one setting.
-LINE_STEPS = 5
-
-
-def _moved(now: dict, last: dict | None, sliders: Mapping) -> str | None:
-    """The one slider that moved a few steps from ``last`` to ``now`` (None: no slider,
-    several, or a jump of more than ``LINE_STEPS`` steps)."""
-    if last is None:
-        return None
-    changed = [k for k in now if _key(now[k]) != _key(last[k])]
-    if len(changed) != 1 or changed[0] not in sliders:
-        return None
-    name = changed[0]
-    steps = abs(float(now[name]) - float(last[name])) / float(sliders[name].step)
-    return name if steps <= LINE_STEPS + 1e-6 else None
 
 
 def _split(res: ControlResult, j: int, runs: int, params: dict) -> ControlResult:
@@ -184,19 +125,6 @@ def _streams(rng: int | None, settings: int, runs: int) -> list[np.random.Genera
     return [g for _ in range(settings) for g in np.random.default_rng(rng).spawn(runs)]
 
 
-def discount_grid(noise: float = 0.0, living_reward: float = 0.0, **kw: Any) -> GridWorld:
-    """The Berkeley CS188 ``DiscountGrid`` (gridworld.py): start (1, 2), a +1 exit at (3, 3)
-    three steps away, a +10 exit at (5, 3) five steps away, -10 exits along the bottom row.
-
-    With ``noise = 0`` and ``γ = 0.9`` the best is the far exit (``V*(start) = 10 · 0.9⁵ =
-    5.9``), but a greedy agent that starts from ``Q0 = 0`` finds the close +1 first and stays
-    with it: the exploration example of the notebook.
-    """
-    return GridWorld(
-        DISCOUNT_GRID, noise=noise, living_reward=living_reward, name="discount_grid", **kw
-    )
-
-
 @functools.lru_cache(maxsize=8)
 def _world(world: str) -> GridWorld:
     if world == "discount_grid":
@@ -214,255 +142,11 @@ def _planner(world: str, gamma: float) -> PlanResult:
 def planner(world: str, gamma: float) -> PlanResult:
     """Q-value iteration on the named world (``"book_grid"``, ``"cross_grid"``,
     ``"discount_grid"``), cached per γ: the ``Q*`` the agent should learn."""
-    return _planner(world, _key(check_gamma(gamma)))
-
-
-# ----------------------------------------------------------------------------- text
-def _cell_labels(env: GridWorld) -> dict:
-    """``{(x, y): state label}`` (the cross grid's cells are named "A".."E")."""
-    return {tuple(c): s for s, c in env.positions.items()}
-
-
-def value_text(env: GridWorld, values: Mapping[Hashable, float], fmt: str = "{:+.3f}") -> str:
-    """A grid world's values as text, top row first (as on the slides); walls ``#``, cells
-    without a value ``-``. ``values``: ``{state: number}`` (e.g. ``result.values()``)."""
-    width = len(fmt.format(0.0))
-    labels = _cell_labels(env)
-    rows = []
-    for y in range(env.height, 0, -1):
-        cells = []
-        for x in range(1, env.width + 1):
-            label = labels.get((x, y))
-            if (x, y) in env.walls:
-                cells.append("#".center(width))
-            elif label is not None and label in values:
-                cells.append(fmt.format(float(values[label]) + 0.0))
-            else:
-                cells.append("-".center(width))
-        rows.append("  ".join(cells))
-    return "\n".join(rows)
-
-
-def policy_text(env: GridWorld, policy: Mapping[Hashable, Any], width: int = 3) -> str:
-    """A policy ``{state: action or tuple of tied actions}`` as arrows ``^ v > <`` (exit ``*``)
-    on the grid, top row first; walls ``#``, cliff ``C``, goal ``G``, swamp ``W``; ``?`` where
-    every action is tied (more than two: no preference yet, e.g. a cell never visited)."""
-    labels = _cell_labels(env)
-    rows = []
-    for y in range(env.height, 0, -1):
-        cells = []
-        for x in range(1, env.width + 1):
-            tok = env.layout_cells[(x, y)]
-            label = labels.get((x, y))
-            if tok in ("#", "C", "G", "W") or label is None:
-                cells.append(tok.center(width))
-                continue
-            acts = policy.get(label, ())
-            acts = (acts,) if isinstance(acts, str) else tuple(acts)
-            if len(acts) > 2 and len(acts) == len(env.mdp.actions_in(label)):
-                cells.append("?".center(width))  # every action tied: no preference yet
-                continue
-            cells.append(("".join(_ARROWS.get(a, "?") for a in acts) or ".").center(width))
-        rows.append(" ".join(cells))
-    return "\n".join(rows)
-
-
-def _num(x: float) -> str:
-    return f"{x + 0.0:g}"
-
-
-def q_update_lines(
-    mdp: TabularMDP,
-    transitions: Sequence[tuple],
-    alpha: float,
-    gamma: float,
-    Q0: np.ndarray | float = 0.0,
-) -> tuple[list[str], np.ndarray]:
-    """Each Q-learning update of ``transitions`` ``(s, a, s', r)`` written out with its numbers
-    (deck 000 "Q-learning (one episode of)")::
-
-        sample = R + gamma max_a Q(S', a);   Q(S, A) <- Q(S, A) + alpha (sample - Q(S, A))
-
-    The updates are computed one at a time by :func:`rlnotes.control.q_learning_from_batch`
-    (the legal actions and terminal states of ``mdp``; ``max_a`` runs over the legal actions
-    of ``S'``, and a terminal ``S'`` has no actions: ``sample = R``). Returns the lines and
-    ``Q`` ``(S, A)`` after the last update.
-    """
-    alpha, gamma = check_alpha(alpha), check_gamma(gamma)
-    Q = np.where(mdp.available, Q0, -np.inf).astype(float)
-    terminals = [s for s, t in zip(mdp.states, mdp.terminal, strict=True) if t]
-    lines = []
-    for s, a, s2, r in transitions:
-        i, j, k = mdp.index(s), mdp.action_index(a), mdp.index(s2)
-        old = float(Q[i, j])
-        if mdp.terminal[k]:
-            boot, boot_text = 0.0, f"{s2} is terminal: sample = R = {_num(r)}"
-        else:
-            legal = mdp.available[k]
-            boot = float(Q[k, legal].max())
-            boot_text = (
-                f"sample = R + γ max_a Q({s2}, a) = {_num(r)} + {_num(gamma)} · {_num(boot)}"
-                f" = {_num(r + gamma * boot)}"
-            )
-        res = q_learning_from_batch(
-            [(s, a, s2, r)],
-            alpha,
-            gamma,
-            states=mdp.states,
-            actions=mdp.actions,
-            Q0=Q,
-            terminal_states=terminals,
-            available=mdp.available,
-        )
-        Q = res.Q
-        sample = r + gamma * boot
-        lines.append(f"{s}, {a}, {s2}, {_num(r)}:  {boot_text}")
-        lines.append(
-            f"    Q({s}, {a}) <- {_num(old)} + {_num(alpha)} · ({_num(sample)} - {_num(old)})"
-            f" = {_num(round(float(Q[i, j]), 6))}"
-        )
-    return lines, Q
-
-
-# ----------------------------------------------------------------------------- greedy paths
-def greedy_path(
-    mdp: TabularMDP, Q: np.ndarray, start: Hashable | None = None, max_steps: int = 200
-) -> tuple[list, list, float]:
-    """Follow ``argmax_a Q(s, a)`` from ``start`` (default: the start state) through the most
-    likely successor of each step, until a terminal state or ``max_steps``.
-
-    For a deterministic world (the cliff, noise 0) this is the path the greedy policy walks.
-    Ties go to the first legal action in ``mdp.actions`` order. Returns ``(states, actions,
-    total reward)``; ``states`` has one more entry than ``actions``.
-    """
-    Q = np.asarray(Q, dtype=float)
-    max_steps = check_int("max_steps", max_steps, 1)
-    s = int(np.argmax(mdp.start)) if start is None else mdp.index(start)
-    states, actions, total = [mdp.states[s]], [], 0.0
-    for _ in range(max_steps):
-        if mdp.terminal[s] or not mdp.available[s].any():
-            break
-        a = int(np.argmax(np.where(mdp.available[s], Q[s], -np.inf)))
-        s2 = int(np.argmax(mdp.P[s, a]))
-        total += float(mdp.R[s, a, s2])
-        actions.append(mdp.actions[a])
-        states.append(mdp.states[s2])
-        s = s2
-    return states, actions, total
-
-
-def path_text(states: Sequence, actions: Sequence) -> str:
-    """A path as ``s0 -a0-> s1 -a1-> ...`` (the slides' arrows, one line)."""
-    parts = [str(states[0])]
-    for a, s in zip(actions, states[1:]):
-        parts.append(f"-{a}-> {s}")
-    return " ".join(parts)
-
-
-def max_q_error(mdp: TabularMDP, Q: np.ndarray, Q_star: np.ndarray) -> tuple[float, tuple]:
-    """``(max |Q - Q*|, (state, action) where it is)`` over the legal actions of the
-    non-terminal states (``-inf`` entries are not compared)."""
-    legal = mdp.available & ~mdp.terminal[:, None]
-    diff = np.zeros(legal.shape)
-    diff[legal] = np.abs(np.asarray(Q, dtype=float)[legal] - np.asarray(Q_star, dtype=float)[legal])
-    i, j = np.unravel_index(int(np.argmax(diff)), diff.shape)
-    return float(diff[i, j]), (mdp.states[i], mdp.actions[j])
-
-
-def cliff_figure(env: GridWorld, results: Mapping[str, ControlResult], smooth: int = 10):
-    """Sutton & Barto, Figure 6.4 and Example 6.6: the learning curves (return per episode,
-    mean over runs ± standard error, smoothed over ``smooth`` episodes) and, for each method,
-    the path of the greedy policy of ``Q`` averaged over the runs (with its return). Returns
-    the Figure."""
-    fig = Figure(figsize=(13, 5.4), layout="constrained")
-    FigureCanvasAgg(fig)
-    grid = fig.add_gridspec(len(results), 2, width_ratios=[1.0, 1.35])
-    ax_c = fig.add_subplot(grid[:, 0])
-    runs = next(iter(results.values())).runs
-    plots.learning_curves(
-        ax_c,
-        {label: r.returns for label, r in results.items()},
-        band="sem",
-        smooth=smooth,
-        ylim=(-100, 0),
-        xlabel=f"episode (mean of {runs} runs, smoothed over {smooth})",
-        title="return per episode",
-    )
-    cells = [s for s in env.mdp.states if plots.is_cell(s)]
-    cliff_x = [c[0] for c in env.cliffs]
-    for row, (label, res) in enumerate(results.items()):
-        ax = fig.add_subplot(grid[row, 1])
-        color = plots.LINE_COLORS[row % len(plots.LINE_COLORS)]
-        states, actions, total = greedy_path(env.mdp, res.Q_mean)
-        plots.grid_policy(
-            ax, {c: () for c in cells}, env.cliffs, layout_shape=(env.width, env.height)
-        )
-        xy = np.array([env.cell_of(s) for s in states if env.cell_of(s) is not None], float)
-        ax.plot(xy[:-1, 0], xy[:-1, 1], color=color, lw=3.5, solid_capstyle="round", zorder=5)
-        ax.annotate(
-            "",
-            xy=xy[-1],
-            xytext=xy[-2],
-            zorder=5,
-            arrowprops={"arrowstyle": "-|>", "color": color, "lw": 3.5, "mutation_scale": 22},
-        )
-        ax.set_title(
-            f"{label}: greedy path, {len(actions)} steps, return {total:+.0f}",
-            fontsize=plots.FONT_SIZE,
-        )
-        ax.text(
-            (min(cliff_x) + max(cliff_x)) / 2,
-            1,
-            "the cliff (−100)",
-            color="white",
-            ha="center",
-            va="center",
-            fontsize=plots.FONT_SIZE,
-        )
-        for (x, y), name in ((env.cell_of(states[0]), "S"), (env.cell_of(states[-1]), "G")):
-            ax.text(x + 0.3, y - 0.27, name, fontsize=plots.SMALL_SIZE, ha="center", va="center")
-        ax.set_xticks([])
-        ax.set_yticks([])
-    return fig
-
-
-_CORNERS = {"S": "start", "G": "goal", "W": "swamp"}
-
-
-def cost_q_figure(env: GridWorld, Q: np.ndarray, title: str, vmax: float | None = None):
-    """``Q(s, a)`` of a cost world (the swamp) drawn as **costs** (``-Q``), four triangles per
-    cell, the smallest cost of each cell bold (min); the start, goal and swamp cells named in
-    a corner. Returns the view (``plots.show(view)`` displays it)."""
-    mdp = env.mdp
-    view = plots.grid_q_values(
-        None,
-        plots.q_dict(mdp, Q),
-        env.walls,
-        layout_shape=(env.width, env.height),
-        cost=mdp.convention == "cost",
-        fmt="{:.1f}",
-        vmin=0.0,
-        vmax=vmax,
-        title=title,
-    )
-    for (x, y), tok in env.layout_cells.items():
-        if tok == "G":  # a terminal cell has no actions: its name in the middle
-            view.ax.text(x, y, "goal", ha="center", va="center", fontsize=plots.LABEL_SIZE)
-        elif tok in _CORNERS:  # top-left corner, clear of the north number
-            view.ax.text(
-                x - 0.47,
-                y + 0.47,
-                _CORNERS[tok],
-                ha="left",
-                va="top",
-                fontsize=plots.SMALL_SIZE - 3,
-                style="italic",
-            )
-    return view
+    return _planner(world, slider_key(check_gamma(gamma)))
 
 
 # ----------------------------------------------------------------------------- the agent
-_AGENT_CACHE: OrderedDict = OrderedDict()
+_AGENT_CACHE = RunCache(RUN_CACHE)
 
 
 def _agent_batch(
@@ -510,14 +194,14 @@ def agent_runs(
     max_steps = check_int("max_steps", max_steps, 1)
     keys = []
     for a, g, e in settings:
-        abc = (_key(check_alpha(a)), _key(check_gamma(g)), _key(check_epsilon(e)))
+        abc = (slider_key(check_alpha(a)), slider_key(check_gamma(g)), slider_key(check_epsilon(e)))
         keys.append((world, *abc, episodes, runs, rng, max_steps))
-    found = {k: hit for k in keys if (hit := _cache_get(_AGENT_CACHE, k)) is not None}
+    found = {k: hit for k in keys if (hit := _AGENT_CACHE.get(k)) is not None}
     missing = list(dict.fromkeys(k for k in keys if k not in found))
     if missing:
         new = _agent_batch(world, [k[1:4] for k in missing], episodes, runs, rng, max_steps)
         for k, value in zip(missing, new, strict=True):
-            _cache_put(_AGENT_CACHE, k, value)
+            _AGENT_CACHE.put(k, value)
             found[k] = value
     return [found[k] for k in keys]
 
@@ -591,15 +275,24 @@ def q_agent_demo(
         """The runs of this setting; an uncached move of one slider computes LINE_AGENT
         values of that slider's line in one call."""
         now = {"alpha": alpha, "gamma": gamma, "epsilon": epsilon}
-        axis = _moved(now, last.get("v"), sliders)
+        axis = moved_slider(now, last.get("v"), sliders)
         prev = None if axis is None else last["v"][axis]
         last["v"] = now
-        key = (world, _key(alpha), _key(gamma), _key(epsilon), n_episodes, runs, rng, MAX_STEPS)
+        key = (
+            world,
+            slider_key(alpha),
+            slider_key(gamma),
+            slider_key(epsilon),
+            n_episodes,
+            runs,
+            rng,
+            MAX_STEPS,
+        )
         if axis is None or key in _AGENT_CACHE:
             return agent_run(alpha, gamma, epsilon, world, n_episodes, runs, rng)
         settings = [
             tuple(v if name == axis else now[name] for name in now)
-            for v in _window(now[axis], prev, sliders[axis], LINE_AGENT)
+            for v in slider_window(now[axis], prev, sliders[axis], LINE_AGENT)
         ]
         agent_runs(settings, world, n_episodes, runs, rng)
         return agent_run(alpha, gamma, epsilon, world, n_episodes, runs, rng)
@@ -691,7 +384,7 @@ def found_far_exit(res: ControlResult, world: str = "discount_grid") -> np.ndarr
     return np.array(out, dtype=bool)
 
 
-_EXPLORATION_CACHE: OrderedDict = OrderedDict()
+_EXPLORATION_CACHE = RunCache(RUN_CACHE)
 
 
 def _exploration_group(items: list[tuple[str, float]], episodes: int) -> dict:
@@ -748,8 +441,8 @@ def exploration_batch(
     the item alone), and cached. ``ahead``: more items computed (and cached) in the same calls
     when one of ``items`` is not cached; the results are those of ``items``."""
     common = (
-        _key(check_gamma(gamma)),
-        _key(check_alpha(alpha)),
+        slider_key(check_gamma(gamma)),
+        slider_key(check_alpha(alpha)),
         check_int("episodes", episodes, 1),
         check_int("runs", runs, 1),
         rng,
@@ -762,8 +455,8 @@ def exploration_batch(
                 f"method must be 'epsilon', 'decaying' or 'exploration', got {method!r}"
             )
         value = check_epsilon(value) if method != "exploration" else check_real("k", value)
-        keys.append((method, _key(value), *common))
-    found = {k: hit for k in keys if (hit := _cache_get(_EXPLORATION_CACHE, k)) is not None}
+        keys.append((method, slider_key(value), *common))
+    found = {k: hit for k in keys if (hit := _EXPLORATION_CACHE.get(k)) is not None}
     missing = list(dict.fromkeys(k for k in keys if k not in found))
     if all(k in found for k in keys[: len(items)]):
         missing = []
@@ -772,7 +465,7 @@ def exploration_batch(
         if group:
             new = _exploration_batch([k[:2] for k in group], *common)
             for k, value in zip(group, new, strict=True):
-                _cache_put(_EXPLORATION_CACHE, k, value)
+                _EXPLORATION_CACHE.put(k, value)
                 found[k] = value
     return [found[k] for k in keys[: len(items)]]
 
@@ -819,11 +512,11 @@ def exploration_demo(
 
     def curves_for(epsilon, k):
         now = {"epsilon": epsilon, "k": k}
-        axis = _moved(now, last.get("v"), sliders)
+        axis = moved_slider(now, last.get("v"), sliders)
         items = [("epsilon", epsilon), ("decaying", epsilon), ("exploration", float(k))]
         ahead = []
         if axis is not None:  # on a miss: this slider's stretch of line, in the same calls
-            vals = _window(now[axis], last["v"][axis], sliders[axis], LINE_EXPLORATION[axis])
+            vals = slider_window(now[axis], last["v"][axis], sliders[axis], LINE_EXPLORATION[axis])
             methods = ("epsilon", "decaying") if axis == "epsilon" else ("exploration",)
             ahead = [(m, v) for v in vals for m in methods]
         last["v"] = now

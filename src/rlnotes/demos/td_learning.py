@@ -29,6 +29,8 @@ from ..envs import aima_4x3, random_walk
 from ..experience import rollouts
 from ..mdp import policy_evaluation, value_iteration
 from ..td import ema, ema_weights, mc_vs_td_random_walk, td0_episode_values
+from ..widgets import slider_key
+from ._common import lookup, values_text
 
 __all__ = [
     "ALPHA_GRID",
@@ -55,11 +57,6 @@ ALPHA_GRID = np.round(np.arange(1, 101) / 100, 2)
 #: Start cells of the 4x3 runs: every cell that is not an exit, uniformly, so that every
 #: state is visited (from (1, 1) alone the optimal policy never reaches (3, 1) and (4, 1)).
 GRID_START = [(1, 1), (2, 1), (3, 1), (4, 1), (1, 2), (3, 2), (1, 3), (2, 3), (3, 3)]
-
-
-def _key(x: float) -> float:
-    """Slider values from the browser may be 0.07000000000000001: one cache entry per step."""
-    return round(float(x), 6)
 
 
 def _style(ax, xlabel: str, ylabel: str) -> None:
@@ -191,7 +188,7 @@ def gridworld_td(
     None) and the RMS error over the grid cells after every episode.
     """
     gamma, alpha = check_gamma(gamma), check_alpha(alpha)
-    return _gridworld_td(_key(gamma), _key(alpha), n_episodes, rng)
+    return _gridworld_td(slider_key(gamma), slider_key(alpha), n_episodes, rng)
 
 
 def grid_text(env, values, fmt: str = "{:+.3f}") -> str:
@@ -200,19 +197,7 @@ def grid_text(env, values, fmt: str = "{:+.3f}") -> str:
     ``values``: ``{(x, y): number}`` (e.g. ``PlanResult.table()`` or ``TDResult.V``); a cell
     without a value shows ``-``.
     """
-    width = len(fmt.format(0.0))
-    rows = []
-    for y in range(env.height, 0, -1):
-        cells = []
-        for x in range(1, env.width + 1):
-            if (x, y) in env.walls:
-                cells.append("#".center(width))
-            elif (x, y) in values:
-                cells.append(fmt.format(float(values[(x, y)]) + 0.0))
-            else:
-                cells.append("-".center(width))
-        rows.append("  ".join(cells))
-    return "\n".join(rows)
+    return values_text(env, lambda cell, _label: lookup(values, cell), fmt)
 
 
 def td_gridworld_demo(
@@ -318,7 +303,7 @@ def td_gridworld_demo(
 @functools.lru_cache(maxsize=2)
 def _rms_grid(runs: int, episodes: int, rng: int):
     cmp = mc_vs_td_random_walk(ALPHA_GRID, ALPHA_GRID, runs=runs, episodes=episodes, rng=rng)
-    rows = {(m, _key(a)): cmp.rms[(m, float(a))] for m in ("TD", "MC") for a in ALPHA_GRID}
+    rows = {(m, slider_key(a)): cmp.rms[(m, float(a))] for m in ("TD", "MC") for a in ALPHA_GRID}
     return cmp.episodes, rows
 
 
@@ -340,7 +325,7 @@ def random_walk_rms(
     """
     if method not in ("TD", "MC"):
         raise ValueError(f"method must be 'TD' or 'MC', got {method!r}")
-    alpha = _key(check_alpha(alpha))
+    alpha = slider_key(check_alpha(alpha))
     x, rows = _rms_grid(runs, episodes, rng)
     if (method, alpha) in rows:
         return x, rows[(method, alpha)]
@@ -363,7 +348,7 @@ def _walk_td(alpha: float, n_episodes: int, rng: int) -> np.ndarray:
 def random_walk_td(alpha: float, n_episodes: int = 100, rng: int = 0) -> np.ndarray:
     """One TD(0) run on the random walk (γ = 1, V0 = 0.5): values of A..E after every episode,
     shape ``(n_episodes + 1, 5)``; cached per α."""
-    return _walk_td(_key(check_alpha(alpha)), n_episodes, rng)
+    return _walk_td(slider_key(check_alpha(alpha)), n_episodes, rng)
 
 
 SNAPSHOTS = (0, 1, 10, 100)

@@ -11,16 +11,19 @@ from .toy_text import mdp_from_gymnasium
 from .worlds import (
     AIMA_4X3_POLICY,
     CROSS_POLICY,
+    DISCOUNT_GRID,
     aima_4x3,
     book_grid,
     cliff_walking,
     cross_grid,
+    discount_grid,
     swamp,
 )
 
 __all__ = [
     "AIMA_4X3_POLICY",
     "CROSS_POLICY",
+    "DISCOUNT_GRID",
     "END",
     "MOVES",
     "GridWorld",
@@ -29,6 +32,7 @@ __all__ = [
     "book_grid",
     "cliff_walking",
     "cross_grid",
+    "discount_grid",
     "mdp_from_gymnasium",
     "parse_layout",
     "random_walk",

@@ -124,3 +124,26 @@ def swamp(noise: float = 0.2, max_steps: int = 30, **kw) -> GridWorld:
         name="swamp",
         **kw,
     )
+
+
+#: The Berkeley CS188 ``DiscountGrid``: a close +1 exit, a far +10 exit, a row of -10 exits.
+DISCOUNT_GRID = """
+.   .   .   .   .
+.   #   .   .   .
+.   #   1   #   10
+S   .   .   .   .
+-10 -10 -10 -10 -10
+"""
+
+
+def discount_grid(noise: float = 0.0, living_reward: float = 0.0, **kw) -> GridWorld:
+    """The Berkeley CS188 ``DiscountGrid`` (gridworld.py): start (1, 2), a +1 exit at (3, 3)
+    three steps away, a +10 exit at (5, 3) five steps away, -10 exits along the bottom row.
+
+    With ``noise = 0`` and ``γ = 0.9`` the best is the far exit (``V*(start) = 10 · 0.9⁵ =
+    5.9``), but a greedy agent that starts from ``Q0 = 0`` finds the close +1 first and stays
+    with it: the exploration example of notebook 05.
+    """
+    return GridWorld(
+        DISCOUNT_GRID, noise=noise, living_reward=living_reward, name="discount_grid", **kw
+    )

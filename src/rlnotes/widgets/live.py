@@ -1,54 +1,11 @@
-"""Sliders with one look for every notebook, and a live figure that redraws fast.
-
-The live figure is a persistent :class:`matplotlib.figure.Figure` (Agg canvas, never pyplot)
-rendered to PNG bytes into an ``ipywidgets.Image``: a cell that shows it stores only a widget
-view, so nbval passes it, and nothing is printed.
-
-Two ways to write the drawing function ``fn`` for :func:`live`:
-
-* **simple**: ``fn(ax, **values)`` draws everything and returns ``None`` (or anything that is
-  not callable); every slider move clears the Axes (colour bars go) and calls it again, the
-  layout kept from the first drawing. A 4x3 grid world figure: ~70 ms in the kernel, ~125 ms
-  from key press to new image in JupyterLab.
-* **fast** (an update protocol): ``fn(ax, **values)`` draws once and returns a callable
-  ``update(**values)`` that changes the artists in place and returns them (every view of
-  :mod:`rlnotes.plots` has an ``update`` that does this). The live figure then draws only those
-  artists over a cached background (blitting): ~15 ms in the kernel, ~60 ms in JupyterLab.
-  Returned artists are drawn on top of everything else, in zorder; return every artist that can
-  change (an Axes may be returned: it is then redrawn whole). ``update`` may return ``None`` to
-  ask for a full redraw.
-
-Example (fast way)::
-
-    def draw(ax, gamma):
-        V, pi = solve(gamma)
-        values = plots.grid_values(ax, V, walls=env.walls, vmin=-1, vmax=1)
-        policy = plots.grid_policy(ax, pi)
-
-        def update(gamma):
-            V, pi = solve(gamma)
-            return [*values.update(V, title=f"γ = {gamma:.2f}"), *policy.update(pi)]
-
-        return update
-
-    widgets.live(draw, gamma=widgets.gamma_slider(0.9))
-
-Caching: the figure does not cache computations. Wrap the solver, not the drawing, with
-``functools.lru_cache`` on the slider values (floats and ints are hashable)::
-
-    @functools.lru_cache(maxsize=512)
-    def solve(gamma, noise):
-        return value_iteration(aima_4x3(noise=noise).mdp, gamma)
-
-``live(..., cache=128)`` additionally keeps the PNG of the last 128 slider settings, so moving
-back to a setting seen before costs nothing (only if ``fn`` depends on the slider values alone).
-"""
+"""A live figure: a persistent Agg figure rendered to PNG bytes into an ``ipywidgets.Image``,
+redrawn in place (blitting only the artists that change) whenever a slider moves."""
 
 from __future__ import annotations
 
 import time
 from collections import OrderedDict
-from collections.abc import Callable, Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping
 from typing import Any
 
 import ipywidgets as widgets
@@ -58,109 +15,12 @@ from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from rlnotes._validate import check_int, check_interval
+from rlnotes._validate import check_int
 from rlnotes.plots import to_png
 
-__all__ = [
-    "LiveFigure",
-    "alpha_slider",
-    "button_row",
-    "epsilon_slider",
-    "gamma_slider",
-    "int_slider",
-    "live",
-    "noise_slider",
-]
-
-SLIDER_STYLE = {"description_width": "initial"}
-SLIDER_WIDTH = "480px"
+__all__ = ["LiveFigure", "live"]
 
 
-def _float_slider(
-    value: float, low: float, high: float, step: float, description: str, name: str
-) -> widgets.FloatSlider:
-    value = check_interval(name, value, low, high)
-    return widgets.FloatSlider(
-        value=value,
-        min=low,
-        max=high,
-        step=step,
-        description=description,
-        style=SLIDER_STYLE,
-        layout=widgets.Layout(width=SLIDER_WIDTH),
-        continuous_update=True,
-        readout=True,
-        readout_format=".2f",
-    )
-
-
-def alpha_slider(value: float = 0.5, *, step: float = 0.01) -> widgets.FloatSlider:
-    """Learning rate α in [0.01, 1] (α = 0 would learn nothing, so it is not on the slider).
-
-    All sliders use ``continuous_update=True``: a key press (arrow keys, PageUp/PageDown by 5
-    steps, Home/End) sends one new value at once, a drag sends values while it moves; with
-    ``False`` a drag would redraw only when the mouse is released.
-    """
-    return _float_slider(value, 0.01, 1.0, step, "α learning rate", "alpha")
-
-
-def gamma_slider(value: float = 0.9, *, step: float = 0.01) -> widgets.FloatSlider:
-    """Discount γ in [0, 1]."""
-    return _float_slider(value, 0.0, 1.0, step, "γ discount", "gamma")
-
-
-def epsilon_slider(value: float = 0.1, *, step: float = 0.01) -> widgets.FloatSlider:
-    """Exploration rate ε in [0, 1] (ε-greedy)."""
-    return _float_slider(value, 0.0, 1.0, step, "ε explore", "epsilon")
-
-
-def noise_slider(value: float = 0.2, *, step: float = 0.01) -> widgets.FloatSlider:
-    """Action noise in [0, 1]: the intended move with probability 1 - noise."""
-    return _float_slider(value, 0.0, 1.0, step, "noise", "noise")
-
-
-def int_slider(
-    name: str,
-    min: int,
-    max: int,
-    value: int | None = None,
-    description: str | None = None,
-    *,
-    step: int = 1,
-) -> widgets.IntSlider:
-    """An integer slider (iterations ``k``, episodes, ...) in the same look.
-
-    ``name`` is the parameter it sets (used in error messages, and as the description when no
-    ``description`` is given); ``value`` defaults to ``min``.
-    """
-    low = check_int(f"{name} min", min, minimum=-(2**31))
-    high = check_int(f"{name} max", max, minimum=low)
-    value = low if value is None else check_int(name, value, minimum=low, maximum=high)
-    return widgets.IntSlider(
-        value=value,
-        min=low,
-        max=high,
-        step=check_int(f"{name} step", step),
-        description=description if description is not None else name,
-        style=SLIDER_STYLE,
-        layout=widgets.Layout(width=SLIDER_WIDTH),
-        continuous_update=True,
-    )
-
-
-def button_row(
-    labels: Sequence[str], on_click: Callable[[str], Any], *, button_style: str = ""
-) -> widgets.HBox:
-    """A row of buttons (e.g. the doors game); a click calls ``on_click(label)``."""
-    buttons = []
-    for label in labels:
-        button = widgets.Button(description=str(label), button_style=button_style)
-        button.on_click(lambda _b, label=label: on_click(label))
-        buttons.append(button)
-    return widgets.HBox(buttons)
-
-
-# ----------------------------------------------------------------------------- live figure
 Update = Callable[..., Iterable[Artist] | None]
 
 

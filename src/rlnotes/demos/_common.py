@@ -1,0 +1,72 @@
+"""What several notebooks' demos share: grids as text, action arrows, state keys, numbers.
+
+One home each (issue #12): the text grids of notebooks 00, 04 and 05 walk the layout with
+:func:`grid_cells`; arrows are :data:`rlnotes.envs.gridworld.ARROWS` (the ones of
+``GridWorld.ascii``) plus Gymnasium's action names; slider keys are
+:func:`rlnotes.widgets.slider_key`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Hashable, Mapping
+from typing import Any
+
+from ..envs import GridWorld
+from ..envs.gridworld import ARROWS as GRID_ARROWS
+
+__all__ = ["ARROWS", "CELL_NAMES", "cell_labels", "grid_cells", "lookup", "num", "values_text"]
+
+#: One character per action: the grid's ``^ v > <`` and ``*`` (exit), and Gymnasium's names.
+ARROWS = {**GRID_ARROWS, "up": "^", "down": "v", "right": ">", "left": "<"}
+
+#: The names of the marked cells of a layout (start, goal, swamp), as figures and tables write them.
+CELL_NAMES = {"S": "start", "G": "goal", "W": "swamp"}
+
+#: ``cell_text((x, y), token, label)``: the text of one cell (``label`` is the state there,
+#: ``None`` for a wall).
+CellText = Callable[[tuple[int, int], str, Any], str]
+
+
+def cell_labels(env: GridWorld) -> dict[tuple[int, int], Hashable]:
+    """``{(x, y): state label}`` (the cross grid's cells are named "A".."E")."""
+    return {tuple(c): s for s, c in env.positions.items()}
+
+
+def grid_cells(env: GridWorld, cell_text: CellText) -> list[list[str]]:
+    """The text of every cell, rows top first (as on the slides), columns left to right."""
+    labels = cell_labels(env)
+    return [
+        [
+            cell_text((x, y), env.layout_cells[(x, y)], labels.get((x, y)))
+            for x in range(1, env.width + 1)
+        ]
+        for y in range(env.height, 0, -1)
+    ]
+
+
+def values_text(
+    env: GridWorld, value_at: Callable[[tuple[int, int], Any], float | None], fmt: str
+) -> str:
+    """Numbers on the grid, top row first; walls ``#``, cells without a number ``-``.
+
+    ``value_at(cell, label)`` gives the number of a cell or ``None``.
+    """
+    width = len(fmt.format(0.0))
+
+    def text(cell, token, label):
+        if cell in env.walls:
+            return "#".center(width)
+        value = value_at(cell, label)
+        return "-".center(width) if value is None else fmt.format(float(value) + 0.0)
+
+    return "\n".join("  ".join(row) for row in grid_cells(env, text))
+
+
+def lookup(values: Mapping, key: Any) -> float | None:
+    """``values[key]``, or ``None`` when it is absent (or ``key`` is ``None``)."""
+    return values[key] if key is not None and key in values else None
+
+
+def num(x: float) -> str:
+    """A number as the worked examples print it: shortest form, ``-0`` as ``0``."""
+    return f"{x + 0.0:g}"

@@ -1,0 +1,245 @@
+"""The printed tables and static figures of notebook 05, Q-learning: grids as text
+(:func:`value_text`, :func:`policy_text`), one Q-learning update written out with its numbers
+(:func:`q_update_lines`), greedy paths (:func:`greedy_path`, :func:`path_text`), the cliff
+(:func:`cliff_figure`, Sutton & Barto Figure 6.4) and the swamp's costs (:func:`cost_q_figure`).
+
+:func:`max_q_error` is a metric, not a view: it moves into the learners (issue #12).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Hashable, Mapping, Sequence
+from typing import Any
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+from .. import plots
+from .._validate import check_alpha, check_gamma, check_int
+from ..control import ControlResult, q_learning_from_batch
+from ..envs import GridWorld
+from ..mdp import TabularMDP
+from ._common import ARROWS, CELL_NAMES, grid_cells, lookup, num, values_text
+
+__all__ = [
+    "cliff_figure",
+    "cost_q_figure",
+    "greedy_path",
+    "max_q_error",
+    "path_text",
+    "policy_text",
+    "q_update_lines",
+    "value_text",
+]
+
+
+# ----------------------------------------------------------------------------- text
+def value_text(env: GridWorld, values: Mapping[Hashable, float], fmt: str = "{:+.3f}") -> str:
+    """A grid world's values as text, top row first (as on the slides); walls ``#``, cells
+    without a value ``-``. ``values``: ``{state: number}`` (e.g. ``result.values()``)."""
+    return values_text(env, lambda _cell, label: lookup(values, label), fmt)
+
+
+def policy_text(env: GridWorld, policy: Mapping[Hashable, Any], width: int = 3) -> str:
+    """A policy ``{state: action or tuple of tied actions}`` as arrows ``^ v > <`` (exit ``*``)
+    on the grid, top row first; walls ``#``, cliff ``C``, goal ``G``, swamp ``W``; ``?`` where
+    every action is tied (more than two: no preference yet, e.g. a cell never visited)."""
+
+    def text(_cell, tok, label):
+        if tok in ("#", "C", "G", "W") or label is None:
+            return tok.center(width)
+        acts = policy.get(label, ())
+        acts = (acts,) if isinstance(acts, str) else tuple(acts)
+        if len(acts) > 2 and len(acts) == len(env.mdp.actions_in(label)):
+            return "?".center(width)  # every action tied: no preference yet
+        return ("".join(ARROWS.get(a, "?") for a in acts) or ".").center(width)
+
+    return "\n".join(" ".join(row) for row in grid_cells(env, text))
+
+
+def q_update_lines(
+    mdp: TabularMDP,
+    transitions: Sequence[tuple],
+    alpha: float,
+    gamma: float,
+    Q0: np.ndarray | float = 0.0,
+) -> tuple[list[str], np.ndarray]:
+    """Each Q-learning update of ``transitions`` ``(s, a, s', r)`` written out with its numbers
+    (deck 000 "Q-learning (one episode of)")::
+
+        sample = R + gamma max_a Q(S', a);   Q(S, A) <- Q(S, A) + alpha (sample - Q(S, A))
+
+    The updates are computed one at a time by :func:`rlnotes.control.q_learning_from_batch`
+    (the legal actions and terminal states of ``mdp``; ``max_a`` runs over the legal actions
+    of ``S'``, and a terminal ``S'`` has no actions: ``sample = R``). Returns the lines and
+    ``Q`` ``(S, A)`` after the last update.
+    """
+    alpha, gamma = check_alpha(alpha), check_gamma(gamma)
+    Q = np.where(mdp.available, Q0, -np.inf).astype(float)
+    terminals = [s for s, t in zip(mdp.states, mdp.terminal, strict=True) if t]
+    lines = []
+    for s, a, s2, r in transitions:
+        i, j, k = mdp.index(s), mdp.action_index(a), mdp.index(s2)
+        old = float(Q[i, j])
+        if mdp.terminal[k]:
+            boot, boot_text = 0.0, f"{s2} is terminal: sample = R = {num(r)}"
+        else:
+            legal = mdp.available[k]
+            boot = float(Q[k, legal].max())
+            boot_text = (
+                f"sample = R + γ max_a Q({s2}, a) = {num(r)} + {num(gamma)} · {num(boot)}"
+                f" = {num(r + gamma * boot)}"
+            )
+        res = q_learning_from_batch(
+            [(s, a, s2, r)],
+            alpha,
+            gamma,
+            states=mdp.states,
+            actions=mdp.actions,
+            Q0=Q,
+            terminal_states=terminals,
+            available=mdp.available,
+        )
+        Q = res.Q
+        sample = r + gamma * boot
+        lines.append(f"{s}, {a}, {s2}, {num(r)}:  {boot_text}")
+        lines.append(
+            f"    Q({s}, {a}) <- {num(old)} + {num(alpha)} · ({num(sample)} - {num(old)})"
+            f" = {num(round(float(Q[i, j]), 6))}"
+        )
+    return lines, Q
+
+
+# ----------------------------------------------------------------------------- greedy paths
+def greedy_path(
+    mdp: TabularMDP, Q: np.ndarray, start: Hashable | None = None, max_steps: int = 200
+) -> tuple[list, list, float]:
+    """Follow ``argmax_a Q(s, a)`` from ``start`` (default: the start state) through the most
+    likely successor of each step, until a terminal state or ``max_steps``.
+
+    For a deterministic world (the cliff, noise 0) this is the path the greedy policy walks.
+    Ties go to the first legal action in ``mdp.actions`` order. Returns ``(states, actions,
+    total reward)``; ``states`` has one more entry than ``actions``.
+    """
+    Q = np.asarray(Q, dtype=float)
+    max_steps = check_int("max_steps", max_steps, 1)
+    s = int(np.argmax(mdp.start)) if start is None else mdp.index(start)
+    states, actions, total = [mdp.states[s]], [], 0.0
+    for _ in range(max_steps):
+        if mdp.terminal[s] or not mdp.available[s].any():
+            break
+        a = int(np.argmax(np.where(mdp.available[s], Q[s], -np.inf)))
+        s2 = int(np.argmax(mdp.P[s, a]))
+        total += float(mdp.R[s, a, s2])
+        actions.append(mdp.actions[a])
+        states.append(mdp.states[s2])
+        s = s2
+    return states, actions, total
+
+
+def path_text(states: Sequence, actions: Sequence) -> str:
+    """A path as ``s0 -a0-> s1 -a1-> ...`` (the slides' arrows, one line)."""
+    parts = [str(states[0])]
+    for a, s in zip(actions, states[1:]):
+        parts.append(f"-{a}-> {s}")
+    return " ".join(parts)
+
+
+def max_q_error(mdp: TabularMDP, Q: np.ndarray, Q_star: np.ndarray) -> tuple[float, tuple]:
+    """``(max |Q - Q*|, (state, action) where it is)`` over the legal actions of the
+    non-terminal states (``-inf`` entries are not compared)."""
+    legal = mdp.available & ~mdp.terminal[:, None]
+    diff = np.zeros(legal.shape)
+    diff[legal] = np.abs(np.asarray(Q, dtype=float)[legal] - np.asarray(Q_star, dtype=float)[legal])
+    i, j = np.unravel_index(int(np.argmax(diff)), diff.shape)
+    return float(diff[i, j]), (mdp.states[i], mdp.actions[j])
+
+
+def cliff_figure(env: GridWorld, results: Mapping[str, ControlResult], smooth: int = 10):
+    """Sutton & Barto, Figure 6.4 and Example 6.6: the learning curves (return per episode,
+    mean over runs ± standard error, smoothed over ``smooth`` episodes) and, for each method,
+    the path of the greedy policy of ``Q`` averaged over the runs (with its return). Returns
+    the Figure."""
+    fig = Figure(figsize=(13, 5.4), layout="constrained")
+    FigureCanvasAgg(fig)
+    grid = fig.add_gridspec(len(results), 2, width_ratios=[1.0, 1.35])
+    ax_c = fig.add_subplot(grid[:, 0])
+    runs = next(iter(results.values())).runs
+    plots.learning_curves(
+        ax_c,
+        {label: r.returns for label, r in results.items()},
+        band="sem",
+        smooth=smooth,
+        ylim=(-100, 0),
+        xlabel=f"episode (mean of {runs} runs, smoothed over {smooth})",
+        title="return per episode",
+    )
+    cells = [s for s in env.mdp.states if plots.is_cell(s)]
+    cliff_x = [c[0] for c in env.cliffs]
+    for row, (label, res) in enumerate(results.items()):
+        ax = fig.add_subplot(grid[row, 1])
+        color = plots.LINE_COLORS[row % len(plots.LINE_COLORS)]
+        states, actions, total = greedy_path(env.mdp, res.Q_mean)
+        plots.grid_policy(
+            ax, {c: () for c in cells}, env.cliffs, layout_shape=(env.width, env.height)
+        )
+        xy = np.array([env.cell_of(s) for s in states if env.cell_of(s) is not None], float)
+        ax.plot(xy[:-1, 0], xy[:-1, 1], color=color, lw=3.5, solid_capstyle="round", zorder=5)
+        ax.annotate(
+            "",
+            xy=xy[-1],
+            xytext=xy[-2],
+            zorder=5,
+            arrowprops={"arrowstyle": "-|>", "color": color, "lw": 3.5, "mutation_scale": 22},
+        )
+        ax.set_title(
+            f"{label}: greedy path, {len(actions)} steps, return {total:+.0f}",
+            fontsize=plots.FONT_SIZE,
+        )
+        ax.text(
+            (min(cliff_x) + max(cliff_x)) / 2,
+            1,
+            "the cliff (−100)",
+            color="white",
+            ha="center",
+            va="center",
+            fontsize=plots.FONT_SIZE,
+        )
+        for (x, y), name in ((env.cell_of(states[0]), "S"), (env.cell_of(states[-1]), "G")):
+            ax.text(x + 0.3, y - 0.27, name, fontsize=plots.SMALL_SIZE, ha="center", va="center")
+        ax.set_xticks([])
+        ax.set_yticks([])
+    return fig
+
+
+def cost_q_figure(env: GridWorld, Q: np.ndarray, title: str, vmax: float | None = None):
+    """``Q(s, a)`` of a cost world (the swamp) drawn as **costs** (``-Q``), four triangles per
+    cell, the smallest cost of each cell bold (min); the start, goal and swamp cells named in
+    a corner. Returns the view (``plots.show(view)`` displays it)."""
+    mdp = env.mdp
+    view = plots.grid_q_values(
+        None,
+        plots.q_dict(mdp, Q),
+        env.walls,
+        layout_shape=(env.width, env.height),
+        cost=mdp.convention == "cost",
+        fmt="{:.1f}",
+        vmin=0.0,
+        vmax=vmax,
+        title=title,
+    )
+    for (x, y), tok in env.layout_cells.items():
+        if tok == "G":  # a terminal cell has no actions: its name in the middle
+            view.ax.text(x, y, "goal", ha="center", va="center", fontsize=plots.LABEL_SIZE)
+        elif tok in CELL_NAMES:  # top-left corner, clear of the north number
+            view.ax.text(
+                x - 0.47,
+                y + 0.47,
+                CELL_NAMES[tok],
+                ha="left",
+                va="top",
+                fontsize=plots.SMALL_SIZE - 3,
+                style="italic",
+            )
+    return view
