@@ -157,3 +157,20 @@ def test_doors_game_by_hand():
     assert max(game.redraw_ms) < 1000 and repr(game) == "DoorsGame(plays=0 of 4)"
     with pytest.raises(ValueError, match="unknown button"):
         game.click("door 9")
+
+
+def test_doors_game_stores_an_example_picture_and_keeps_the_game():
+    import base64
+    import io
+
+    from PIL import Image
+
+    game = db.doors_game(seed=0, epsilon=0.1, plays=30)
+    game.click("door 2")
+    before = (game.doors.history[:], game.revealed, game.image.value)
+    data, meta = game._repr_mimebundle_()
+    im = Image.open(io.BytesIO(base64.b64decode(data["image/png"])))
+    assert im.size == (1344, 441)  # 14 x 4.6 inches at 96 dpi
+    assert "half played (15 of 30 plays)" in meta["image/png"]["alt"]
+    assert (game.doors.history, game.revealed, game.image.value) == before
+    assert data["text/plain"] == "DoorsGame(plays=1 of 30)"

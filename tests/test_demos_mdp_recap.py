@@ -64,7 +64,10 @@ def test_registered_for_the_sweep_tests():
 
 def test_value_iteration_demo_shows_fig_17_3():
     lf = demos.value_iteration_demo()
-    assert lf.values() == {"k": 0, "gamma": 1.0, "noise": 0.2}
+    # opens after 5 sweeps: something to see in the stored picture (issue #13)
+    assert lf.values() == {"k": 5, "gamma": 1.0, "noise": 0.2}
+    assert len(set(texts(lf))) > 5
+    lf.sliders["k"].value = 0
     assert set(texts(lf)) == {"0.00"}  # V_0 = 0
     lf.sliders["k"].value = 50  # converged after 41 sweeps
     shown = texts(lf)

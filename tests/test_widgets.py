@@ -244,9 +244,11 @@ def test_figure_argument_and_several_axes():
 def test_repr_is_stable_text_for_nbval():
     lf = widgets.live(draw_fast, gamma=widgets.gamma_slider(0.9))
     assert repr(lf) == "LiveFigure(gamma=0.9)"
-    bundle = lf._repr_mimebundle_()
+    bundle, meta = lf._repr_mimebundle_()
     assert bundle["text/plain"] == "LiveFigure(gamma=0.9)"
-    assert "image/png" not in bundle
+    # the picture for front ends without a kernel (nbval does not compare image/png)
+    assert set(bundle) == {"text/plain", "image/png", "application/vnd.jupyter.widget-view+json"}
+    assert set(meta) == {"image/png"}
 
 
 def test_time_redraws_returns_one_time_per_value():
@@ -334,3 +336,43 @@ def test_slider_window_and_moved_slider():
     assert moved_slider({"epsilon": far, "gamma": 0.9}, last, sliders) is None  # a jump
     assert moved_slider({"epsilon": 0.52, "gamma": 0.8}, last, sliders) is None  # two moved
     assert moved_slider(last, None, sliders) is None
+
+
+# ----------------------------------------------------------------------------- static picture
+def _bundle_png(obj):
+    import base64
+
+    data, meta = obj._repr_mimebundle_()
+    assert "application/vnd.jupyter.widget-view+json" in data  # the live view stays first
+    png = base64.b64decode(data["image/png"])
+    return data, meta, Image.open(io.BytesIO(png))
+
+
+def test_live_figure_output_carries_a_png_with_alt_text():
+    def draw(ax, gamma):
+        view = plots.grid_values(ax, {(1, 1): gamma}, vmin=-1, vmax=1, title="one cell")
+        return lambda gamma: view.update({(1, 1): gamma})
+
+    lf = widgets.live(draw, figsize=(3, 2), gamma=widgets.gamma_slider(0.5))
+    data, meta, im = _bundle_png(lf)
+    assert im.size == (288, 192)  # 3 x 2 inches at 96 dpi
+    assert data["text/plain"] == "LiveFigure(gamma=0.5)"
+    assert meta == {"image/png": {"alt": "Figure (gamma = 0.5): one cell"}}
+    # the picture is the figure shown now: moving the slider changes it
+    lf.sliders["gamma"].value = -0.0 + 0.9
+    _, meta, im2 = _bundle_png(lf)
+    assert meta["image/png"]["alt"] == "Figure (gamma = 0.9): one cell"
+    assert np.asarray(im2).tobytes() != np.asarray(im).tobytes()
+    named = widgets.live(draw, alt=lambda gamma: f"V = {gamma}", gamma=widgets.gamma_slider(0.2))
+    assert _bundle_png(named)[1] == {"image/png": {"alt": "V = 0.2"}}
+
+
+def test_notebook_png_keeps_the_pixels():
+    fig, ax = plots.new_figure((2, 2))
+    plots.grid_values(ax, {(1, 1): 0.25})
+    png = plots.to_png(fig)
+    small = widgets.notebook_png(png)
+    assert len(small) < len(png)
+    same = np.asarray(Image.open(io.BytesIO(small)).convert("RGB"))
+    assert np.array_equal(same, np.asarray(Image.open(io.BytesIO(png)).convert("RGB")))
+    assert widgets.notebook_png(png) == small  # the same bytes every time (stored outputs)

@@ -115,7 +115,7 @@ def doors_player_demo(epsilon: float = 0.1, run: int = 0, steps: int = 300, seed
     )
 
 
-class DoorsGame(ipw.VBox):
+class DoorsGame(widgets.StaticPicture, ipw.VBox):
     """Deck 001's doors, played by hand: one button per door, "reveal" (true means and regret),
     "new game". An epsilon-greedy player (:func:`rlnotes.bandits.play_epsilon_greedy`) plays the
     same doors as often as you do, with its own rewards.
@@ -124,7 +124,15 @@ class DoorsGame(ipw.VBox):
     game, a :class:`rlnotes.bandits.DoorsPlay`), ``plays`` (game length), ``revealed``,
     ``buttons`` (``{label: Button}``), ``image``, ``redraw_ms``, ``last_error``.
     ``click(label)`` does what the button does.
+
+    The notebook output also stores a picture (see :mod:`rlnotes.widgets.static`): an example
+    game on other doors (:data:`PREVIEW_GAME`), half played and revealed, so that the
+    notebook shows what the game looks like without a kernel and without giving away the
+    doors of the real game.
     """
+
+    #: The game number of the stored example picture (never reached by "new game" in class).
+    PREVIEW_GAME = 1000
 
     DOOR_LABELS = ("door 1", "door 2", "door 3")
 
@@ -150,6 +158,30 @@ class DoorsGame(ipw.VBox):
 
     def __repr__(self) -> str:
         return f"DoorsGame(plays={len(self.doors.history)} of {self.plays})"
+
+    def static_png(self) -> bytes:
+        """An example game (other doors), its first half played as the ε-greedy player
+        would, revealed; the game in progress is left as it was."""
+        saved = (self.game, self.doors, self.player, self.revealed)
+        try:
+            self.game = self.PREVIEW_GAME
+            self._new_game()
+            for door in self.player.choices[: self.plays // 2]:
+                self.doors.open(int(door))
+            self.revealed = True
+            self._update()
+            self.head.set_text("example game: " + self.head.get_text())
+            return plots.to_png(self.fig)
+        finally:
+            self.game, self.doors, self.player, self.revealed = saved
+            self._update()
+
+    def alt_text(self) -> str:
+        return (
+            f"The doors game, an example half played ({self.plays // 2} of {self.plays} plays) "
+            "and revealed: the estimate and count of each door for you and for the ε-greedy "
+            "player, the total reward and the regret of both."
+        )
 
     # -- game ---------------------------------------------------------------------------------
     def _new_game(self) -> None:

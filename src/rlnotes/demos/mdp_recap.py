@@ -155,7 +155,7 @@ def _settings(gamma: float, noise: float) -> str:
 def value_iteration_demo(
     world: str = "aima_4x3",
     *,
-    k: int = 0,
+    k: int = 5,
     k_max: int = 50,
     gamma: float | None = None,
     noise: float = 0.2,
@@ -203,7 +203,7 @@ def value_iteration_demo(
 def q_value_iteration_demo(
     world: str = "aima_4x3",
     *,
-    k: int = 0,
+    k: int = 5,
     k_max: int = 50,
     gamma: float | None = None,
     noise: float = 0.2,

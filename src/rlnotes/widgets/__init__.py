@@ -56,6 +56,7 @@ from .sliders import (
     int_slider,
     noise_slider,
 )
+from .static import StaticPicture, notebook_png
 
 __all__ = [
     "LINE_STEPS",
@@ -63,6 +64,7 @@ __all__ = [
     "SLIDER_WIDTH",
     "LiveFigure",
     "RunCache",
+    "StaticPicture",
     "alpha_slider",
     "button_row",
     "epsilon_slider",
@@ -71,6 +73,7 @@ __all__ = [
     "live",
     "moved_slider",
     "noise_slider",
+    "notebook_png",
     "slider_key",
     "slider_window",
 ]

@@ -18,6 +18,8 @@ from matplotlib.figure import Figure
 from rlnotes._validate import check_int
 from rlnotes.plots import to_png
 
+from .static import StaticPicture
+
 __all__ = ["LiveFigure", "live"]
 
 
@@ -28,8 +30,13 @@ def _draw_order(artist: Artist) -> tuple[int, float]:
     return (0 if isinstance(artist, Axes) else 1, artist.get_zorder())
 
 
-class LiveFigure(widgets.VBox):
+class LiveFigure(StaticPicture, widgets.VBox):
     """Sliders above a figure that redraws in place whenever a slider moves.
+
+    Its notebook output carries the PNG of the figure as drawn beside the widget view,
+    with ``alt`` as its alt text (see :mod:`rlnotes.widgets.static`): the notebook reads
+    without a kernel. ``alt`` is a string, a function of the slider values, or ``None`` (the
+    figure's titles and the slider values).
 
     Attributes: ``figure`` (the matplotlib Figure), ``image`` (the ``ipywidgets.Image``),
     ``sliders`` (``{name: widget}``), ``redraw_ms`` (measured time of every redraw: drawing,
@@ -52,8 +59,10 @@ class LiveFigure(widgets.VBox):
         blit: bool = True,
         cache: int = 0,
         compress_level: int = 1,
+        alt: str | Callable[..., str] | None = None,
     ) -> None:
         self.fn = fn
+        self.alt = alt
         self.sliders = {k: v for k, v in sliders.items() if isinstance(v, widgets.ValueWidget)}
         self.fixed = {k: v for k, v in sliders.items() if k not in self.sliders}
         self.figure = Figure(figsize=figsize, dpi=dpi, layout="constrained")
@@ -115,6 +124,23 @@ class LiveFigure(widgets.VBox):
         for value in values:
             slider.value = value
         return self.redraw_ms[before:]
+
+    def static_png(self) -> bytes:
+        """The PNG shown now (at construction: the initial slider values)."""
+        return self.image.value
+
+    def alt_text(self) -> str:
+        """What the picture shows (the ``alt`` of the stored notebook output)."""
+        values = self.values()
+        if callable(self.alt):
+            return str(self.alt(**values))
+        if self.alt is not None:
+            return str(self.alt)
+        titles = [self.figure.get_suptitle()] + [ax.get_title() for ax in self.figure.axes]
+        shown = "; ".join(t.strip() for t in titles if t and t.strip())
+        settings = ", ".join(f"{k} = {v:g}" if isinstance(v, float) else f"{k} = {v}"
+                             for k, v in values.items())  # fmt: skip
+        return f"Figure ({settings}): {shown}" if shown else f"Figure ({settings})"
 
     def __repr__(self) -> str:  # stable text/plain for nbval: no PNG bytes, no ids
         args = ", ".join(f"{k}={v!r}" for k, v in self.values().items())
@@ -219,6 +245,7 @@ def live(
     subplots: tuple[int, int] | None = (1, 1),
     blit: bool = True,
     cache: int = 0,
+    alt: str | Callable[..., str] | None = None,
     **sliders: Any,
 ) -> LiveFigure:
     """A live figure: ``fn(ax, **values)`` redrawn whenever one of the ``sliders`` moves.
@@ -228,7 +255,8 @@ def live(
     of Axes (``subplots=(r, c)``) or the ``Figure`` (``subplots=None``). It returns ``None``
     (simple way) or an ``update(**values)`` that returns the changed artists (fast way, see the
     module docstring). The image is ``figsize[0] * dpi`` CSS pixels wide unless ``width`` says
-    otherwise, so it does not stretch in a slideshow.
+    otherwise, so it does not stretch in a slideshow. ``alt``: the alt text of the picture the
+    notebook stores beside the widget (a string or a function of the slider values).
 
     >>> from rlnotes import plots, widgets
     >>> def draw(ax, gamma):
@@ -248,4 +276,5 @@ def live(
         subplots=subplots,
         blit=blit,
         cache=cache,
+        alt=alt,
     )

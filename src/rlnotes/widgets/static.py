@@ -1,0 +1,57 @@
+"""A picture beside the widget: what a notebook shows where no kernel runs (issue #13).
+
+A widget's output in a notebook is a model id (``application/vnd.jupyter.widget-view+json``):
+on GitHub, in an HTML export or in JupyterLab before Run All there is no model and nothing
+to show. :class:`StaticPicture` adds ``image/png`` of the figure as it was drawn to the same
+output, with alt text in ``metadata["image/png"]["alt"]``. Which one a front end shows:
+
+* JupyterLab with the widget manager registers the widget view at rank -10, ahead of images
+  (rank 90), for trusted outputs: a cell just run shows the live widget. An output that is
+  not trusted (a notebook cloned or downloaded, not run here) can use only "safe" renderers;
+  the widget renderer is not safe, so the picture shows.
+* ``jupyter nbconvert --to html`` skips the widget view when the notebook has no stored
+  widget state (``WidgetsDataTypeFilter``) and takes ``image/png``; GitHub shows the picture.
+* nbval does not compare ``image/png`` (nor the widget view) unless ``--nbdime``: the stored
+  output still passes strict nbval when the cell runs again.
+"""
+
+from __future__ import annotations
+
+import base64
+import io
+from typing import Any
+
+__all__ = ["StaticPicture", "notebook_png"]
+
+
+def notebook_png(png: bytes) -> bytes:
+    """``png`` re-encoded small for storing in a notebook (palette-free, zlib level 9,
+    optimized by Pillow; the same bytes for the same pixels)."""
+    from PIL import Image
+
+    out = io.BytesIO()
+    with Image.open(io.BytesIO(png)) as im:
+        im.save(out, format="PNG", optimize=True)
+    return out.getvalue()
+
+
+class StaticPicture:
+    """Mixin for an ipywidgets widget: its rich output carries ``image/png`` too.
+
+    A subclass gives :meth:`static_png` (the PNG bytes of an informative state) and
+    :meth:`alt_text` (what the picture shows, in words).
+    """
+
+    def static_png(self) -> bytes | None:
+        raise NotImplementedError
+
+    def alt_text(self) -> str:
+        raise NotImplementedError
+
+    def _repr_mimebundle_(self, **kwargs: Any) -> Any:
+        data = super()._repr_mimebundle_(**kwargs)  # type: ignore[misc]
+        png = self.static_png()
+        if not data or not png:
+            return data
+        data = {**data, "image/png": base64.b64encode(notebook_png(png)).decode("ascii")}
+        return data, {"image/png": {"alt": self.alt_text()}}
