@@ -8,13 +8,26 @@ One home each (issue #12): the text grids of notebooks 00, 04 and 05 walk the la
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable, Hashable, Mapping
 from typing import Any
 
-from ..envs import GridWorld
+import numpy as np
+
+from ..envs import GridWorld, book_grid, cross_grid, discount_grid
 from ..envs.gridworld import ARROWS as GRID_ARROWS
 
-__all__ = ["ARROWS", "CELL_NAMES", "cell_labels", "grid_cells", "lookup", "num", "values_text"]
+__all__ = [
+    "ARROWS",
+    "CELL_NAMES",
+    "cell_labels",
+    "grid_cells",
+    "lookup",
+    "named_world",
+    "num",
+    "run_streams",
+    "values_text",
+]
 
 #: One character per action: the grid's ``^ v > <`` and ``*`` (exit), and Gymnasium's names.
 ARROWS = {**GRID_ARROWS, "up": "^", "down": "v", "right": ">", "left": "<"}
@@ -70,3 +83,22 @@ def lookup(values: Mapping, key: Any) -> float | None:
 def num(x: float) -> str:
     """A number as the worked examples print it: shortest form, ``-0`` as ``0``."""
     return f"{x + 0.0:g}"
+
+
+#: The worlds the Q-learning demos know by name.
+WORLDS = {"book_grid": book_grid, "cross_grid": cross_grid, "discount_grid": discount_grid}
+
+
+@functools.lru_cache(maxsize=8)
+def named_world(world: str) -> GridWorld:
+    """One shared instance per world name (``"book_grid"``, ``"cross_grid"``,
+    ``"discount_grid"``), with the source's defaults."""
+    if world not in WORLDS:
+        raise ValueError(f"world must be one of {list(WORLDS)}, got {world!r}")
+    return WORLDS[world]()
+
+
+def run_streams(rng: int | None, settings: int, runs: int) -> list[np.random.Generator]:
+    """``runs`` fresh child streams per setting, the same for every setting (so a setting's
+    runs in a batch are bit for bit the runs of the setting alone)."""
+    return [g for _ in range(settings) for g in np.random.default_rng(rng).spawn(runs)]

@@ -31,8 +31,10 @@ from ..mdp import policy_evaluation, value_iteration
 from ..td import ema, ema_weights, mc_vs_td_random_walk, td0_episode_values
 from ..widgets import slider_key
 from ._common import lookup, values_text
+from .steps import td_step_demo
 
 __all__ = [
+    "td_step_demo",
     "ALPHA_GRID",
     "DEMOS",
     "GRID_START",

@@ -57,6 +57,7 @@ from .sliders import (
     noise_slider,
 )
 from .static import StaticPicture, notebook_png
+from .stepper import Stepper, stepper
 
 __all__ = [
     "LINE_STEPS",
@@ -65,6 +66,7 @@ __all__ = [
     "LiveFigure",
     "RunCache",
     "StaticPicture",
+    "Stepper",
     "alpha_slider",
     "button_row",
     "epsilon_slider",
@@ -76,4 +78,5 @@ __all__ = [
     "notebook_png",
     "slider_key",
     "slider_window",
+    "stepper",
 ]

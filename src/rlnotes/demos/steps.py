@@ -1,0 +1,246 @@
+"""Step through it live (issue #13): the slides' updates one click at a time.
+
+* :func:`td_step_demo` (notebook 04): TD(0) on deck 000's A-E example ("B, east, C, -2" then
+  "C, east, D, -2", alpha = 0.5, gamma = 1, V(D) = 8 before), from the per-update trace of
+  :func:`rlnotes.td.td0_evaluate`.
+* :func:`q_step_demo` (notebook 05): one Q-learning episode on the 4x3 grid, from a list of
+  update records with the fields ``s, a, r, s_next, old, sample, new`` (what
+  ``rlnotes.control.q_learning(..., trace=True).trace`` gives).
+
+Each is a :class:`rlnotes.widgets.Stepper`: Step applies the next update, Reset goes back; the
+figure marks the value that changed and writes the update out (old value, target, new value).
+"""
+
+from __future__ import annotations
+
+from collections import namedtuple
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+from matplotlib.patches import Polygon
+
+from .. import plots, widgets
+from .._validate import check_alpha, check_epsilon, check_gamma, check_int
+from ..envs import GridWorld, aima_4x3
+from ..td import TDResult, td0_evaluate
+from ._common import num
+
+__all__ = ["QStep", "q_episode_trace", "q_step_demo", "td_step_demo"]
+
+#: Deck 000's TD example on the A-E cross: two transitions, V(D) = 8 before (reward, max).
+TD_EXAMPLE = "B, east, C, -2\nC, east, D, -2"
+TD_EXAMPLE_V0 = {"A": 0.0, "B": 0.0, "C": 0.0, "D": 8.0, "E": 0.0}
+
+MARK_COLOR = plots.OKABE_ITO["orange"]
+
+
+def _mark(ax, corners: np.ndarray) -> Polygon:
+    patch = Polygon(corners, closed=True, fill=False, edgecolor=MARK_COLOR, lw=5, zorder=6)
+    patch.set_visible(False)
+    ax.add_patch(patch)
+    return patch
+
+
+def _square(cell: tuple[float, float], half: float = 0.47) -> np.ndarray:
+    x, y = cell
+    return np.array([[x - half, y - half], [x + half, y - half], [x + half, y + half],
+                     [x - half, y + half]])  # fmt: skip
+
+
+# ----------------------------------------------------------------------------- TD(0)
+def td_explain(res: TDResult, i: int) -> str:
+    """Update ``i`` of a TD(0) trace with its numbers: old value, target, new value."""
+    st = res.trace[i]
+    if st.done:
+        target = f"target = R = {num(st.r)}"
+    else:
+        target = (
+            f"target = R + γ V({st.s_next}) = {num(st.r)} + {num(res.gamma)} · "
+            f"{num(st.v_next)} = {num(st.target)}"
+        )
+    return (
+        f"{st.s}, {st.a}, {st.s_next}, {num(st.r)}: old V({st.s}) = {num(st.old)}; {target}; "
+        f"new V({st.s}) = {num(st.old)} + {num(res.alpha)} ({num(st.target)} − {num(st.old)}) "
+        f"= {num(st.new)}"
+    )
+
+
+def td_step_demo(
+    experience: Any = TD_EXAMPLE,
+    alpha: float = 0.5,
+    gamma: float = 1.0,
+    V0: Any = None,
+    positions: dict | None = None,
+) -> widgets.Stepper:
+    """TD(0), ``V(S) <- V(S) + α [R + γ V(S') − V(S)]``, one update per click on the A-E
+    cross (deck 000, "TD learning example"): the values after ``k`` updates, the state just
+    updated outlined, the update written out above the figure and below it."""
+    res = td0_evaluate(experience, alpha, gamma, V0=TD_EXAMPLE_V0 if V0 is None else V0)
+    positions = dict(plots.CROSS_POSITIONS if positions is None else positions)
+    lim = max(1.0, *(abs(v) for k in range(len(res.trace) + 1) for v in res.values_at(k).values()))
+
+    def headline(k: int) -> str:
+        if k == 0:
+            return f"before the first update (α = {num(res.alpha)}, γ = {num(res.gamma)})"
+        return (
+            f"update {k} of {len(res.trace)}: V({res.trace[k - 1].s}) = {num(res.trace[k - 1].new)}"
+        )
+
+    def draw(ax, k):
+        view = plots.named_values(
+            ax, res.values_at(k), positions, vmin=-lim, vmax=lim, fmt="{:+.1f}"
+        )
+        mark = _mark(ax, _square(positions[res.trace[0].s]))
+        ax.set_title(headline(k), fontsize=plots.TITLE_SIZE)
+
+        def update(k):
+            if k:
+                mark.set_xy(_square(positions[res.trace[k - 1].s]))
+            mark.set_visible(k > 0)
+            return [*view.update(res.values_at(k), title=headline(k)), mark]
+
+        return update
+
+    return widgets.stepper(
+        draw,
+        len(res.trace),
+        lambda i: td_explain(res, i),
+        figsize=(6.5, 5.2),
+        title="TD(0): V(S) ← V(S) + α [R + γ V(S') − V(S)]",
+    )
+
+
+# ----------------------------------------------------------------------------- Q-learning
+#: One Q-learning update: ``sample = r + γ max_a' Q(s', a')`` (``r`` if ``s'`` is terminal),
+#: ``new = old + α (sample − old)``.
+QStep = namedtuple("QStep", "s a r s_next old sample new")
+
+
+def q_episode_trace(
+    env: GridWorld,
+    alpha: float,
+    gamma: float,
+    epsilon: float,
+    rng: int = 0,
+    max_steps: int = 100,
+) -> list[QStep]:
+    """LOCAL ADAPTER, to be replaced by ``rlnotes.control.q_learning(env, 1, alpha, gamma,
+    epsilon, rng=rng, trace=True).trace`` when the learner has ``trace``: one Q-learning
+    episode through ``env.reset`` / ``env.step`` from ``Q = 0``, ε-greedy (ties broken at
+    random), one :class:`QStep` per update."""
+    alpha, gamma, epsilon = check_alpha(alpha), check_gamma(gamma), check_epsilon(epsilon)
+    mdp, gen = env.mdp, np.random.default_rng(rng)
+    Q = np.where(mdp.available, 0.0, -np.inf)
+    s, _ = env.reset(seed=int(gen.integers(2**31)))
+    out: list[QStep] = []
+    for _ in range(check_int("max_steps", max_steps, 1)):
+        legal = np.flatnonzero(mdp.available[s])
+        best = legal[Q[s, legal] == Q[s, legal].max()]
+        a = int(gen.choice(legal if gen.random() < epsilon else best))
+        s2, r, terminated, truncated, _ = env.step(a)
+        sample = r if terminated else r + gamma * float(Q[s2, mdp.available[s2]].max())
+        old = float(Q[s, a])
+        Q[s, a] = old + alpha * (sample - old)
+        out.append(QStep(mdp.states[s], mdp.actions[a], r, mdp.states[s2], old, sample, Q[s, a]))
+        if terminated or truncated:
+            break
+        s = s2
+    return out
+
+
+def q_explain(step: Any, alpha: float, gamma: float, terminal: bool) -> str:
+    """One Q-learning update record written out: old value, sample (the target), new value."""
+    s, a = step.s, step.a
+    if terminal:
+        target = f"{step.s_next} is terminal: sample = r = {num(step.r)}"
+    else:
+        boot = (step.sample - step.r) / gamma if gamma else 0.0
+        target = (
+            f"sample = r + γ max Q({step.s_next}, ·) = {num(step.r)} + {num(gamma)} · "
+            f"{num(round(boot, 6))} = {num(round(step.sample, 6))}"
+        )
+    return (
+        f"{s}, {a}, {step.s_next}, {num(step.r)}: old Q({s}, {a}) = {num(round(step.old, 6))}; "
+        f"{target}; new Q = {num(round(step.old, 6))} + {num(alpha)} "
+        f"({num(round(step.sample, 6))} − {num(round(step.old, 6))}) = {num(round(step.new, 6))}"
+    )
+
+
+def _q_tables(env: GridWorld, steps: Sequence[Any]) -> list[dict]:
+    """``{(s, a): q}`` after each number of updates (0 .. len(steps)), legal actions only."""
+    mdp = env.mdp
+    table = {(s, a): 0.0 for i, s in enumerate(mdp.states) for j, a in enumerate(mdp.actions)
+             if mdp.available[i, j]}  # fmt: skip
+    out = [dict(table)]
+    for st in steps:
+        table[(st.s, st.a)] = float(st.new)
+        out.append(dict(table))
+    return out
+
+
+def q_step_demo(
+    env: GridWorld | None = None,
+    steps: Sequence[Any] | None = None,
+    *,
+    alpha: float = 0.5,
+    gamma: float = 0.9,
+    epsilon: float = 0.3,
+    rng: int = 0,
+) -> widgets.Stepper:
+    """Q-learning, ``Q(S, A) <- Q(S, A) + α (sample − Q(S, A))``, one update per click: one
+    episode on the 4x3 grid (living reward −0.04) from ``Q = 0``. ``steps``: the update
+    records (fields ``s, a, r, s_next, old, sample, new``), default one episode of
+    :func:`q_episode_trace`. The Q-triangles after ``k`` updates, the triangle just updated
+    outlined, each update written out with its numbers."""
+    env = aima_4x3() if env is None else env
+    alpha, gamma = check_alpha(alpha), check_gamma(gamma)
+    steps = list(q_episode_trace(env, alpha, gamma, epsilon, rng) if steps is None else steps)
+    if not steps:
+        raise ValueError("steps must hold at least one update, got none")
+    mdp = env.mdp
+    terminal = {s for s, t in zip(mdp.states, mdp.terminal, strict=True) if t}
+    tables = _q_tables(env, steps)
+    lim = max(1.0, float(np.abs(mdp.R).max()))
+
+    def corners(step) -> np.ndarray:
+        cell = env.cell_of(step.s)
+        if step.a == "exit":
+            return _square(cell)
+        dx, dy = plots.ACTION_DIRECTIONS[step.a]
+        x, y = cell
+        tip = (x, y)
+        a = (x + 0.5 * dx - 0.5 * dy, y + 0.5 * dy - 0.5 * dx)
+        b = (x + 0.5 * dx + 0.5 * dy, y + 0.5 * dy + 0.5 * dx)
+        return np.array([a, b, tip])
+
+    def headline(k: int) -> str:
+        if k == 0:
+            return f"Q = 0 before the episode (α = {num(alpha)}, γ = {num(gamma)})"
+        st = steps[k - 1]
+        return f"update {k} of {len(steps)}: Q({st.s}, {st.a}) = {num(round(st.new, 4))}"
+
+    def draw(ax, k):
+        view = plots.grid_q_values(ax, tables[k], env.walls, vmin=-lim, vmax=lim, fmt="{:.2f}",
+                                   colorbar=False)  # fmt: skip
+        mark = _mark(ax, corners(steps[0]))
+        ax.set_xticks([])
+        ax.set_yticks([])
+        ax.set_title(headline(k), fontsize=plots.TITLE_SIZE)
+
+        def update(k):
+            if k:
+                mark.set_xy(corners(steps[k - 1]))
+            mark.set_visible(k > 0)
+            return [*view.update(tables[k], title=headline(k)), mark]
+
+        return update
+
+    return widgets.stepper(
+        draw,
+        len(steps),
+        lambda i: q_explain(steps[i], alpha, gamma, steps[i].s_next in terminal),
+        figsize=(8.0, 5.6),
+        title="Q-learning: sample = r + γ max_a' Q(s', a');  "
+        "Q(s, a) ← Q(s, a) + α (sample − Q(s, a))",
+    )
