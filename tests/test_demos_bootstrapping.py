@@ -82,7 +82,7 @@ def test_fvi_panels_follow_the_sweep(built):
     assert "tabular, sweep 20: max|V_k − V*| = 0\nV_k in [1, 20]; 0 greedy" in title(ax_tab)
     lf.sliders["k"].value = 200
     assert title(ax_quad) == (
-        "quadratic: diverged at iteration 194\nmax|V_k − V*| = 1.08e6 (max|V| > 1e6)"
+        "quadratic: diverged at sweep 194\nmax|V_k − V*| = 1.08e6 (max|V| > 1e6)"
     )
     mesh = ax_quad.collections[0].get_array()
     assert np.all(np.isfinite(mesh)) and mesh.min() < -1e6

@@ -116,3 +116,29 @@ def test_constant_alpha_demo_curves():
     assert any(t.get_text() == "α = 1.00" for t in ax.texts)
     lo, hi = ax.get_ylim()
     assert lo <= np.nanmin(const) and np.nanmax(const) <= hi
+
+
+def test_policy_figure_labels_the_exits():
+    view = demos.policy_figure()
+    assert sorted(t.get_text() for t in view.ax.texts) == ["+1", "-1"]  # AIMA Fig. 17.1
+    assert [t.get_position() for t in view.ax.texts if t.get_text() == "+1"] == [(4, 2.7)]
+
+
+def test_first_every_figure_shows_where_they_differ():
+    from rlnotes.mc import mc_evaluate
+
+    # trial 1 of the slides (gamma = 1, -0.04 a step) visits (1, 2) and (1, 3) twice:
+    # returns of (1, 2) 0.76 and 0.84 (first-visit 0.76, every-visit 0.80),
+    # of (1, 3) 0.80 and 0.88 (first-visit 0.80, every-visit 0.84)
+    trials = (
+        "(1,1), north, (1,2), -0.04\n(1,2), north, (1,3), -0.04\n(1,3), south, (1,2), -0.04\n"
+        "(1,2), north, (1,3), -0.04\n(1,3), east, (2,3), -0.04\n(2,3), east, (3,3), -0.04\n"
+        "(3,3), east, (4,3), -0.04\n(4,3), exit, x, +1"
+    )
+    first = mc_evaluate(trials, 1.0, first_visit=True)
+    every = mc_evaluate(trials, 1.0, first_visit=False)
+    fig = demos.first_every_figure(first, every)
+    left, right = fig.axes[:2]
+    assert len(left.patches) == len(right.patches) == 2  # (1, 2) and (1, 3) outlined
+    deltas = sorted(t.get_text() for t in right.texts if t.get_text().startswith("Δ"))
+    assert deltas == ["Δ +0.04", "Δ +0.04"]

@@ -168,7 +168,9 @@ def test_cost_q_figure_draws_costs_with_min_bold():
     start = view.texts[((1, 2), "north")], view.texts[((1, 2), "east")]
     assert start[0].get_text() == "7.2" and start[0].get_fontweight() == "bold"
     assert float(start[1].get_text()) > 7.2 and start[1].get_fontweight() == "normal"
-    assert {"start", "goal", "swamp"} <= set(_texts(view.ax))
+    assert "goal" in _texts(view.ax)  # the start and swamp cells: outline, hatch and legend
+    assert [t.get_text() for t in view.ax.get_legend().get_texts()] == ["start", "swamp"]
+    assert sum(p.get_hatch() == "///" for p in view.ax.patches) == 3  # three swamp cells
 
 
 def test_cliff_figure_titles_give_the_greedy_returns():

@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 from matplotlib.colors import Normalize
-from matplotlib.ticker import NullLocator
+from matplotlib.ticker import FuncFormatter, LogLocator, NullLocator
 
 from rlnotes import approx, plots, widgets
 from rlnotes.mdp import TabularMDP
@@ -107,11 +107,86 @@ def _run_text(name: str, res: approx.FVIResult, k: int, nt: np.ndarray) -> tuple
     costs = res.display_values()[shown][nt]
     err = f"max|V_k − V*| = {_num(res.errors[shown])}"
     if res.diverged and k >= res.iterations:
-        return shown, f"{name}: diverged at iteration {res.diverged_at}\n{err} (max|V| > 1e6)"
+        return shown, f"{name}: diverged at sweep {res.diverged_at}\n{err} (max|V| > 1e6)"
     label = k if k <= res.iterations or _settled(res) else f"{shown} (the last computed)"
     span = f"V_k in [{_num(costs.min())}, {_num(costs.max())}]"
     wrong = res.policy_errors[shown]
     return shown, f"{name}, sweep {label}: {err}\n{span}; {wrong} greedy actions wrong"
+
+
+def _fit_ylim(vmax: float) -> tuple[float, float]:
+    """The fitted-cost axis: the exact costs [0, vmax] with room around them."""
+    return -vmax, 1.6 * vmax
+
+
+def _off_scale(name: str, fitted: np.ndarray, vmax: float) -> str:
+    """ "quadratic: 120 states off the scale (lowest -1.08e6)" or ""."""
+    lo, hi = _fit_ylim(vmax)
+    out = int(((fitted < lo) | (fitted > hi)).sum())
+    if not out:
+        return ""
+    worst = fitted[np.argmax(np.abs(fitted))]
+    return f"{name}: {out} states off the scale\n(farthest {_num(worst)})"
+
+
+def _draw_fit(ax, exact: np.ndarray, vmax: float, colors: dict) -> tuple[dict, dict]:
+    """Fitted against exact cost, one dot per state (linear axes); returns the dots and
+    the texts that count the states off the scale."""
+    ax.plot([0, vmax], [0, vmax], ls="--", color="grey", lw=1.5, label="exact: V_k = V*")
+    dots, off = {}, {}
+    for i, (name, shift) in enumerate((("tabular", -0.18), ("quadratic", 0.18))):
+        (dots[name],) = ax.plot(
+            exact + shift, exact, "o", ms=4.5, color=colors[name], alpha=0.8, label=name
+        )
+        off[name] = ax.text(0.03, 0.4 - 0.15 * i, "", transform=ax.transAxes, ha="left",
+                            va="top", fontsize=plots.FONT_SIZE - 2, color=colors[name])  # fmt: skip
+    ax.set_ylim(*_fit_ylim(vmax))
+    ax.set_xlim(-1, vmax + 1)
+    ax.set_xlabel("exact cost V*(s) (min)", fontsize=plots.LABEL_SIZE)
+    ax.set_ylabel("fitted cost V_k(s)", fontsize=plots.LABEL_SIZE)
+    ax.tick_params(labelsize=plots.FONT_SIZE - 1)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=plots.FONT_SIZE - 2, loc="lower left", bbox_to_anchor=(-0.02, 0.99),
+              ncol=3, frameon=False, handlelength=1.2, columnspacing=0.8)  # fmt: skip
+    return dots, off
+
+
+def _power_of_ten(y: float, _pos: int) -> str:
+    """Log-axis tick labels a student reads: 0.01, 1, 100, 10⁴, 10⁶."""
+    e = int(round(np.log10(y))) if y > 0 else 0
+    return f"{y:g}" if -2 <= e <= 2 else f"10{str(e).translate(_SUPERSCRIPT)}"
+
+
+_SUPERSCRIPT = str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")
+
+
+def _draw_errors(ax, runs: dict, sweeps: int, colors: dict) -> tuple[dict, Any]:
+    """``max_s |V_k(s) - V*(s)|`` over the sweeps on a log axis (static lines); returns the
+    moving markers and the vertical line at ``k``."""
+    marks = {}
+    for name, res in runs.items():
+        errors = np.maximum(_errors_to(res, sweeps), 1e-3)  # log axis: 0 drawn at its floor
+        ax.plot(np.arange(errors.size), errors, color=colors[name], lw=2.2, label=name)
+        (marks[name],) = ax.plot([0], [max(res.errors[0], 1e-3)], "o", ms=9, color=colors[name])
+    quad = runs["quadratic"]
+    if quad.diverged:
+        ax.plot([quad.diverged_at], [quad.errors[-1]], "x", ms=12, mew=3, color="black")
+        ax.annotate(f"diverged at\nsweep {quad.diverged_at}", (quad.diverged_at, quad.errors[-1]),
+                    xytext=(-12, -22), textcoords="offset points", ha="right", va="top",
+                    fontsize=plots.FONT_SIZE - 1)  # fmt: skip
+    vline = ax.axvline(0, color="black", lw=1, alpha=0.6)
+    ax.set_yscale("log")
+    ax.set_ylim(1e-3, 3e6)
+    ax.yaxis.set_major_locator(LogLocator(base=100.0))
+    ax.yaxis.set_major_formatter(FuncFormatter(_power_of_ten))
+    ax.yaxis.set_minor_locator(NullLocator())
+    ax.set_xlim(0, sweeps)
+    ax.set_xlabel("sweep k", fontsize=plots.LABEL_SIZE)
+    ax.set_ylabel("max_s |V_k(s) − V*(s)|", fontsize=plots.LABEL_SIZE)
+    ax.tick_params(labelsize=plots.FONT_SIZE - 1)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=plots.FONT_SIZE - 2, loc="upper left", frameon=False)
+    return marks, vline
 
 
 def fvi_demo(n: int = 11, gamma: float = 1.0, sweeps: int = 200, k: int = 16) -> Any:
@@ -123,7 +198,8 @@ def fvi_demo(n: int = 11, gamma: float = 1.0, sweeps: int = 200, k: int = 16) ->
     line = exact; symlog axis). Bottom right: ``max_s |V_k(s) - V*(s)|`` over all sweeps, a
     marker at ``k``. The slider ``k`` only selects a sweep of the two cached runs; after the
     quadratic's divergence its last (finite) sweep stays on show, labelled "diverged at
-    iteration k".
+    sweep k". Both axes read as plain numbers: the fit on a linear scale around the exact
+    costs (states off the scale are drawn at its edge and counted), the error on a log scale.
     """
     mdp, tab, quad = fvi_runs(n, gamma, sweeps)
     imgs = {"tabular": _images(mdp, tab.values, n), "quadratic": _images(mdp, quad.values, n)}
@@ -153,60 +229,8 @@ def fvi_demo(n: int = 11, gamma: float = 1.0, sweeps: int = 200, k: int = 16) ->
         cbar.set_label("cost V_k (min)", fontsize=plots.LABEL_SIZE)
         cbar.ax.tick_params(labelsize=plots.FONT_SIZE - 1)
 
-        # fitted vs exact, one dot per state
-        ax_sc.plot([0, vmax], [0, vmax], ls="--", color="grey", lw=1.5, label="exact: V_k = V*")
-        dots = {}
-        for name, shift in (("tabular", -0.18), ("quadratic", 0.18)):
-            (dots[name],) = ax_sc.plot(
-                exact + shift, exact, "o", ms=4.5, color=colors[name], alpha=0.8, label=name
-            )
-        ax_sc.set_yscale("symlog", linthresh=vmax, linscale=4.0)
-        ax_sc.set_ylim(-3e6, 1.5 * vmax)
-        ax_sc.yaxis.set_minor_locator(NullLocator())  # fewer ticks: a faster first drawing
-        ticks = [-1e6, -1e4, -1e2, -vmax / 2, 0, vmax / 2, vmax]
-        ax_sc.set_yticks(ticks, [f"{t:g}" if abs(t) < 1e3 else f"{t:.0e}" for t in ticks])
-        ax_sc.set_xlim(-1, vmax + 1)
-        ax_sc.set_xlabel("exact cost V*(s) (min)", fontsize=plots.LABEL_SIZE)
-        ax_sc.set_ylabel("fitted cost V_k(s)", fontsize=plots.LABEL_SIZE)
-        ax_sc.tick_params(labelsize=plots.FONT_SIZE - 1)
-        ax_sc.grid(True, alpha=0.3)
-        ax_sc.legend(
-            fontsize=plots.FONT_SIZE - 2,
-            loc="lower left",
-            bbox_to_anchor=(-0.02, 0.99),
-            ncol=3,
-            frameon=False,
-            handlelength=1.2,
-            columnspacing=0.8,
-        )
-
-        # error over the sweeps: static lines, moving markers
-        marks = {}
-        for name, res in runs.items():
-            errors = _errors_to(res, sweeps)
-            ax_err.plot(np.arange(errors.size), errors, color=colors[name], lw=2.2, label=name)
-            (marks[name],) = ax_err.plot([0], [res.errors[0]], "o", ms=9, color=colors[name])
-        if quad.diverged:
-            ax_err.plot([quad.diverged_at], [quad.errors[-1]], "x", ms=12, mew=3, color="black")
-            ax_err.annotate(
-                f"diverged at\niteration {quad.diverged_at}",
-                (quad.diverged_at, quad.errors[-1]),
-                xytext=(-12, -22),
-                textcoords="offset points",
-                ha="right",
-                va="top",
-                fontsize=plots.FONT_SIZE - 1,
-            )
-        vline = ax_err.axvline(0, color="black", lw=1, alpha=0.6)
-        ax_err.set_yscale("symlog", linthresh=1.0)
-        ax_err.set_ylim(0, 3e6)
-        ax_err.yaxis.set_minor_locator(NullLocator())
-        ax_err.set_xlim(0, sweeps)
-        ax_err.set_xlabel("sweep k", fontsize=plots.LABEL_SIZE)
-        ax_err.set_ylabel("max_s |V_k(s) − V*(s)|", fontsize=plots.LABEL_SIZE)
-        ax_err.tick_params(labelsize=plots.FONT_SIZE - 1)
-        ax_err.grid(True, alpha=0.3)
-        ax_err.legend(fontsize=plots.FONT_SIZE - 2, loc="upper left", frameon=False)
+        dots, off = _draw_fit(ax_sc, exact, vmax, colors)
+        marks, vline = _draw_errors(ax_err, runs, sweeps, colors)
         fig = ax_err.get_figure(root=True)
         fig.suptitle(
             f"value iteration with features on the {n}x{n} cost grid (γ = {gamma:g}, w_0 = 0)",
@@ -220,10 +244,12 @@ def fvi_demo(n: int = 11, gamma: float = 1.0, sweeps: int = 200, k: int = 16) ->
                 shown, title = _run_text(name, res, k, nt)
                 heat[name].set_array(imgs[name][shown])
                 ax.set_title(title, fontsize=plots.FONT_SIZE - 1)
-                dots[name].set_ydata(mdp.to_display(res.values[shown])[nt])
+                fitted = mdp.to_display(res.values[shown])[nt]
+                dots[name].set_ydata(np.clip(fitted, *_fit_ylim(vmax)))
+                off[name].set_text(_off_scale(name, fitted, vmax))
                 at = k if _settled(res) else shown
-                marks[name].set_data([at], [res.errors[shown]])
-                changed += [heat[name], goal[name], ax.title, dots[name], marks[name]]
+                marks[name].set_data([at], [max(res.errors[shown], 1e-3)])
+                changed += [heat[name], goal[name], ax.title, dots[name], marks[name], off[name]]
             vline.set_xdata([k, k])
             return changed
 

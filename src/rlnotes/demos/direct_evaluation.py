@@ -23,6 +23,7 @@ from typing import Any
 import ipywidgets as ipw
 import numpy as np
 from matplotlib.lines import Line2D
+from matplotlib.patches import Rectangle
 
 from rlnotes import plots, widgets
 from rlnotes.envs import AIMA_4X3_POLICY, aima_4x3
@@ -39,7 +40,9 @@ __all__ = [
     "constant_alpha_demo",
     "estimate_ylim",
     "exact_values",
+    "first_every_figure",
     "mc_convergence_demo",
+    "policy_figure",
     "sampled_episodes",
 ]
 
@@ -252,6 +255,45 @@ def constant_alpha_demo(
         return update
 
     return widgets.live(draw, figsize=(11, 4.6), cache=128, alpha=widgets.alpha_slider(alpha))
+
+
+# ----------------------------------------------------------------------------- static figures
+def policy_figure(
+    env: GridWorld | None = None, policy: dict | None = None, title: str = "input policy π"
+):
+    """The input policy on the 4x3 world, its exits labelled with their rewards (+1, -1).
+    Returns the view (``plots.show(view)`` displays it)."""
+    env = aima_4x3() if env is None else env
+    policy = RN_POLICY if policy is None else policy
+    return plots.grid_policy(None, policy, walls=env.walls, title=title, exits=env.exits)
+
+
+def first_every_figure(first: Any, every: Any, env: GridWorld | None = None, label: str = ""):
+    """First-visit and every-visit values side by side (value, max; colours fixed to
+    [-1, 1]); the cells where they differ are outlined in both panels, with the difference
+    written under the number (on the slides' three trials: (1, 2) 0.76 vs 0.79, (1, 3) 0.80
+    vs 0.83). Returns the Figure."""
+    env = aima_4x3() if env is None else env
+    fig, axes = plots.new_figure((12, 4.4), ncols=2)
+    cells = [s for s in env.mdp.states if plots.is_cell(s)]
+    differ = {s for s in cells if s in first.V and s in every.V
+              and abs(every.V[s] - first.V[s]) >= 5e-3}  # fmt: skip
+    for ax, res, name, bar in (
+        (axes[0], first, "first-visit", False),
+        (axes[1], every, "every-visit", True),
+    ):
+        plots.grid_values(ax, res.V, env.walls, cells=cells, vmin=-1, vmax=1, colorbar=bar,
+                          title=f"{name}{', ' + label if label else ''}")  # fmt: skip
+        for x, y in differ:
+            ax.add_patch(Rectangle((x - 0.46, y - 0.46), 0.92, 0.92, fill=False, lw=4,
+                                   edgecolor=plots.OKABE_ITO["orange"], zorder=5))  # fmt: skip
+            if bar:
+                d = every.V[(x, y)] - first.V[(x, y)]
+                ax.text(x, y - 0.3, f"Δ {d:+.2f}", ha="center", va="center",
+                        fontsize=plots.SMALL_SIZE, color="white", zorder=6)  # fmt: skip
+    fig.suptitle("outlined: the states visited twice in a trial, where the two differ",
+                 fontsize=plots.FONT_SIZE)  # fmt: skip
+    return fig
 
 
 DEMOS = {

@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+from matplotlib.patches import Rectangle
 
 from .. import plots
 from .._validate import check_alpha, check_gamma, check_int
@@ -156,6 +157,10 @@ def max_q_error(mdp: TabularMDP, Q: np.ndarray, Q_star: np.ndarray) -> tuple[flo
     return float(diff[i, j]), (mdp.states[i], mdp.actions[j])
 
 
+#: A light box behind a label drawn over lines or coloured cells.
+_LABEL_BOX = {"boxstyle": "round,pad=0.15", "facecolor": "white", "alpha": 0.85, "lw": 0}
+
+
 def cliff_figure(env: GridWorld, results: Mapping[str, ControlResult], smooth: int = 10):
     """Sutton & Barto, Figure 6.4 and Example 6.6: the learning curves (return per episode,
     mean over runs ± standard error, smoothed over ``smooth`` episodes) and, for each method,
@@ -207,10 +212,29 @@ def cliff_figure(env: GridWorld, results: Mapping[str, ControlResult], smooth: i
             fontsize=plots.FONT_SIZE,
         )
         for (x, y), name in ((env.cell_of(states[0]), "S"), (env.cell_of(states[-1]), "G")):
-            ax.text(x + 0.3, y - 0.27, name, fontsize=plots.SMALL_SIZE, ha="center", va="center")
+            ax.text(x, y, name, fontsize=plots.TITLE_SIZE, fontweight="bold", ha="center",
+                    va="center", zorder=6, bbox=_LABEL_BOX)  # fmt: skip
         ax.set_xticks([])
         ax.set_yticks([])
     return fig
+
+
+def _mark_cells(ax, env: GridWorld) -> None:
+    """The goal named in its cell; swamp cells hatched and the start outlined, both in a
+    legend below (a name inside a Q-cell would cover one of its four numbers)."""
+    hatch = {"fill": False, "hatch": "///", "edgecolor": "#555555", "lw": 0, "zorder": 2}
+    start = {"fill": False, "edgecolor": "black", "lw": 4, "zorder": 5}
+    handles = {}
+    for (x, y), tok in env.layout_cells.items():
+        if tok == "G":  # a terminal cell has no actions: its name in the middle
+            ax.text(x, y, "goal", ha="center", va="center", fontsize=plots.LABEL_SIZE)
+        elif tok in ("W", "S"):
+            style = hatch if tok == "W" else start
+            ax.add_patch(Rectangle((x - 0.47, y - 0.47), 0.94, 0.94, **style))
+            handles[CELL_NAMES[tok]] = Rectangle((0, 0), 1, 1, **style)
+    if handles:
+        ax.legend(handles.values(), handles.keys(), loc="upper center", ncols=len(handles),
+                  bbox_to_anchor=(0.5, -0.06), frameon=False, fontsize=plots.FONT_SIZE)  # fmt: skip
 
 
 def cost_q_figure(env: GridWorld, Q: np.ndarray, title: str, vmax: float | None = None):
@@ -218,8 +242,9 @@ def cost_q_figure(env: GridWorld, Q: np.ndarray, title: str, vmax: float | None 
     cell, the smallest cost of each cell bold (min); the start, goal and swamp cells named in
     a corner. Returns the view (``plots.show(view)`` displays it)."""
     mdp = env.mdp
+    _, ax = plots.new_figure((9.5, 6.0))  # numbers stay >= 12 pt when a notebook shrinks it
     view = plots.grid_q_values(
-        None,
+        ax,
         plots.q_dict(mdp, Q),
         env.walls,
         layout_shape=(env.width, env.height),
@@ -229,17 +254,5 @@ def cost_q_figure(env: GridWorld, Q: np.ndarray, title: str, vmax: float | None 
         vmax=vmax,
         title=title,
     )
-    for (x, y), tok in env.layout_cells.items():
-        if tok == "G":  # a terminal cell has no actions: its name in the middle
-            view.ax.text(x, y, "goal", ha="center", va="center", fontsize=plots.LABEL_SIZE)
-        elif tok in CELL_NAMES:  # top-left corner, clear of the north number
-            view.ax.text(
-                x - 0.47,
-                y + 0.47,
-                CELL_NAMES[tok],
-                ha="left",
-                va="top",
-                fontsize=plots.SMALL_SIZE - 3,
-                style="italic",
-            )
+    _mark_cells(view.ax, env)
     return view

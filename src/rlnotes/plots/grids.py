@@ -376,6 +376,7 @@ def grid_policy(
     placement: str | None = None,
     color: str = "black",
     title: str | None = None,
+    exits: Mapping[Cell, float] | None = None,
 ) -> PolicyView:
     """A policy on a grid: ``{(x, y): action or tuple of tied actions}``.
 
@@ -383,6 +384,8 @@ def grid_policy(
     dot. On an ``ax`` that already shows :func:`grid_values` / :func:`grid_q_values`, the arrows
     sit at the cell edges (``placement="edge"``, exit = a ring) so the numbers stay readable;
     alone they start at the cell centre (``placement="center"``) over light cell outlines.
+    ``exits``: ``{(x, y): reward}`` (e.g. ``env.exits``) writes each exit's reward in its cell
+    (``+1``, ``-1`` on the 4x3 world), under the exit's dot.
     """
     ax, owns = _axes(ax)
     background = _GRIDS.get(ax)
@@ -399,5 +402,8 @@ def grid_policy(
         ax.add_collection(outline, autolim=False)
     view = PolicyView(ax, placement, color, owns)
     view.update(policy)
+    for (x, y), reward in (exits or {}).items():
+        ax.text(x, y - 0.3, _format("{:+g}", float(reward)), ha="center", va="center",
+                fontsize=LABEL_SIZE, fontweight="bold", color=color, zorder=5)  # fmt: skip
     _set_title(ax, title)
     return view
