@@ -37,7 +37,7 @@ def _encode_png(rgba: np.ndarray, level: int) -> bytes:
     h, w, c = pixels.shape
     raw = np.empty((h, w * c + 1), dtype=np.uint8)
     raw[:, 0] = 0
-    raw[:, 1:] = pixels.reshape(h, w * c)
+    np.copyto(raw[:, 1:].reshape(h, w, c), pixels)  # a view of raw: one copy, no temporary
     header = struct.pack(">IIBBBBB", w, h, 8, 2 if opaque else 6, 0, 0, 0)
     return b"".join(
         (

@@ -25,6 +25,7 @@ from ._grid import (
     _setup_grid_axes,
     _square,
 )
+from ._stamp import stamp_text
 from ._style import (
     ACTION_DIRECTIONS,
     COST_CMAP,
@@ -91,15 +92,15 @@ class CellTable(Drawn):
         )
         ax.add_collection(self.cells, autolim=False)
         self.texts: dict[State, Text] = {
-            k: ax.text(*self.positions[k], "", ha="center", va="center", fontsize=LABEL_SIZE)
+            k: stamp_text(ax, *self.positions[k], "", ha="center", va="center", fontsize=LABEL_SIZE)
             for k in self.keys
         }
         self.labels: dict[State, Text] = {}
         for k, name in (labels or {}).items():
             if k in self.positions:
                 x, y = self.positions[k]
-                self.labels[k] = ax.text(
-                    x - 0.44, y + 0.44, name, ha="left", va="top", fontsize=SMALL_SIZE
+                self.labels[k] = stamp_text(
+                    ax, x - 0.44, y + 0.44, name, ha="left", va="top", fontsize=SMALL_SIZE
                 )
         self.update(values)
         self.colorbar = (

@@ -23,6 +23,7 @@ from ._grid import (
     _setup_grid_axes,
     _square,
 )
+from ._stamp import stamp_text
 from ._style import (
     ACTION_DIRECTIONS,
     COST_CMAP,
@@ -150,8 +151,8 @@ class TriangleTable(Drawn):
         for cell, action in self.keys:
             dx, dy = _Q_TEXT_OFFSET.get(action, (0, 0))
             size = LABEL_SIZE if action == "exit" else SMALL_SIZE
-            self.texts[(cell, action)] = ax.text(
-                cell[0] + dx, cell[1] + dy, "", ha="center", va="center", fontsize=size
+            self.texts[(cell, action)] = stamp_text(
+                ax, cell[0] + dx, cell[1] + dy, "", ha="center", va="center", fontsize=size
             )
         self.update(table)
 

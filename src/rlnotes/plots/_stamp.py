@@ -1,0 +1,131 @@
+"""Numbers in cells drawn from cached bitmaps: the live figures' fastest text.
+
+A grid figure redraws dozens of short numbers on every slider move, and matplotlib lays out
+and rasterises each glyph every time (about 1 ms a number). :class:`StampText` renders each
+distinct (string, colour, font, alignment) once into a small transparent bitmap and then
+only composites that bitmap at the text's place (a few microseconds). Only on Agg, for
+one-line unrotated text without mathtext or a box; anything else draws as a plain ``Text``.
+The anchor is rounded to a whole pixel (plain text is placed to 1/64 pixel): a shift of at
+most half a pixel.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg, RendererAgg
+from matplotlib.colors import to_rgba
+from matplotlib.figure import Figure
+from matplotlib.text import Text
+from matplotlib.transforms import IdentityTransform
+
+__all__ = ["StampText", "stamp_text"]
+
+_STAMPS: dict[tuple, tuple[np.ndarray, int, int]] = {}
+_MAX_STAMPS = 4096
+
+
+def _key(text: Text, dpi: float) -> tuple:
+    fp = text.get_fontproperties()
+    return (
+        text.get_text(),
+        to_rgba(text.get_color(), text.get_alpha()),
+        fp.get_family()[0] if fp.get_family() else "",
+        fp.get_size_in_points(),
+        fp.get_weight(),
+        fp.get_style(),
+        text.get_horizontalalignment(),
+        text.get_verticalalignment(),
+        float(dpi),
+    )
+
+
+_SCRATCH: dict[float, tuple[Figure, Text, Any]] = {}
+_SCRATCH_PX = (640, 160)  # larger than any number in a cell
+
+
+def _scratch(dpi: float) -> tuple[Figure, Text, Any]:
+    """One transparent scratch canvas per dpi, with one text artist placed in pixels."""
+    if dpi not in _SCRATCH:
+        width, height = _SCRATCH_PX
+        fig = Figure(figsize=(width / dpi, height / dpi), dpi=dpi)
+        fig.patch.set_alpha(0.0)
+        canvas = FigureCanvasAgg(fig)
+        text = Text(width // 2, height // 2, "", transform=IdentityTransform(), clip_on=False)
+        text.set_figure(fig)
+        _SCRATCH[dpi] = (fig, text, canvas.get_renderer())
+    return _SCRATCH[dpi]
+
+
+def _render(text: Text, dpi: float) -> tuple[np.ndarray, int, int]:
+    """The text alone on a transparent canvas: (RGBA rows top first, dx, dy) where (dx, dy)
+    is the bitmap's lower-left corner relative to the anchor, in pixels (y up)."""
+    _fig, scratch, renderer = _scratch(dpi)
+    width, height = _SCRATCH_PX
+    cx, cy = width // 2, height // 2
+    scratch.update_from(text)
+    scratch.set_text(text.get_text())
+    scratch.set_position((cx, cy))
+    scratch.set_transform(IdentityTransform())
+    scratch.set_clip_on(False)
+    renderer.clear()
+    Text.draw(scratch, renderer)
+    rgba = np.asarray(renderer.buffer_rgba())
+    alpha = rgba[:, :, 3]
+    rows = np.flatnonzero(alpha.any(axis=1))
+    cols = np.flatnonzero(alpha.any(axis=0))
+    if rows.size == 0:
+        return np.zeros((0, 0, 4), np.uint8), 0, 0
+    r0, r1, c0, c1 = rows[0], rows[-1] + 1, cols[0], cols[-1] + 1
+    img = np.array(rgba[r0:r1, c0:c1])
+    return img, int(c0 - cx), int((height - r1) - cy)
+
+
+class StampText(Text):
+    """A ``Text`` that draws on Agg from a cached bitmap of itself (see the module docs)."""
+
+    def _stampable(self, renderer: Any) -> bool:
+        s = self.get_text()
+        return (
+            isinstance(renderer, RendererAgg)
+            and s != ""
+            and "\n" not in s
+            and "$" not in s
+            and self.get_rotation() == 0
+            and self.get_bbox_patch() is None
+            and not self.get_path_effects()
+            and not self.get_usetex()
+        )
+
+    def draw(self, renderer: Any) -> None:
+        if renderer is not None:
+            self._renderer = renderer
+        if not self.get_visible():
+            return
+        if not self._stampable(renderer):
+            super().draw(renderer)
+            return
+        key = _key(self, renderer.dpi)
+        stamp = _STAMPS.get(key)
+        if stamp is None:
+            if len(_STAMPS) >= _MAX_STAMPS:
+                _STAMPS.clear()
+            stamp = _STAMPS[key] = _render(self, renderer.dpi)
+        img, dx, dy = stamp
+        if img.size == 0:
+            return
+        x, y = self.get_transform().transform(self.get_unitless_position())
+        gc = renderer.new_gc()
+        self._set_gc_clip(gc)
+        renderer.draw_image(gc, round(x) + dx, round(y) + dy, img[::-1])
+        gc.restore()
+        self.stale = False
+
+
+def stamp_text(ax: Any, x: float, y: float, s: str, **kwargs: Any) -> StampText:
+    """``ax.text(x, y, s, **kwargs)``, as a :class:`StampText`."""
+    text = StampText(x, y, s, **kwargs)
+    text.set_clip_path(ax.patch)
+    ax.add_artist(text)
+    return text
