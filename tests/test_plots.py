@@ -384,3 +384,38 @@ def test_q_dict_of_a_plan_result_draws_on_the_grid():
     view = plots.grid_q_values(None, q, walls=env.walls)
     assert view.texts[((3, 3), "east")].get_text() == "+0.92"
     assert view.texts[((3, 3), "east")].get_fontweight() == "bold"
+
+
+# ----------------------------------------------------------------------------- stamped text
+def test_stamped_numbers_look_like_plain_text():
+    from rlnotes.plots._stamp import StampText, stamp_text
+
+    def render(kind):
+        fig, ax = new_figure((3, 1.5))
+        ax.set_axis_off()
+        kw = {"ha": "center", "va": "center", "fontsize": 15, "fontweight": "bold"}
+        if kind == "stamp":
+            t = stamp_text(ax, 0.5, 0.5, "+0.72\n(-1.00)", **kw)
+            assert isinstance(t, StampText) and t in ax.texts
+        else:
+            ax.text(0.5, 0.5, "+0.72\n(-1.00)", **kw)
+        fig.canvas.draw()
+        return np.asarray(fig.canvas.buffer_rgba())[:, :, :3].astype(int)
+
+    plain, stamped = render("plain"), render("stamp")
+    ink = (plain < 128).any(axis=2)
+    assert ink.sum() > 200  # there is text to compare
+    # the stamp's anchor is rounded to a whole pixel: at most a half-pixel shift, so the ink
+    # lands in the same places (a shifted or flipped bitmap would miss most of it)
+    overlap = (ink & (stamped < 128).any(axis=2)).sum() / ink.sum()
+    assert overlap > 0.9
+
+
+def test_stamped_text_too_large_for_a_stamp_draws_plainly():
+    from rlnotes.plots import _stamp
+
+    fig, ax = new_figure((12, 2))
+    _stamp.stamp_text(ax, 0.5, 0.5, "x" * 150, ha="center", fontsize=14)
+    fig.canvas.draw()  # wider than the scratch canvas: no stamp, drawn as a plain Text
+    assert any(v is None for k, v in _stamp._STAMPS.items() if k[0] == "x" * 150)
+    assert (np.asarray(fig.canvas.buffer_rgba())[:, :, :3] < 128).any()

@@ -4,7 +4,8 @@ A grid figure redraws dozens of short numbers on every slider move, and matplotl
 and rasterises each glyph every time (about 1 ms a number). :class:`StampText` renders each
 distinct (string, colour, font, alignment) once into a small transparent bitmap and then
 only composites that bitmap at the text's place (a few microseconds). Only on Agg, for
-one-line unrotated text without mathtext or a box; anything else draws as a plain ``Text``.
+unrotated text without a box (several lines and mathtext are fine); anything else draws as a
+plain ``Text``.
 The anchor is rounded to a whole pixel (plain text is placed to 1/64 pixel): a shift of at
 most half a pixel.
 """
@@ -22,7 +23,7 @@ from matplotlib.transforms import IdentityTransform
 
 __all__ = ["StampText", "stamp_text"]
 
-_STAMPS: dict[tuple, tuple[np.ndarray, int, int]] = {}
+_STAMPS: dict[tuple, tuple[np.ndarray, int, int] | None] = {}
 _MAX_STAMPS = 4096
 
 
@@ -58,7 +59,7 @@ def _scratch(dpi: float) -> tuple[Figure, Text, Any]:
     return _SCRATCH[dpi]
 
 
-def _render(text: Text, dpi: float) -> tuple[np.ndarray, int, int]:
+def _render(text: Text, dpi: float) -> tuple[np.ndarray, int, int] | None:
     """The text alone on a transparent canvas: (RGBA rows top first, dx, dy) where (dx, dy)
     is the bitmap's lower-left corner relative to the anchor, in pixels (y up)."""
     _fig, scratch, renderer = _scratch(dpi)
@@ -78,6 +79,8 @@ def _render(text: Text, dpi: float) -> tuple[np.ndarray, int, int]:
     if rows.size == 0:
         return np.zeros((0, 0, 4), np.uint8), 0, 0
     r0, r1, c0, c1 = rows[0], rows[-1] + 1, cols[0], cols[-1] + 1
+    if r0 == 0 or c0 == 0 or r1 == height or c1 == width:
+        return None  # larger than the scratch canvas: drawn as a plain Text
     img = np.array(rgba[r0:r1, c0:c1])
     return img, int(c0 - cx), int((height - r1) - cy)
 
@@ -90,8 +93,6 @@ class StampText(Text):
         return (
             isinstance(renderer, RendererAgg)
             and s != ""
-            and "\n" not in s
-            and "$" not in s
             and self.get_rotation() == 0
             and self.get_bbox_patch() is None
             and not self.get_path_effects()
@@ -107,11 +108,14 @@ class StampText(Text):
             super().draw(renderer)
             return
         key = _key(self, renderer.dpi)
-        stamp = _STAMPS.get(key)
-        if stamp is None:
+        if key not in _STAMPS:
             if len(_STAMPS) >= _MAX_STAMPS:
                 _STAMPS.clear()
-            stamp = _STAMPS[key] = _render(self, renderer.dpi)
+            _STAMPS[key] = _render(self, renderer.dpi)
+        stamp = _STAMPS[key]
+        if stamp is None:
+            super().draw(renderer)
+            return
         img, dx, dy = stamp
         if img.size == 0:
             return

@@ -43,7 +43,7 @@ def _encode_png(rgba: np.ndarray, level: int) -> bytes:
         (
             b"\x89PNG\r\n\x1a\n",
             _png_chunk(b"IHDR", header),
-            _png_chunk(b"IDAT", zlib.compress(raw.tobytes(), level)),
+            _png_chunk(b"IDAT", zlib.compress(raw, level)),
             _png_chunk(b"IEND", b""),
         )
     )
