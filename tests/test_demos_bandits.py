@@ -16,8 +16,10 @@ import warnings
 import numpy as np
 import pytest
 
+from rlnotes import widgets
 from rlnotes.bandits import EpsilonGreedy, final_averages, run_testbed
 from rlnotes.demos import bandits as db
+from rlnotes.demos import doors as dd
 from tests.sweep import BUDGET_MS  # 10x the 200 ms budget: catches a 10x regression only
 
 
@@ -59,7 +61,7 @@ def test_epsilon_alpha_demo_precomputes_its_slider_grids():
     db._CURVES.clear()
     lf = db.epsilon_alpha_demo(runs=20, steps=50)
     assert len(db._CURVES) == 101 + 34
-    assert db._key(lf.sliders["alpha"].step) == db.ALPHA_STEP
+    assert widgets.slider_key(lf.sliders["alpha"].step) == db.ALPHA_STEP
     for name, value in (("alpha", 0.01 + 12 * 0.03), ("epsilon", 0.37), ("alpha", 1.0)):
         lf.sliders[name].value = value
         assert len(db._CURVES) == 135, (name, value)
@@ -117,7 +119,7 @@ def test_testbed_figure_rejects_unknown_methods():
 def test_doors_player_draws_the_cached_play():
     lf = db.doors_player_demo(steps=100)
     lf.sliders["epsilon"].value = 0.25
-    play, doors = db._doors_play(0.25, 0, 100, 0)
+    play, doors = dd._doors_play(0.25, 0, 100, 0)
     assert play.counts.sum() == 100 and len(doors.history) == 100
     ax_q, ax_r = lf.figure.axes
     np.testing.assert_array_equal(ax_r.lines[0].get_ydata(), play.regret)
@@ -154,3 +156,20 @@ def test_doors_game_by_hand():
     assert max(game.redraw_ms) < 1000 and repr(game) == "DoorsGame(plays=0 of 4)"
     with pytest.raises(ValueError, match="unknown button"):
         game.click("door 9")
+
+
+def test_doors_game_stores_an_example_picture_and_keeps_the_game():
+    import base64
+    import io
+
+    from PIL import Image
+
+    game = db.doors_game(seed=0, epsilon=0.1, plays=30)
+    game.click("door 2")
+    before = (game.doors.history[:], game.revealed, game.image.value)
+    data, meta = game._repr_mimebundle_()
+    im = Image.open(io.BytesIO(base64.b64decode(data["image/png"])))
+    assert im.size == (1344, 441)  # 14 x 4.6 inches at 96 dpi
+    assert "half played (15 of 30 plays)" in meta["image/png"]["alt"]
+    assert (game.doors.history, game.revealed, game.image.value) == before
+    assert data["text/plain"] == "DoorsGame(plays=1 of 30)"

@@ -64,7 +64,10 @@ def test_registered_for_the_sweep_tests():
 
 def test_value_iteration_demo_shows_fig_17_3():
     lf = demos.value_iteration_demo()
-    assert lf.values() == {"k": 0, "gamma": 1.0, "noise": 0.2}
+    # opens after 5 sweeps: something to see in the stored picture (issue #13)
+    assert lf.values() == {"k": 5, "gamma": 1.0, "noise": 0.2}
+    assert len(set(texts(lf))) > 5
+    lf.sliders["k"].value = 0
     assert set(texts(lf)) == {"0.00"}  # V_0 = 0
     lf.sliders["k"].value = 50  # converged after 41 sweeps
     shown = texts(lf)
@@ -93,7 +96,7 @@ def test_value_iteration_demo_book_grid_second_sweep():
 
 def test_q_value_iteration_demo_bold_best_action():
     lf = demos.q_value_iteration_demo(k=50)
-    view = plots._GRIDS[lf.figure.axes[0]]
+    view = plots._grid._GRIDS[lf.figure.axes[0]]
     best = {key for key, t in view.texts.items() if t.get_fontweight() == "bold"}
     assert ((3, 3), "east") in best and ((1, 1), "north") in best  # R&N Fig. 17.2 policy
     assert view.texts[((3, 3), "east")].get_text() == "0.92"  # Q*((3,3), east) = V*(3, 3)

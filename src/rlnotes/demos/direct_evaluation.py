@@ -23,13 +23,16 @@ from typing import Any
 import ipywidgets as ipw
 import numpy as np
 from matplotlib.lines import Line2D
+from matplotlib.patches import Rectangle
 
 from rlnotes import plots, widgets
 from rlnotes.envs import AIMA_4X3_POLICY, aima_4x3
 from rlnotes.envs.gridworld import GridWorld
-from rlnotes.experience import Episode, rollouts
+from rlnotes.experience import Episode
+from rlnotes.rollouts import rollouts
 from rlnotes.mc import EpisodeArrays, MCCurves, episode_arrays, mc_curves
 from rlnotes.mdp import policy_evaluation
+from rlnotes.widgets import slider_key
 
 __all__ = [
     "DEMOS",
@@ -38,7 +41,9 @@ __all__ = [
     "constant_alpha_demo",
     "estimate_ylim",
     "exact_values",
+    "first_every_figure",
     "mc_convergence_demo",
+    "policy_figure",
     "sampled_episodes",
 ]
 
@@ -92,16 +97,12 @@ def estimate_ylim(
     lo, hi = 0.0, 0.0
     for g in np.linspace(0.0, 1.0, 11):
         for fv in VARIANTS.values():
-            V = _curves(_key(g), fv, None, n, seed).V[:, cols]
+            V = _curves(slider_key(g), fv, None, n, seed).V[:, cols]
             lo, hi = min(lo, float(np.nanmin(V))), max(hi, float(np.nanmax(V)))
-        exact = [exact_values(_key(g))[s] for s in states]
+        exact = [exact_values(slider_key(g))[s] for s in states]
         lo, hi = min(lo, *exact), max(hi, *exact)
     pad = 0.05 * (hi - lo)
     return lo - pad, hi + pad
-
-
-def _key(x: float) -> float:
-    return round(float(x), 6)  # slider floats: one cache entry per position
 
 
 # ----------------------------------------------------------------------------- demo 1
@@ -131,7 +132,7 @@ def mc_convergence_demo(
             info[c] = ax_grid.text(c[0], c[1] - 0.4, "", ha="center", va="bottom", fontsize=10)
         names = [f"V({x}, {y})" for x, y in TRACKED]
         cols = [index[c] for c in TRACKED]
-        mc0 = _curves(_key(gamma), VARIANTS[visits], None, n, seed)
+        mc0 = _curves(slider_key(gamma), VARIANTS[visits], None, n, seed)
         curves = plots.learning_curves(
             ax_err,
             {name: mc0.V[:, j] for name, j in zip(names, cols)},
@@ -143,7 +144,7 @@ def mc_convergence_demo(
         ax_err.set_xscale("log")
         colors = [curves.lines[name].get_color() for name in names]
         exact_lines = [
-            ax_err.axhline(exact_values(_key(gamma))[c], color=col, ls="--", lw=1.5)
+            ax_err.axhline(exact_values(slider_key(gamma))[c], color=col, ls="--", lw=1.5)
             for c, col in zip(TRACKED, colors)
         ]
         exact_key = Line2D([], [], color="grey", ls="--", lw=1.5)
@@ -159,7 +160,7 @@ def mc_convergence_demo(
         marker = ax_err.axvline(episodes, color="grey", lw=1.5, ls=":")
 
         def update(gamma: float, episodes: int, visits: str) -> list:
-            g, k = _key(gamma), int(episodes)
+            g, k = slider_key(gamma), int(episodes)
             first = VARIANTS[visits]
             mc = _curves(g, first, None, n, seed)
             exact = exact_values(g)
@@ -207,13 +208,13 @@ def constant_alpha_demo(
     ``V(s) = 0``, and the exact ``v^pi(s)`` (dashed). Slider: ``alpha``."""
     env, _, _ = sampled_episodes(n, seed)
     j = env.mdp.index(state)
-    g = _key(gamma)
+    g = slider_key(gamma)
     exact = exact_values(g)[state]
     label = f"({state[0]}, {state[1]})"
 
     def series(alpha: float) -> dict:
         avg = _curves(g, True, None, n, seed).V[:, j]
-        const = _curves(g, True, _key(alpha), n, seed).V[:, j]
+        const = _curves(g, True, slider_key(alpha), n, seed).V[:, j]
         return {"sample average (1/N)": avg, "constant α": const}
 
     every = _curves(g, True, 1.0, n, seed).V[:, j]  # alpha = 1: V is the last return
@@ -255,6 +256,45 @@ def constant_alpha_demo(
         return update
 
     return widgets.live(draw, figsize=(11, 4.6), cache=128, alpha=widgets.alpha_slider(alpha))
+
+
+# ----------------------------------------------------------------------------- static figures
+def policy_figure(
+    env: GridWorld | None = None, policy: dict | None = None, title: str = "input policy π"
+):
+    """The input policy on the 4x3 world, its exits labelled with their rewards (+1, -1).
+    Returns the view (``plots.show(view)`` displays it)."""
+    env = aima_4x3() if env is None else env
+    policy = RN_POLICY if policy is None else policy
+    return plots.grid_policy(None, policy, walls=env.walls, title=title, exits=env.exits)
+
+
+def first_every_figure(first: Any, every: Any, env: GridWorld | None = None, label: str = ""):
+    """First-visit and every-visit values side by side (value, max; colours fixed to
+    [-1, 1]); the cells where they differ are outlined in both panels, with the difference
+    written under the number (on the slides' three trials: (1, 2) 0.76 vs 0.79, (1, 3) 0.80
+    vs 0.83). Returns the Figure."""
+    env = aima_4x3() if env is None else env
+    fig, axes = plots.new_figure((12, 4.4), ncols=2)
+    cells = [s for s in env.mdp.states if plots.is_cell(s)]
+    differ = {s for s in cells if s in first.V and s in every.V
+              and abs(every.V[s] - first.V[s]) >= 5e-3}  # fmt: skip
+    for ax, res, name, bar in (
+        (axes[0], first, "first-visit", False),
+        (axes[1], every, "every-visit", True),
+    ):
+        plots.grid_values(ax, res.V, env.walls, cells=cells, vmin=-1, vmax=1, colorbar=bar,
+                          title=f"{name}{', ' + label if label else ''}")  # fmt: skip
+        for x, y in differ:
+            ax.add_patch(Rectangle((x - 0.46, y - 0.46), 0.92, 0.92, fill=False, lw=4,
+                                   edgecolor=plots.OKABE_ITO["orange"], zorder=5))  # fmt: skip
+            if bar:
+                d = every.V[(x, y)] - first.V[(x, y)]
+                ax.text(x, y - 0.3, f"Δ {d:+.2f}", ha="center", va="center",
+                        fontsize=plots.SMALL_SIZE, color="white", zorder=6)  # fmt: skip
+    fig.suptitle("outlined: the states visited twice in a trial, where the two differ",
+                 fontsize=plots.FONT_SIZE)  # fmt: skip
+    return fig
 
 
 DEMOS = {
