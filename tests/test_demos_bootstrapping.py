@@ -112,7 +112,7 @@ def test_tvr_titles_give_the_factor(built):
 
 def test_baird_labels(built):
     """alpha = 0.01: DP passes 1e6 at sweep 4190, TD (seed 0) at step 4752; on-policy DP
-    stays bounded (numbers of rlnotes.approx.baird's docstring)."""
+    stays bounded (numbers of rlnotes.baird.baird's docstring)."""
     lf = built["baird"]
     ax = lf.figure.axes[0]
     lf.sliders["alpha"].value = 0.01

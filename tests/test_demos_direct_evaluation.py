@@ -49,7 +49,7 @@ def test_slides_policy_is_russell_norvig_optimal():
     (3, 2) north, (1, 1) north, the rest of row 1 west) is AIMA Fig. 17.2, the optimal policy
     of the 4x3 world with -0.04 per move (value iteration, gamma = 1)."""
     vi = value_iteration(aima_4x3().mdp, 1.0)
-    best = {s: acts for s, acts in vi.policy.items() if s != "x"}
+    best = {s: acts for s, acts in vi.ties.items() if s != "x"}
     assert best == {s: (a,) for s, a in demos.RN_POLICY.items()}  # one best action, no ties
 
 

@@ -10,10 +10,11 @@ import numpy as np
 import pytest
 from matplotlib.figure import Figure
 
-from rlnotes import envs
-from rlnotes.control import decaying, q_learning
+from rlnotes import envs, plots
+from rlnotes.control import q_learning
 from rlnotes.demos import all_demos
 from rlnotes.demos import q_learning as demos
+from rlnotes.exploration import decaying
 from rlnotes.mdp import q_value_iteration
 from tests.sweep import sweep
 
@@ -69,7 +70,7 @@ def test_q_agent_demo_shows_the_planner_value():
     assert "after 80 episodes · α = 0.50 · γ = 0.00 · ε = 0.30" in ax_q.get_title()
     # gamma = 0: Q(s, exit) -> the exit's reward; the other Q's of run 1 stay near 0
     res, _ = demos.agent_run(0.5, 0.0, 0.3)
-    q = res.q_table(run=0)
+    q = plots.q_dict(res.mdp, res.Q[0], display=False)
     assert q[((4, 3), "exit")] == pytest.approx(1.0, abs=0.01)  # 1 - 0.5^n after n exits
     assert q[((4, 2), "exit")] == pytest.approx(-1.0, abs=0.01)
 

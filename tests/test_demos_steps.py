@@ -8,8 +8,8 @@ import io
 import pytest
 from PIL import Image
 
+from rlnotes._learner import Update as QStep
 from rlnotes.demos import steps
-from rlnotes.demos.steps import QStep
 from rlnotes.envs import aima_4x3
 
 

@@ -89,7 +89,7 @@ def test_wrong_answers_fail_with_the_hint(capsys):
 
 
 def test_triad_answers_agree_with_the_runs():
-    """The triad choice's answer (all three, option d) is what rlnotes.approx.deadly_triad
+    """The triad choice's answer (all three, option d) is what rlnotes.baird.deadly_triad
     demonstrates: exactly the cell with all three ingredients diverged (expected updates,
     5000 steps)."""
     runs = {

@@ -4,7 +4,7 @@ Deck 001's "When things fail!" (Boyan & Moore, NIPS 7, 1995), "What happens when
 iteration with a quadratic?" and "The problem of Bootstrapping!", with the two textbook
 counterexamples (Sutton & Barto 2nd ed., Example 11.1 and section 11.2):
 
-* :func:`fvi_demo` - value iteration on our grid analogue (:func:`rlnotes.approx.boyan_moore_grid`)
+* :func:`fvi_demo` - value iteration on our grid analogue (:func:`rlnotes.envs.boyan_moore_grid`)
   with tabular and with quadratic features; an iteration slider ``k`` only selects a sweep of
   two runs computed once.
 * :func:`tvr_demo` - Tsitsiklis & Van Roy's two states: ``w_k`` and the growth factor per
@@ -26,7 +26,8 @@ import numpy as np
 from matplotlib.colors import Normalize
 from matplotlib.ticker import FuncFormatter, LogLocator, NullLocator
 
-from rlnotes import approx, plots, widgets
+from rlnotes import approx, baird, envs, plots, widgets
+from rlnotes.fast.baird import baird_fast
 from rlnotes.mdp import TabularMDP
 
 __all__ = [
@@ -59,7 +60,7 @@ def fvi_runs(
     sweeps, and then every later sweep is the same (change exactly 0); it runs
     ``min(sweeps, 2n + 8)`` sweeps and :func:`fvi_demo` shows its last sweep for larger ``k``.
     """
-    mdp = approx.boyan_moore_grid(n)
+    mdp = envs.boyan_moore_grid(n)
     tab_sweeps = min(sweeps, 2 * n + 8)
     tab = approx.fitted_value_iteration(mdp, approx.tabular_features(mdp), gamma, tab_sweeps)
     quad = approx.fitted_value_iteration(mdp, approx.polynomial_features(mdp, 2), gamma, sweeps)
@@ -390,11 +391,10 @@ def _decimated(n: int, every: int = 5) -> np.ndarray:
 
 
 @functools.lru_cache(maxsize=256)
-def baird_runs(alpha: float, steps: int = BAIRD_STEPS) -> dict[str, approx.BairdResult]:
+def baird_runs(alpha: float, steps: int = BAIRD_STEPS) -> dict[str, baird.BairdResult]:
     """The three runs of :func:`baird_demo` for one ``alpha`` (gamma = 0.99, cached)."""
     return {
-        label: approx.baird_fast(method, steps, alpha, 0.99, rng=0)
-        for label, method in BAIRD_RUNS.items()
+        label: baird_fast(method, steps, alpha, 0.99, rng=0) for label, method in BAIRD_RUNS.items()
     }
 
 

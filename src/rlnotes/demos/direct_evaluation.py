@@ -29,9 +29,9 @@ from rlnotes import plots, widgets
 from rlnotes.envs import AIMA_4X3_POLICY, aima_4x3
 from rlnotes.envs.gridworld import GridWorld
 from rlnotes.experience import Episode
-from rlnotes.rollouts import rollouts
 from rlnotes.mc import EpisodeArrays, MCCurves, episode_arrays, mc_curves
 from rlnotes.mdp import policy_evaluation
+from rlnotes.rollouts import rollouts
 from rlnotes.widgets import slider_key
 
 __all__ = [

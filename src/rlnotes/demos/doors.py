@@ -12,7 +12,7 @@ import numpy as np
 
 from rlnotes import plots, widgets
 from rlnotes._validate import check_epsilon, check_int
-from rlnotes.bandits import Doors, DoorsPlay, play_epsilon_greedy
+from rlnotes.doors import Doors, DoorsPlay, play_epsilon_greedy
 from rlnotes.widgets import slider_key
 
 __all__ = ["DOOR_COLORS", "DoorsGame", "doors_game", "doors_player_demo"]
@@ -117,11 +117,11 @@ def doors_player_demo(epsilon: float = 0.1, run: int = 0, steps: int = 300, seed
 
 class DoorsGame(widgets.StaticPicture, ipw.VBox):
     """Deck 001's doors, played by hand: one button per door, "reveal" (true means and regret),
-    "new game". An epsilon-greedy player (:func:`rlnotes.bandits.play_epsilon_greedy`) plays the
+    "new game". An epsilon-greedy player (:func:`rlnotes.doors.play_epsilon_greedy`) plays the
     same doors as often as you do, with its own rewards.
 
-    Attributes: ``doors`` (your :class:`rlnotes.bandits.Doors`), ``player`` (the player's whole
-    game, a :class:`rlnotes.bandits.DoorsPlay`), ``plays`` (game length), ``revealed``,
+    Attributes: ``doors`` (your :class:`rlnotes.doors.Doors`), ``player`` (the player's whole
+    game, a :class:`rlnotes.doors.DoorsPlay`), ``plays`` (game length), ``revealed``,
     ``buttons`` (``{label: Button}``), ``image``, ``redraw_ms``, ``last_error``.
     ``click(label)`` does what the button does.
 

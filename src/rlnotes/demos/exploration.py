@@ -12,7 +12,8 @@ import numpy as np
 
 from .. import plots, widgets
 from .._validate import check_alpha, check_epsilon, check_gamma, check_int, check_real
-from ..control import ControlResult, decaying, q_learning
+from ..control import ControlResult, q_learning
+from ..exploration import decaying
 from ..widgets import RunCache, moved_slider, slider_key, slider_window
 from ._common import named_world, run_streams
 from .q_tables import greedy_path

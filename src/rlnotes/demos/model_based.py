@@ -23,9 +23,9 @@ from matplotlib.transforms import blended_transform_factory
 
 from rlnotes import plots, widgets
 from rlnotes.envs import CROSS_POLICY, cross_grid
-from rlnotes.rollouts import rollouts
 from rlnotes.mdp import policy_evaluation
 from rlnotes.model_based import age_distribution, expected_age_curve, model_curve, sample_ages
+from rlnotes.rollouts import rollouts
 
 __all__ = [
     "DEMOS",

@@ -18,7 +18,8 @@ from matplotlib.patches import Rectangle
 
 from .. import plots
 from .._validate import check_alpha, check_gamma, check_int
-from ..control import ControlResult, q_learning_from_batch
+from ..control import ControlResult
+from ..control_batch import q_learning_from_batch
 from ..envs import GridWorld
 from ..mdp import TabularMDP
 from ._common import ARROWS, CELL_NAMES, grid_cells, lookup, num, values_text
@@ -71,7 +72,7 @@ def q_update_lines(
 
         sample = R + gamma max_a Q(S', a);   Q(S, A) <- Q(S, A) + alpha (sample - Q(S, A))
 
-    The updates are computed one at a time by :func:`rlnotes.control.q_learning_from_batch`
+    The updates are computed one at a time by :func:`rlnotes.control_batch.q_learning_from_batch`
     (the legal actions and terminal states of ``mdp``; ``max_a`` runs over the legal actions
     of ``S'``, and a terminal ``S'`` has no actions: ``sample = R``). Returns the lines and
     ``Q`` ``(S, A)`` after the last update.

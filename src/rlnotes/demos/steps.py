@@ -13,7 +13,6 @@ figure marks the value that changed and writes the update out (old value, target
 
 from __future__ import annotations
 
-from collections import namedtuple
 from collections.abc import Sequence
 from typing import Any
 
@@ -21,12 +20,13 @@ import numpy as np
 from matplotlib.patches import Polygon
 
 from .. import plots, widgets
-from .._validate import check_alpha, check_epsilon, check_gamma, check_int
+from .._validate import check_alpha, check_gamma
+from ..control import q_learning
 from ..envs import GridWorld, aima_4x3
 from ..td import TDResult, td0_evaluate
 from ._common import num
 
-__all__ = ["QStep", "q_episode_trace", "q_step_demo", "td_step_demo"]
+__all__ = ["q_episode_trace", "q_step_demo", "td_step_demo"]
 
 #: Deck 000's TD example on the A-E cross: two transitions, V(D) = 8 before (reward, max).
 TD_EXAMPLE = "B, east, C, -2\nC, east, D, -2"
@@ -112,9 +112,6 @@ def td_step_demo(
 
 
 # ----------------------------------------------------------------------------- Q-learning
-#: One Q-learning update: ``sample = r + γ max_a' Q(s', a')`` (``r`` if ``s'`` is terminal),
-#: ``new = old + α (sample − old)``.
-QStep = namedtuple("QStep", "s a r s_next old sample new")
 
 
 def q_episode_trace(
@@ -124,29 +121,10 @@ def q_episode_trace(
     epsilon: float,
     rng: int = 0,
     max_steps: int = 100,
-) -> list[QStep]:
-    """LOCAL ADAPTER, to be replaced by ``rlnotes.control.q_learning(env, 1, alpha, gamma,
-    epsilon, rng=rng, trace=True).trace`` when the learner has ``trace``: one Q-learning
-    episode through ``env.reset`` / ``env.step`` from ``Q = 0``, ε-greedy (ties broken at
-    random), one :class:`QStep` per update."""
-    alpha, gamma, epsilon = check_alpha(alpha), check_gamma(gamma), check_epsilon(epsilon)
-    mdp, gen = env.mdp, np.random.default_rng(rng)
-    Q = np.where(mdp.available, 0.0, -np.inf)
-    s, _ = env.reset(seed=int(gen.integers(2**31)))
-    out: list[QStep] = []
-    for _ in range(check_int("max_steps", max_steps, 1)):
-        legal = np.flatnonzero(mdp.available[s])
-        best = legal[Q[s, legal] == Q[s, legal].max()]
-        a = int(gen.choice(legal if gen.random() < epsilon else best))
-        s2, r, terminated, truncated, _ = env.step(a)
-        sample = r if terminated else r + gamma * float(Q[s2, mdp.available[s2]].max())
-        old = float(Q[s, a])
-        Q[s, a] = old + alpha * (sample - old)
-        out.append(QStep(mdp.states[s], mdp.actions[a], r, mdp.states[s2], old, sample, Q[s, a]))
-        if terminated or truncated:
-            break
-        s = s2
-    return out
+) -> list:
+    """One Q-learning episode from ``Q = 0``, every update as a record (``s, a, r, s_next,
+    old, sample, new``): the trace of :func:`rlnotes.control.q_learning` itself."""
+    return q_learning(env, 1, alpha, gamma, epsilon, rng=rng, max_steps=max_steps, trace=True).trace
 
 
 def q_explain(step: Any, alpha: float, gamma: float, terminal: bool) -> str:
@@ -191,8 +169,8 @@ def q_step_demo(
     """Q-learning, ``Q(S, A) <- Q(S, A) + α (sample − Q(S, A))``, one update per click: one
     episode on the 4x3 grid (living reward −0.04) from ``Q = 0``. ``steps``: the update
     records (fields ``s, a, r, s_next, old, sample, new``), default one episode of
-    :func:`q_episode_trace`. The Q-triangles after ``k`` updates, the triangle just updated
-    outlined, each update written out with its numbers."""
+    :func:`q_episode_trace` (the learner's own ``trace``). The Q-triangles after ``k``
+    updates, the triangle just updated outlined, each update written out with its numbers."""
     env = aima_4x3() if env is None else env
     alpha, gamma = check_alpha(alpha), check_gamma(gamma)
     steps = list(q_episode_trace(env, alpha, gamma, epsilon, rng) if steps is None else steps)

@@ -26,8 +26,8 @@ import numpy as np
 from .. import plots, widgets
 from .._validate import check_alpha, check_gamma, check_int
 from ..envs import aima_4x3, random_walk
-from ..rollouts import rollouts
 from ..mdp import policy_evaluation, value_iteration
+from ..rollouts import rollouts
 from ..td import ema, ema_weights, mc_vs_td_random_walk, td0_episode_values
 from ..widgets import slider_key
 from ._common import lookup, values_text

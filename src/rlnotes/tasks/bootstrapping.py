@@ -12,7 +12,7 @@
 
 Expected values come from the package: :func:`rlnotes.approx.tsitsiklis_van_roy` (which solves
 the least-squares problem with ``np.linalg.lstsq``, not with the closed form); the triad's
-answer agrees with the eight runs of :func:`rlnotes.approx.deadly_triad`
+answer agrees with the eight runs of :func:`rlnotes.baird.deadly_triad`
 (tests/test_tasks_bootstrapping.py checks :data:`TRIAD_CASES` against those runs). One checker
 API: ``tasks.<name>.check(answer)``.
 """
@@ -112,7 +112,7 @@ why_quadratic = Choice(
 
 
 #: (function_approximation, bootstrapping, off_policy) -> can it diverge? In our Baird runs
-#: (rlnotes.approx.deadly_triad) exactly the cell with all three diverged.
+#: (rlnotes.baird.deadly_triad) exactly the cell with all three diverged.
 TRIAD_CASES = {
     combo: bool(combo[0] and combo[1] and combo[2]) for combo in product((True, False), repeat=3)
 }

@@ -17,7 +17,7 @@
   first in a new state.
 * :data:`cliff_online` (a choice): which learner earns more while it explores on the cliff.
 
-The expected answers come from the package: :func:`rlnotes.control.q_learning_from_batch` (one
+The expected answers come from the package: :func:`rlnotes.control_batch.q_learning_from_batch` (one
 transition); the epsilon-greedy probabilities are those of
 :func:`rlnotes.exploration.epsilon_greedy` (checked against its sampled frequencies in the
 tests). One checker API: ``tasks.<name>.check(answer)``::
@@ -66,7 +66,7 @@ def reference_q_update(
 
     ``sample = r`` if ``terminal`` else ``r + gamma max_a' Q[s'][a']``;
     ``Q[s][a] <- Q[s][a] + alpha (sample - Q[s][a])``. Computed by
-    :func:`rlnotes.control.q_learning_from_batch` on the one transition, with the pairs of
+    :func:`rlnotes.control_batch.q_learning_from_batch` on the one transition, with the pairs of
     ``Q`` as the legal actions.
     """
     states = list(Q) + ([s_next] if s_next not in Q else [])
