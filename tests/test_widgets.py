@@ -376,3 +376,14 @@ def test_notebook_png_keeps_the_pixels():
     same = np.asarray(Image.open(io.BytesIO(small)).convert("RGB"))
     assert np.array_equal(same, np.asarray(Image.open(io.BytesIO(png)).convert("RGB")))
     assert widgets.notebook_png(png) == small  # the same bytes every time (stored outputs)
+
+
+@pytest.mark.parametrize(
+    "module", ["rlnotes.widgets.live", "rlnotes.widgets.stepper", "rlnotes.plots.grids"]
+)
+def test_docstring_examples_run(module):
+    import doctest
+    import importlib
+
+    result = doctest.testmod(importlib.import_module(module))
+    assert result.attempted > 0 and result.failed == 0

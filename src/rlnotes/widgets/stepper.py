@@ -107,16 +107,11 @@ class Stepper(StaticPicture, widgets.VBox):
 
 
 def stepper(
-    draw: Callable[..., Any],
-    n_steps: int,
-    explain: Callable[[int], str],
-    *,
-    figsize: tuple[float, float] = (7, 5),
-    subplots: tuple[int, int] | None = (1, 1),
-    title: str = "",
+    draw: Callable[..., Any], n_steps: int, explain: Callable[[int], str], **options: Any
 ) -> Stepper:
     """A :class:`Stepper`: Step / Reset through ``n_steps`` updates, ``draw(ax, k)`` showing
-    the state after ``k`` of them and ``explain(i)`` writing update ``i`` out.
+    the state after ``k`` of them and ``explain(i)`` writing update ``i`` out; ``options``:
+    ``figsize``, ``subplots``, ``title`` (see :class:`Stepper`).
 
     >>> from rlnotes import plots, widgets
     >>> values = [0.0, 0.5, 0.75]
@@ -128,4 +123,4 @@ def stepper(
     >>> st.lines(), st.live.figure.axes[0].texts[0].get_text()
     (['1. V <- 0.5', '2. V <- 0.75'], '+0.75')
     """
-    return Stepper(draw, n_steps, explain, figsize=figsize, subplots=subplots, title=title)
+    return Stepper(draw, n_steps, explain, **options)
