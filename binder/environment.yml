@@ -16,6 +16,7 @@ dependencies:
   - gymnasium>=1.0
   # test
   - pytest>=8.0
+  - pytest-xdist>=3.6
   - nbval>=0.11
   - hypothesis>=6.100
   - pyyaml>=6.0

@@ -6,7 +6,8 @@ from __future__ import annotations
 
 import pytest
 
-from rlnotes.approx import deadly_triad, tsitsiklis_van_roy
+from rlnotes.approx import tsitsiklis_van_roy
+from rlnotes.baird import deadly_triad
 from rlnotes.tasks import bootstrapping as tasks
 
 pytestmark = pytest.mark.filterwarnings("error")
