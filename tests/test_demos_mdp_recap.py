@@ -65,7 +65,7 @@ def test_registered_for_the_sweep_tests():
 def test_value_iteration_demo_shows_fig_17_3():
     lf = demos.value_iteration_demo()
     # opens after 5 sweeps: something to see in the stored picture (issue #13)
-    assert lf.values() == {"k": 5, "gamma": 1.0, "noise": 0.2}
+    assert lf.values == {"k": 5, "gamma": 1.0, "noise": 0.2}
     assert len(set(texts(lf))) > 5
     lf.sliders["k"].value = 0
     assert set(texts(lf)) == {"0.00"}  # V_0 = 0
@@ -104,7 +104,7 @@ def test_q_value_iteration_demo_bold_best_action():
 
 def test_policy_iteration_demo_iter_0_and_gamma_one():
     lf = demos.policy_iteration_demo()
-    assert lf.values() == {"iteration": 0, "gamma": 0.97, "noise": 0.2}
+    assert lf.values == {"iteration": 0, "gamma": 0.97, "noise": 0.2}
     assert "33.3" in texts(lf)  # 1 / (1 - 0.97): bumping into the top wall for ever
     assert "Iter: 0" in lf.figure.axes[0].get_title()
     lf.sliders["iteration"].value = 6

@@ -133,8 +133,8 @@ def test_random_interior_values(built, name, data):
         for n, w in lf.sliders.items():
             v = interior(w, data.draw)
             ms = set_value(lf, n, v)
-            check_redraw(lf, f"{name} {lf.values()}", ms)
-            assert all(not isinstance(x, float) or math.isfinite(x) for x in lf.values().values())
+            check_redraw(lf, f"{name} {lf.values}", ms)
+            assert all(not isinstance(x, float) or math.isfinite(x) for x in lf.values.values())
 
 
 def test_sweep_helpers():

@@ -215,7 +215,7 @@ def test_png_cache_and_fixed_values():
         return update
 
     lf = widgets.live(draw, cache=8, gamma=widgets.gamma_slider(0.5), label="fixed")
-    assert lf.values() == {"label": "fixed", "gamma": 0.5}
+    assert lf.values == {"label": "fixed", "gamma": 0.5}
     lf.sliders["gamma"].value = 0.6
     png = lf.image.value
     lf.sliders["gamma"].value = 0.7

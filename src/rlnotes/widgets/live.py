@@ -85,11 +85,12 @@ class LiveFigure(StaticPicture, widgets.VBox):
             layout=widgets.Layout(width=width, height="auto", max_width="100%"),
         )
         super().__init__(children=[*self.sliders.values(), self.image])
-        self.image.value = self._render(self.values())  # the author's bug raises here
+        self.image.value = self._render(self.values)  # the author's bug raises here
         for slider in self.sliders.values():
             slider.observe(self._on_change, names="value")
 
     # -- public -------------------------------------------------------------------------------
+    @property
     def values(self) -> dict[str, Any]:
         """The current keyword arguments of ``fn``: slider values and fixed values."""
         return {**self.fixed, **{k: s.value for k, s in self.sliders.items()}}
@@ -97,7 +98,7 @@ class LiveFigure(StaticPicture, widgets.VBox):
     def redraw(self) -> None:
         """Draw for the current slider values and put the PNG into the image."""
         start = time.perf_counter()
-        values = self.values()
+        values = self.values
         key = tuple(s.value for s in self.sliders.values()) if self._cache_size else None
         png = self._cache.get(key) if key is not None else None
         if png is None:
@@ -131,7 +132,7 @@ class LiveFigure(StaticPicture, widgets.VBox):
 
     def alt_text(self) -> str:
         """What the picture shows (the ``alt`` of the stored notebook output)."""
-        values = self.values()
+        values = self.values
         if callable(self.alt):
             return str(self.alt(**values))
         if self.alt is not None:
@@ -143,7 +144,7 @@ class LiveFigure(StaticPicture, widgets.VBox):
         return f"Figure ({settings}): {shown}" if shown else f"Figure ({settings})"
 
     def __repr__(self) -> str:  # stable text/plain for nbval: no PNG bytes, no ids
-        args = ", ".join(f"{k}={v!r}" for k, v in self.values().items())
+        args = ", ".join(f"{k}={v!r}" for k, v in self.values.items())
         return f"LiveFigure({args})"
 
     # -- drawing ------------------------------------------------------------------------------
