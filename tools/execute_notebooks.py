@@ -1,8 +1,9 @@
 """Re-execute notebooks in place, top to bottom in a fresh kernel, as they are stored.
 
 ``python -m tools.execute_notebooks [NOTEBOOK ...]`` (``make notebooks``; default: every
-notebook under ``notebooks/``). No timing metadata is written, so a re-run changes nothing but
-outputs that really changed; nbval (``make test``) then checks the stored outputs.
+notebook under ``notebooks/``). No timing metadata and no widget state are written (a viewer without a
+kernel, nbconvert's HTML included, then shows the image stored beside each live figure), so a
+re-run changes nothing but outputs that really changed; nbval (``make test``) checks them.
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ def execute(path: Path, timeout: int = 600) -> float:
         timeout=timeout,
         kernel_name="python3",
         record_timing=False,
+        store_widget_state=False,  # static viewers then show the PNG stored beside each widget
         resources={"metadata": {"path": str(path.parent)}},
     )
     start = time.perf_counter()
