@@ -1,9 +1,9 @@
 """Re-execute notebooks in place, top to bottom in a fresh kernel, as they are stored.
 
 ``python -m tools.execute_notebooks [NOTEBOOK ...]`` (``make notebooks``; default: every
-notebook under ``notebooks/``). No timing metadata and no widget state are written (a viewer without a
-kernel, nbconvert's HTML included, then shows the image stored beside each live figure), so a
-re-run changes nothing but outputs that really changed; nbval (``make test``) checks them.
+notebook under ``notebooks/``). No timing metadata and no widget state are written (a viewer
+without a kernel, nbconvert's HTML included, then shows the image stored beside each live
+figure), so a re-run changes nothing but outputs that really changed; nbval checks them.
 """
 
 from __future__ import annotations
@@ -21,6 +21,7 @@ ROOT = Path(__file__).resolve().parents[1]
 def execute(path: Path, timeout: int = 600) -> float:
     """Execute ``path`` in place in its own folder; return the seconds it took."""
     nb = nbformat.read(path, as_version=4)
+    nb.metadata.pop("widgets", None)  # the state of an earlier run's widgets
     client = NotebookClient(
         nb,
         timeout=timeout,
