@@ -29,7 +29,7 @@ import urllib.request
 import pytest
 
 from rlnotes.cli.labserver import LabServer, LabServerError
-from tests.browser.presenting import check_presenting
+from tests.browser.presenting import check_presenting, check_stepping
 
 pytestmark = pytest.mark.browser
 
@@ -67,6 +67,8 @@ def test_notebook_runs_and_sliders_redraw(lab, notebook, repo, benign_console, a
     console = lab.console_errors(ignore=benign_console)
     assert not console, f"{notebook.name}: browser console errors:\n" + "\n".join(console)
     check_presenting(lab, notebook, artifacts)  # and it can be presented, sliders alive
+    if notebook.stem in ("04_td_learning", "05_q_learning"):  # the Step demos (issue #13)
+        assert check_stepping(lab, notebook, artifacts), f"{notebook.name}: no Step demo found"
     print(f"{notebook.name}: {rendered} slider(s), {time.monotonic() - start:.1f} s")
 
 
