@@ -53,6 +53,7 @@ STEPPER_STATE = r"""
     cell: [...panel.content.widgets].findIndex((w) => w.node.contains(button)),
     imgs: [...box.querySelectorAll('img')].map((e) => e.src),
     text: html ? html.textContent : '',
+    disabled: button.disabled,
     visible: rect.width > 0 && rect.height > 0 && getComputedStyle(button).visibility !== 'hidden',
   };
 }
@@ -74,6 +75,10 @@ def check_stepping(lab, notebook, artifacts) -> bool:
     lab.deck_start()
     before = lab.page.evaluate(STEPPER_STATE)
     assert before["visible"], f"{notebook.name}: the Step button is not on the presented slide"
+    if before["disabled"]:  # the sweep above moved its slider to the last update: start again
+        _click_stepper(lab, "Reset")
+        lab.page.wait_for_function(f"() => !({STEPPER_STATE})().disabled", timeout=10_000)
+        before = lab.page.evaluate(STEPPER_STATE)
     seen = [before]
     for _ in range(2):
         _click_stepper(lab, "Step")
