@@ -75,10 +75,13 @@ def check_stepping(lab, notebook, artifacts) -> bool:
     lab.deck_start()
     before = lab.page.evaluate(STEPPER_STATE)
     assert before["visible"], f"{notebook.name}: the Step button is not on the presented slide"
-    if before["disabled"]:  # the sweep above moved its slider to the last update: start again
-        _click_stepper(lab, "Reset")
-        lab.page.wait_for_function(f"() => !({STEPPER_STATE})().disabled", timeout=10_000)
-        before = lab.page.evaluate(STEPPER_STATE)
+    _click_stepper(lab, "Reset")  # the slider sweep above may have left it anywhere: start at 0
+    lab.page.wait_for_function(
+        f"() => {{ const s = ({STEPPER_STATE})(); "
+        "return !s.disabled && s.text.includes('before the first update'); }",
+        timeout=10_000,
+    )
+    before = lab.page.evaluate(STEPPER_STATE)
     seen = [before]
     for _ in range(2):
         _click_stepper(lab, "Step")
