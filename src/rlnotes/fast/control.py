@@ -43,7 +43,8 @@ __all__ = ["learn"]
 
 class Streams:
     """Per-run buffers of uniforms, each consumed at its run's own pace: the numbers are those
-    of calling ``gens[i].random()`` one at a time."""
+    of calling ``gens[i].random()`` one at a time. While every active run has taken the same
+    count (Q-learning's two per step), one position serves all (:meth:`take_all`)."""
 
     def __init__(self, gens: Sequence[np.random.Generator], size: int = 512) -> None:
         self.gens, self.size = list(gens), size
@@ -51,9 +52,26 @@ class Streams:
         self.flat = self.buf.reshape(-1)
         self.pos = np.zeros(len(self.gens), np.intp)
         self.high = 0  # an upper bound of max(pos)
+        self.p: int | None = 0  # the common position while the runs are in lockstep
+
+    def take_all(self, rid: np.ndarray, n: int) -> np.ndarray:
+        """``(len(rid), n)`` uniforms for every active run ``rid`` (each takes ``n``)."""
+        if self.p is None:
+            return self.take(rid, n)
+        if self.p + n > self.size:
+            for i in rid:
+                self.buf[i, : self.size - self.p] = self.buf[i, self.p :].copy()
+                self.buf[i, self.size - self.p :] = self.gens[i].random(self.p)
+            self.p = 0
+        out = self.buf[rid, self.p : self.p + n]
+        self.p += n
+        return out
 
     def take(self, rid: np.ndarray, n: int) -> np.ndarray:
         """``(len(rid), n)`` uniforms for the runs ``rid`` (distinct run ids)."""
+        if self.p is not None:  # leave lockstep: every run's own position from here on
+            self.pos[:] = self.p
+            self.high, self.p = self.p, None
         self.high += n
         if self.high > self.size:
             self._refill(n)
@@ -92,6 +110,8 @@ class Model:
         self.terminal = mdp.terminal.copy()
 
         self.A, self.K = mdp.n_actions, self.succ.shape[2]
+        # no draw of the env changes anything: one outcome per (s, a), one start state
+        self.deterministic = bool((prob[..., 1:] == 0).all()) and self.start_states.size == 1
         self.succ_f, self.rew_f = self.succ.reshape(-1, self.K), self.rew.reshape(-1, self.K)
         self.cdf_f = self.cdf.reshape(-1, self.K)
 
@@ -279,7 +299,8 @@ class _Batch:
         self.rid, self.every = np.arange(R), np.arange(R)
         self.ends: list[tuple] = []  # (runs, episodes, returns, lengths, truncated) to fold
         self.ep, self.t, self.ret = np.zeros(R, np.intp), np.zeros(R, np.intp), np.zeros(R)
-        self.s = m.start(b.env.take(self.rid, 1)[:, 0])
+        self.zeros = np.zeros(R)
+        self.s = m.start(self._env_uniforms(self.rid))
         e = b.eps
         self.eps_const = float(e[0, 0]) if np.all(e == e[0, 0]) else None
         g = b.gamma
@@ -287,17 +308,30 @@ class _Batch:
         ac = b.alpha_const
         self.alpha_c = float(ac[0]) if ac is not None and np.all(ac == ac[0]) else None
 
+    def _env_uniforms(self, rid: np.ndarray) -> np.ndarray:
+        """One uniform of the env's stream for each run ``rid`` (unused, and not drawn, when
+        nothing in the world is random)."""
+        if self.b.model.deterministic:
+            return self.zeros[: rid.size]
+        return self.b.env.take(rid, 1)[:, 0]
+
     def choose(self, idx: np.ndarray, s: np.ndarray, rows: np.ndarray | None = None) -> np.ndarray:
-        """Epsilon-greedy actions for the positions ``idx`` in states ``s``."""
-        b, rid = self.b, self.rid[idx]
+        """Epsilon-greedy actions for the positions ``idx`` in states ``s`` (``idx=None``:
+        every active run, in lockstep)."""
+        b = self.b
+        rid = self.rid if idx is None else self.rid[idx]
         rows = rid * self.S + s if rows is None else rows
         v = self.Qf.take(rows, axis=0)
         if b.k is not None:
             n = self.Nf.take(rows, axis=0)
             f = np.where(n > 0, v + b.k[rid, None] / np.maximum(n, 1), np.inf)
             v = np.where(v > -np.inf, f, -np.inf)
-        eps = self.eps_const if self.eps_const is not None else b.eps[rid, self.ep[idx]]
-        return pick(v, eps, b.agent.take(rid, 2))
+        if self.eps_const is not None:
+            eps = self.eps_const
+        else:
+            eps = b.eps[rid, self.ep if idx is None else self.ep[idx]]
+        u = b.agent.take_all(rid, 2) if idx is None else b.agent.take(rid, 2)
+        return pick(v, eps, u)
 
     def run(self, sarsa: bool) -> ControlResult:
         b, m, S = self.b, self.b.model, self.S
@@ -306,8 +340,8 @@ class _Batch:
             rid, s = self.rid, self.s
             rows = rid * S + s
             if not sarsa:
-                a = self.choose(self.every[: rid.size], s, rows)
-            s2, r = m.step(s, a, b.env.take(rid, 1)[:, 0])
+                a = self.choose(None, s, rows)
+            s2, r = m.step(s, a, self._env_uniforms(rid))
             self.ret += r
             term = m.terminal[s2]
             any_term = term.any()
@@ -355,7 +389,7 @@ class _Batch:
         else:
             again = e[ep < b.E]
         if again.size:
-            s[again] = b.model.start(b.env.take(self.rid[again], 1)[:, 0])
+            s[again] = b.model.start(self._env_uniforms(self.rid[again]))
             if sarsa:
                 a[again] = self.choose(again, s[again])
         if again.size < e.size:
