@@ -3,13 +3,13 @@
 Cliff walking, epsilon = 0.1, alpha = 0.5, gamma = 1, ``--runs`` (50) runs x ``--episodes``
 (500) episodes, for ``rlnotes.control.sarsa`` and ``rlnotes.control.q_learning``:
 
-1. batched: all runs in one call (``runs=50``), best of ``--repeat`` (default 3);
-2. one run at a time: a plain Python loop over the runs calling the same function with
-   ``runs=1`` and ``rng=[child_i]``, the run's own stream (child ``i`` of
+1. batched: all runs in one call (``runs=50``: the fast twin, ``rlnotes.fast.control``), best
+   of ``--repeat`` (default 3);
+2. one run at a time: a plain Python loop over the runs calling the readable loop (one run)
+   with ``rng=child_i``, the run's own stream (child ``i`` of
    ``np.random.default_rng(seed).spawn(runs)``), timed once over ``--loop-runs`` runs (default
-   all) and scaled to ``--runs``. Each run's stream is its own, so every looped run must equal
-   the batched run with the same index bit for bit (``Q``, ``returns``, ``lengths``), which is
-   checked.
+   all) and scaled to ``--runs``. Every looped run must equal the batched run with the same
+   index bit for bit (``Q``, ``returns``, ``lengths``), which is checked.
 
 The batched call takes as many iterations as the *longest* run has steps (all runs step
 together, finished runs drop out), the loop as many as all runs together: both step counts are
@@ -65,14 +65,14 @@ def _one_method(learner: Callable, runs: int, episodes: int, loop_runs: int, rep
     same = True
 
     def loop():
-        return [learner(env, episodes, ALPHA, GAMMA, EPSILON, runs=1, rng=[k]) for k in kids]
+        return [learner(env, episodes, ALPHA, GAMMA, EPSILON, rng=k) for k in kids]
 
     c_loop, w_loop, singles = _timed(loop)
     for i, one in enumerate(singles):
         same &= bool(
-            np.array_equal(one.Q[0], res.Q[i])
-            and np.array_equal(one.returns[0], res.returns[i])
-            and np.array_equal(one.lengths[0], res.lengths[i])
+            np.array_equal(one.Q, res.Q[i])
+            and np.array_equal(one.returns, res.returns[i])
+            and np.array_equal(one.lengths, res.lengths[i])
         )
     scale = runs / loop_runs
     steps = res.lengths.sum(axis=1)
