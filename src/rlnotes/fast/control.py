@@ -158,6 +158,11 @@ def _subsets(A: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return (1 << np.arange(A)).astype(np.intp), count, nth
 
 
+def alpha_at(alpha: float | np.ndarray, at: np.ndarray) -> float | np.ndarray:
+    """The step sizes of the positions ``at`` (one number for all, or one per position)."""
+    return alpha if np.ndim(alpha) == 0 else alpha[at]
+
+
 class Runs:
     """The per-run parameters and tables of one batched call."""
 
@@ -234,7 +239,8 @@ def learn(method, env, episodes, alpha, gamma, epsilon, runs, rng, options) -> C
     if find_mdp(env) is None and not _has_gymnasium_model(env):
         return _one_by_one(method, env, episodes, alpha, gamma, epsilon, runs, rng, options)
     b = Runs(env, episodes, alpha, gamma, epsilon, runs, rng, options)
-    return _Batch(b).run(method == "sarsa")
+    batch = _Batch(b)
+    return batch.run_sarsa() if method == "sarsa" else batch.run(False)
 
 
 def _has_gymnasium_model(env: Any) -> bool:
@@ -318,20 +324,95 @@ class _Batch:
     def choose(self, idx: np.ndarray, s: np.ndarray, rows: np.ndarray | None = None) -> np.ndarray:
         """Epsilon-greedy actions for the positions ``idx`` in states ``s`` (``idx=None``:
         every active run, in lockstep)."""
-        b = self.b
         rid = self.rid if idx is None else self.rid[idx]
         rows = rid * self.S + s if rows is None else rows
-        v = self.Qf.take(rows, axis=0)
-        if b.k is not None:
+        v, n = self.Qf.take(rows, axis=0), None
+        if self.b.k is not None:
             n = self.Nf.take(rows, axis=0)
+        ep = self.ep if idx is None else self.ep[idx]
+        return self._pick(rid, v, n, ep, lockstep=idx is None)
+
+    def _pick(self, rid, v, n, ep, lockstep: bool) -> np.ndarray:
+        """Epsilon-greedy on the rows ``v`` (visit counts ``n`` for the exploration function)
+        of the runs ``rid`` in their episodes ``ep``."""
+        b = self.b
+        if b.k is not None:
             f = np.where(n > 0, v + b.k[rid, None] / np.maximum(n, 1), np.inf)
             v = np.where(v > -np.inf, f, -np.inf)
-        if self.eps_const is not None:
-            eps = self.eps_const
-        else:
-            eps = b.eps[rid, self.ep if idx is None else self.ep[idx]]
-        u = b.agent.take_all(rid, 2) if idx is None else b.agent.take(rid, 2)
+        eps = self.eps_const if self.eps_const is not None else b.eps[rid, ep]
+        u = b.agent.take_all(rid, 2) if lockstep else b.agent.take(rid, 2)
         return pick(v, eps, u)
+
+    def run_sarsa(self) -> ControlResult:
+        """SARSA with one epsilon-greedy call per step for every run: ``A'`` in ``S'`` (before
+        the update), or, after a terminal step, the first action of the next episode (after the
+        update, as the readable loop chooses it). Every run then draws two uniforms per step,
+        so the agent's streams stay in lockstep (until a time limit makes a run choose twice)."""
+        b, m, S = self.b, self.b.model, self.S
+        a = self.choose(None, self.s)
+        while self.rid.size:
+            rid, s = self.rid, self.s
+            rows = rid * S + s
+            s2, r = m.step(s, a, self._env_uniforms(rid))
+            self.ret += r
+            term = m.terminal[s2]
+            self.t += 1
+            ended = term | (self.t >= b.max_steps)
+            n = self.Nf[rows, a] + 1
+            alpha = self.alpha_c if self.alpha_c is not None else b.alpha(n, rid)
+            old = self.Qf[rows, a]
+            g = self.gamma if self.gamma is not None else b.gamma[rid]
+            if not ended.any():  # every run goes on: A' chosen in S' before the update
+                rows2 = rid * S + s2
+                a2 = self.choose(None, s2, rows2)
+                sample = r + g * self.Qf[rows2, a2]
+                self.Nf[rows, a] = n
+                self.Qf[rows, a] = old + alpha * (sample - old)
+                self.s, a = s2, a2
+                continue
+            self.s, a = self._sarsa_step_with_ends(rows, a, s2, r, term, ended, n, alpha, old, g)
+        return self._result("sarsa")
+
+    def _sarsa_step_with_ends(self, rows, a, s2, r, term, ended, n, alpha, old, g):
+        """A step in which some episodes end: one choice per run that goes on (``A'`` in ``S'``
+        for a non-terminal step; the next episode's first action after a terminal one), the
+        update, the episode records; a truncated run that restarts chooses again after."""
+        b, m, S, rid = self.b, self.b.model, self.S, self.rid
+        cont = self.ep + 1 < b.E  # another episode follows this one
+        again = np.flatnonzero(ended & cont)
+        s_next = s2.copy()
+        s_next[again] = m.start(self._env_uniforms(rid[again]))
+        rows_c = rid * S + np.where(term, s_next, s2)  # where each run chooses
+        who_mask = ~term | cont  # the runs that choose now (the others end here)
+        every = bool(who_mask.all())
+        who = slice(None) if every else np.flatnonzero(who_mask)
+        rows_w = rows_c[who]
+        v = self.Qf.take(rows_w, axis=0)
+        nn = self.Nf.take(rows_w, axis=0) if b.k is not None else None
+        after = np.flatnonzero((term & (rows_c == rows))[who])  # restarts in the updated state
+        if after.size:
+            at = after if every else who[after]
+            col = a[at]
+            v[after, col] = old[at] + alpha_at(alpha, at) * (r[at] - old[at])
+            if nn is not None:
+                nn[after, col] = n[at]
+        chosen = self._pick(rid[who], v, nn, (self.ep + term)[who], lockstep=b.agent.p is not None)
+        if every:
+            a2 = chosen
+        else:
+            a2 = np.zeros_like(a)
+            a2[who] = chosen
+        rows2 = rid * S + s2
+        boot = np.where(term, 0.0, self.Qf[rows2, a2])
+        sample = np.where(term, r, r + g * boot)
+        self.Nf[rows, a] = n
+        self.Qf[rows, a] = old + alpha * (sample - old)
+        restart_tr = again[~term[again]]  # truncated, and another episode follows
+        s_new, a_new = self._end(np.flatnonzero(ended), term, s_next, a2, restarted=True)
+        if restart_tr.size:  # these choose their first action now, after the update
+            pos = np.searchsorted(self.rid, rid[restart_tr])
+            a_new[pos] = self.choose(pos, s_new[pos])
+        return s_new, a_new
 
     def run(self, sarsa: bool) -> ControlResult:
         b, m, S = self.b, self.b.model, self.S
@@ -373,8 +454,9 @@ class _Batch:
             self.s = s
         return self._result("sarsa" if sarsa else "q_learning")
 
-    def _end(self, e: np.ndarray, term: np.ndarray, s, a, sarsa: bool):
-        """Record the episodes that ended at positions ``e``; restart or drop their runs."""
+    def _end(self, e: np.ndarray, term: np.ndarray, s, a, sarsa: bool = False, restarted=False):
+        """Record the episodes that ended at positions ``e``; restart or drop their runs
+        (``restarted``: the caller has already drawn the new start states and actions)."""
         b, rid = self.b, self.rid[e]
         ep = self.ep[e]
         self.ends.append((rid, ep, self.ret[e], self.t[e], ~term[e]))
@@ -388,7 +470,7 @@ class _Batch:
             again = e
         else:
             again = e[ep < b.E]
-        if again.size:
+        if again.size and not restarted:
             s[again] = b.model.start(self._env_uniforms(self.rid[again]))
             if sarsa:
                 a[again] = self.choose(again, s[again])
