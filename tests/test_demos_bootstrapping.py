@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 from rlnotes.demos import all_demos, bootstrapping
+from tests.sweep import BUDGET_MS
 
 pytestmark = pytest.mark.filterwarnings("error")
 
@@ -62,7 +63,7 @@ def test_every_slider_min_max_and_inside(built, name):
                 assert lf.last_error is None, f"{name} {slider}={v}: {lf.last_error!r}"
                 finite_plot_data(lf)
     times = sorted(lf.redraw_ms[1:])
-    assert times and max(times) < 200, times
+    assert times and max(times) < BUDGET_MS, times  # a 10x regression, never a busy machine
 
 
 def title(ax) -> str:

@@ -22,6 +22,7 @@ from rlnotes.demos import all_demos
 from rlnotes.demos import mdp_recap as demos
 from rlnotes.envs import aima_4x3, book_grid, swamp
 from rlnotes.mdp import value_iteration
+from tests.sweep import BUDGET_MS
 
 
 def slider_values(slider) -> list:
@@ -40,17 +41,16 @@ def texts(lf) -> list[str]:
 
 @pytest.mark.parametrize("name", sorted(demos.DEMOS))
 def test_every_slider_at_its_extremes(name):
-    """Every demo: each slider to min, max and inside; no error, no warning, redraws < 200 ms
-    (a sweep with a slower redraw is repeated once: the machine is shared)."""
+    """Every demo: each slider to min, max and inside; no error, no warning, and no redraw
+    slower than tests.sweep.BUDGET_MS (10x the 200 ms budget: only a 10x regression fails;
+    the latency itself is measured by make bench-widgets)."""
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         lf = demos.DEMOS[name]()
         for sname, slider in lf.sliders.items():
             times = lf.time_redraws(sname, slider_values(slider))
             assert lf.last_error is None, f"{name}.{sname}: {lf.last_error!r}"
-            if max(times) >= 200:  # a spike on the shared 2-core machine? once more, cached
-                times = lf.time_redraws(sname, slider_values(slider))
-            assert max(times) < 200, f"{name}.{sname}: redraw took {max(times):.0f} ms"
+            assert max(times) < BUDGET_MS, f"{name}.{sname}: redraw took {max(times):.0f} ms"
         for g, n in ((0.0, 0.0), (1.0, 1.0), (0.0, 1.0), (1.0, 0.0)):  # both at their extremes
             lf.sliders["gamma"].value, lf.sliders["noise"].value = g, n
             assert lf.last_error is None, f"{name} gamma={g} noise={n}: {lf.last_error!r}"
