@@ -240,7 +240,7 @@ def learn(method, env, episodes, alpha, gamma, epsilon, runs, rng, options) -> C
         return _one_by_one(method, env, episodes, alpha, gamma, epsilon, runs, rng, options)
     b = Runs(env, episodes, alpha, gamma, epsilon, runs, rng, options)
     batch = _Batch(b)
-    return batch.run_sarsa() if method == "sarsa" else batch.run(False)
+    return batch.run_sarsa() if method == "sarsa" else batch.run_q_learning()
 
 
 def _has_gymnasium_model(env: Any) -> bool:
@@ -414,27 +414,20 @@ class _Batch:
             a_new[pos] = self.choose(pos, s_new[pos])
         return s_new, a_new
 
-    def run(self, sarsa: bool) -> ControlResult:
+    def run_q_learning(self) -> ControlResult:
+        """Q-learning for every run: choose ``A`` (epsilon-greedy), step, and
+        ``Q(S, A) <- Q(S, A) + alpha (R + gamma max_a' Q(S', a') - Q(S, A))`` (``R`` alone when
+        ``S'`` is terminal)."""
         b, m, S = self.b, self.b.model, self.S
-        a = self.choose(np.arange(self.rid.size), self.s) if sarsa else None
         while self.rid.size:
             rid, s = self.rid, self.s
             rows = rid * S + s
-            if not sarsa:
-                a = self.choose(None, s, rows)
+            a = self.choose(None, s, rows)
             s2, r = m.step(s, a, self._env_uniforms(rid))
             self.ret += r
             term = m.terminal[s2]
             any_term = term.any()
-            rows2 = rid * S + s2
-            if sarsa:
-                go = np.flatnonzero(~term) if any_term else np.arange(rid.size)
-                a2 = np.zeros_like(a)
-                a2[go] = self.choose(go, s2[go])
-                boot = self.Qf[rows2, a2]
-            else:
-                a2 = None
-                boot = self.Qf.take(rows2, axis=0).max(axis=1)
+            boot = self.Qf.take(rid * S + s2, axis=0).max(axis=1)
             if any_term:
                 boot = np.where(term, 0.0, boot)
             g = self.gamma if self.gamma is not None else b.gamma[rid]
@@ -448,13 +441,12 @@ class _Batch:
             self.Qf[rows, a] = old + alpha * (sample - old)
             self.t += 1
             ended = (self.t >= b.max_steps) | term if any_term else self.t >= b.max_steps
-            s, a = s2, a2
             if ended.any():
-                s, a = self._end(np.flatnonzero(ended), term, s, a, sarsa)
-            self.s = s
-        return self._result("sarsa" if sarsa else "q_learning")
+                s2, _ = self._end(np.flatnonzero(ended), term, s2, None)
+            self.s = s2
+        return self._result("q_learning")
 
-    def _end(self, e: np.ndarray, term: np.ndarray, s, a, sarsa: bool = False, restarted=False):
+    def _end(self, e: np.ndarray, term: np.ndarray, s, a, restarted: bool = False):
         """Record the episodes that ended at positions ``e``; restart or drop their runs
         (``restarted``: the caller has already drawn the new start states and actions)."""
         b, rid = self.b, self.rid[e]
@@ -472,8 +464,6 @@ class _Batch:
             again = e[ep < b.E]
         if again.size and not restarted:
             s[again] = b.model.start(self._env_uniforms(self.rid[again]))
-            if sarsa:
-                a[again] = self.choose(again, s[again])
         if again.size < e.size:
             keep = self.ep < b.E
             self.rid, self.ep, self.t, self.ret = (
