@@ -161,3 +161,20 @@ def test_same_seed_same_results_other_seed_differs():
         c = learner(env, 30, 0.5, 1.0, 0.1, runs=4, rng=100)
         assert np.array_equal(a.Q, b.Q) and np.array_equal(a.returns, b.returns)
         assert not np.array_equal(a.returns, c.returns)
+
+
+def test_rows_of_epsilon_greedy_are_the_calls_one_row_at_a_time():
+    """``epsilon_greedy`` on rows (the vectorised pick of the twin) gives, row by row, the
+    choices of one-row calls on the same generator: ties, unavailable actions (-inf), the
+    exploration function's +inf for untried actions, epsilon 0, 0.3 and 1."""
+    from rlnotes.exploration import epsilon_greedy
+
+    rows = np.array(
+        [[1.0, 1.0, 0.0], [-np.inf, 2.0, 2.0], [np.inf, 0.0, np.inf], [0.5, -np.inf, -np.inf]]
+    )
+    q = np.tile(rows, (50, 1))
+    for eps in (0.0, 0.3, 1.0):
+        many = epsilon_greedy(q, eps, np.random.default_rng(4))
+        gen = np.random.default_rng(4)
+        one = [epsilon_greedy(row, eps, gen) for row in q]
+        assert many.tolist() == one

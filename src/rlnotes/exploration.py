@@ -53,8 +53,10 @@ def epsilon_greedy(Q_s: Any, epsilon: float, rng: RngLike = None) -> int | np.nd
     if not (q > -np.inf).any(axis=-1).all():
         raise ValueError("Q_s needs at least one available action (a value above -inf)")
     rng = as_rng(rng)
-    if q.ndim == 2:
-        return np.array([_epsilon_greedy(row, eps, rng) for row in q])
+    if q.ndim == 2:  # row i draws the numbers the i-th call with one row would draw
+        from .fast.control import pick
+
+        return pick(q, eps, rng.random((q.shape[0], 2)))
     return _epsilon_greedy(q, eps, rng)
 
 
