@@ -8,7 +8,7 @@ Times, with ``time.perf_counter`` (best of ``--repeat``, default 3):
    case (epsilon-greedy, sample averages, ``Q0 = 0``, exact uniform tie-breaking): the yardstick
    ours should stay within 1.5x of. It uses the same random streams, so the curves must agree
    bit for bit, which is checked;
-3. ``rlnotes.bandits.run_testbed_loop`` (pure Python, one step at a time) on ``--loop-runs``
+3. ``tests.bandit_loop.run_testbed_loop`` (pure Python, one step at a time) on ``--loop-runs``
    runs (default 20), extrapolated linearly to 2000 runs;
 4. for information, Fig. 2.4 (UCB c = 2 and epsilon = 0.1, 2000 x 1000).
 
@@ -25,10 +25,14 @@ import os
 import sys
 import time
 from collections.abc import Callable
+from pathlib import Path
 
 import numpy as np
 
-from rlnotes.bandits import UCB, EpsilonGreedy, run_testbed, run_testbed_loop
+from rlnotes.bandits import UCB, EpsilonGreedy, run_testbed
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the loop reference is in tests/
+from tests.bandit_loop import run_testbed_loop  # noqa: E402
 
 RUNS, STEPS, K, SEED = 2000, 1000, 10, 2024
 EPSILONS = (0.0, 0.01, 0.1)
