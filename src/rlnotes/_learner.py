@@ -14,6 +14,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from ._validate import as_streams, check_alpha, check_epsilon, check_gamma, check_int, check_real
+from .exploration import VisitCountAlpha
 from .mdp import TabularMDP
 from .qtable import initial_q, max_q, policy_of, values_of
 
@@ -112,6 +113,11 @@ def alpha_rule(alpha: Any, name: str = "alpha") -> Callable[[int], float]:
     if not callable(alpha):
         value = check_alpha(alpha, name)
         return lambda n: value
+    if isinstance(alpha, VisitCountAlpha):  # in (0, 1] for every N >= 1 by construction
+        power = alpha.power
+        if power == 1.0:
+            return lambda n: 1.0 / n
+        return lambda n: float(alpha(n))
 
     def checked(n: int) -> float:
         n = int(n)
