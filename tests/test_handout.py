@@ -186,3 +186,12 @@ def test_make_site_writes_a_small_self_contained_site(tmp_path):
     assert (tmp_path / "site" / handout.MATHJAX_URL).is_file()
     size = handout.folder_size(tmp_path / "site")
     assert size < 20e6, f"the site is {size / 1e6:.1f} MB"
+
+
+def test_the_index_intro_is_the_readme_prose_not_its_badges():
+    """The site's index opens with the README's first paragraph of prose; the launch badges
+    above it are Markdown images that would show as raw text there."""
+    from tools.handout import readme_intro
+
+    intro = readme_intro()
+    assert intro.startswith("A Jupyter lecture companion") and "[![" not in intro

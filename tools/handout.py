@@ -222,9 +222,10 @@ sliders.</p>
 
 
 def readme_intro(readme: Path = README) -> str:
-    """The README's first paragraph, as plain text."""
+    """The README's first paragraph of prose (not its title or badges), as plain text."""
     paragraphs = readme.read_text(encoding="utf-8").split("\n\n")
-    text = " ".join(paragraphs[1].split())
+    prose = next(p for p in paragraphs[1:] if not p.lstrip().startswith(("[![", "#", "!")))
+    text = " ".join(prose.split())
     return re.sub(r"[`*]", "", text)
 
 
