@@ -12,13 +12,13 @@ exploration function, truncation, snapshots, and parameters given one per run.
 
 from __future__ import annotations
 
-import gymnasium as gym
 import numpy as np
 import pytest
 
 from rlnotes.control import q_learning, sarsa
 from rlnotes.envs import book_grid, cliff_walking, cross_grid, swamp
 from rlnotes.exploration import decaying, visit_count_alpha
+from tests.test_control import _NoModel  # a Gymnasium env without a tabular model
 
 LEARNERS = [q_learning, sarsa]
 FIELDS = ("Q", "returns", "lengths", "visits", "truncated")
@@ -81,21 +81,6 @@ def test_per_run_exploration_is_each_scalar_run(learner):
     for epsilon in (None, 0.1):
         fixed = dict(alpha=visit_count_alpha(), gamma=0.9, epsilon=epsilon, max_steps=15)
         _check_runs(learner, cross_grid(), {"exploration": [0.0, 2.0, 10.0]}, fixed)
-
-
-class _NoModel(gym.Env):
-    """A Gymnasium env without a tabular model (stepped with env.step): our cliff."""
-
-    def __init__(self) -> None:
-        self._env = cliff_walking()
-        self.observation_space = self._env.observation_space
-        self.action_space = self._env.action_space
-
-    def reset(self, *, seed=None, options=None):
-        return self._env.reset(seed=seed)
-
-    def step(self, action):
-        return self._env.step(action)
 
 
 def test_per_run_parameters_of_a_stepped_env():
