@@ -126,6 +126,7 @@ def test_twin_equals_the_readable_loop_on_every_kind_of_world(learner):
         (cliff_walking(), dict(alpha=0.5, epsilon=0.1)),
         (cliff_walking(noise=0.2), dict(alpha=0.5, epsilon=0.1, max_steps=40)),
         (cross_grid(), dict(alpha=visit_count_alpha(), epsilon=0.05, exploration=2.0)),
+        (cross_grid(), dict(alpha=visit_count_alpha(0.8), epsilon=0.2)),
         (book_grid(), dict(alpha=0.3, epsilon=decaying(1.0, 0.1, steps=20), max_steps=7)),
         (swamp(), dict(alpha=0.5, epsilon=0.2, record_Q_every=10)),
     ]

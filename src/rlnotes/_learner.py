@@ -114,10 +114,7 @@ def alpha_rule(alpha: Any, name: str = "alpha") -> Callable[[int], float]:
         value = check_alpha(alpha, name)
         return lambda n: value
     if isinstance(alpha, VisitCountAlpha):  # in (0, 1] for every N >= 1 by construction
-        power = alpha.power
-        if power == 1.0:
-            return lambda n: 1.0 / n
-        return lambda n: float(alpha(n))
+        return alpha
 
     def checked(n: int) -> float:
         n = int(n)

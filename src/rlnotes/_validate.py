@@ -122,18 +122,20 @@ def check_bool(name: str, value: object) -> bool:
     return bool(value)
 
 
+def _float_array(name: str, value: object, what: str) -> np.ndarray:
+    """``value`` as a new float array, or a TypeError saying it must be ``what``."""
+    try:
+        return np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} must be {what}, got {type(value).__name__} {value!r}") from None
+
+
 def check_distribution(
     name: str, p: object, size: int | None = None, atol: float = 1e-9
 ) -> np.ndarray:
     """A probability vector: non-empty, ``size`` entries (if given), finite, non-negative,
     summing to 1 within ``atol``. Returned as a float array."""
-    try:
-        arr = np.array(p, dtype=float)
-    except (TypeError, ValueError):
-        raise TypeError(
-            f"{name} must be a probability vector (a list or array of numbers), "
-            f"got {type(p).__name__} {p!r}"
-        ) from None
+    arr = _float_array(name, p, "a probability vector (a list or array of numbers)")
     want = "a non-empty" if size is None else f"{size} entries (one per state), a"
     if arr.ndim != 1 or arr.size == 0 or (size is not None and arr.size != size):
         raise ValueError(f"{name} must hold {want} 1-d probability vector, got shape {arr.shape}")
@@ -146,13 +148,7 @@ def check_distribution(
 
 def check_values(name: str, values: object, size: int, what: str = "state") -> np.ndarray:
     """``size`` finite numbers (one per ``what``), as a new float array."""
-    try:
-        arr = np.array(values, dtype=float)
-    except (TypeError, ValueError):
-        raise TypeError(
-            f"{name} must be an array of {size} numbers (one per {what}), "
-            f"got {type(values).__name__} {values!r}"
-        ) from None
+    arr = _float_array(name, values, f"an array of {size} numbers (one per {what})")
     if arr.shape != (size,):
         raise ValueError(
             f"{name} must have shape ({size},) (one value per {what}), got shape {arr.shape}"

@@ -153,9 +153,14 @@ class VisitCountAlpha(Schedule):
     power: float = 1.0
 
     def __call__(self, n: Any) -> float | np.ndarray:
+        if np.ndim(n) == 0:  # one visit count (the readable learners): plain float arithmetic
+            x = max(float(n), 1.0)
+            return 1.0 / x if self.power == 1.0 else x ** (-self.power)
         nn = np.maximum(np.asarray(n, dtype=float), 1.0)
-        v = 1.0 / nn if self.power == 1.0 else nn ** (-self.power)
-        return self._out(n, v)
+        if self.power == 1.0:
+            return 1.0 / nn
+        # element by element: numpy's vectorised pow may round differently from the scalar one
+        return np.array([x ** (-self.power) for x in nn.ravel().tolist()]).reshape(nn.shape)
 
 
 def constant(value: float) -> Constant:
