@@ -67,6 +67,11 @@ class CheckResult:
     fix: str = ""
 
 
+def _problem(name: str, detail: str, fix: str) -> list[CheckResult]:
+    """A check's single failed result."""
+    return [CheckResult(name, False, detail, fix)]
+
+
 def _pip(requirement: str) -> str:
     return f"{shlex.quote(sys.executable)} -m pip install {shlex.quote(requirement)}"
 
@@ -101,15 +106,8 @@ def check_python(version_info: Sequence[int] | None = None) -> list[CheckResult]
     need = ".".join(map(str, MIN_PYTHON))
     if info[:2] >= MIN_PYTHON:
         return [CheckResult("python", True, f"Python {shown} (>= {need})")]
-    return [
-        CheckResult(
-            "python",
-            False,
-            f"Python {shown} is older than {need}",
-            f"install Python >= {need}, then recreate the environment: "
-            f"rm -rf .venv && make install PYTHON=python{need}",
-        )
-    ]
+    fix = f"install Python >= {need}, then: rm -rf .venv && make install PYTHON=python{need}"
+    return _problem("python", f"Python {shown} is older than {need}", fix)
 
 
 def check_packages(versions: Mapping[str, str | None] | None = None) -> list[CheckResult]:
@@ -172,43 +170,22 @@ def check_widgets_extension(
         else jupyterlab_widgets_version
     )
     if version is None:
-        return [
-            CheckResult(
-                name, False, "jupyterlab_widgets is not installed", _pip("jupyterlab_widgets>=3")
-            )
-        ]
+        return _problem(name, "jupyterlab_widgets is not installed", _pip("jupyterlab_widgets>=3"))
     if not version_at_least(str(version), "3"):
-        return [
-            CheckResult(
-                name,
-                False,
-                f"jupyterlab_widgets {version} is for ipywidgets 7",
-                _pip("jupyterlab_widgets>=3"),
-            )
-        ]
+        detail = f"jupyterlab_widgets {version} is for ipywidgets 7"
+        return _problem(name, detail, _pip("jupyterlab_widgets>=3"))
     dirs = labextension_dirs() if extension_dirs is None else [Path(d) for d in extension_dirs]
     found = [
         d / WIDGETS_EXTENSION for d in dirs if (d / WIDGETS_EXTENSION / "package.json").is_file()
     ]
     if not found:
-        return [
-            CheckResult(
-                name,
-                False,
-                f"{WIDGETS_EXTENSION} not found in {', '.join(map(str, dirs)) or '(no folders)'}",
-                _pip("--force-reinstall jupyterlab_widgets>=3"),
-            )
-        ]
+        detail = f"{WIDGETS_EXTENSION} not found in {', '.join(map(str, dirs)) or '(no folders)'}"
+        return _problem(name, detail, _pip("--force-reinstall jupyterlab_widgets>=3"))
     disabled = disabled_in(labconfig_dirs() if labconfig is None else labconfig, WIDGETS_EXTENSION)
     if disabled:
-        return [
-            CheckResult(
-                name,
-                False,
-                f"{WIDGETS_EXTENSION} is disabled in {', '.join(map(str, disabled))}",
-                f"jupyter labextension enable {WIDGETS_EXTENSION}  (then reload JupyterLab)",
-            )
-        ]
+        detail = f"{WIDGETS_EXTENSION} is disabled in {', '.join(map(str, disabled))}"
+        fix = f"jupyter labextension enable {WIDGETS_EXTENSION}  (then reload JupyterLab)"
+        return _problem(name, detail, fix)
     return [CheckResult(name, True, f"jupyterlab_widgets {version}, enabled, in {found[0]}")]
 
 
@@ -238,14 +215,9 @@ def check_matplotlib(
         if inline_available is None
         else inline_available
     )
-    if available:
-        results.append(CheckResult("inline backend", True, "matplotlib_inline importable"))
-    else:
-        results.append(
-            CheckResult(
-                "inline backend", False, "matplotlib_inline is missing", _pip("matplotlib-inline")
-            )
-        )
+    detail = "matplotlib_inline importable" if available else "matplotlib_inline is missing"
+    fix = "" if available else _pip("matplotlib-inline")
+    results.append(CheckResult("inline backend", available, detail, fix))
     try:
         png = render()
         ok = png[:8] == b"\x89PNG\r\n\x1a\n"
@@ -257,14 +229,8 @@ def check_matplotlib(
     results.append(CheckResult("matplotlib render", ok, detail, fix))
     backend = (os.environ if environ is None else environ).get("MPLBACKEND")
     if backend and backend.lower() not in INLINE_BACKENDS:
-        results.append(
-            CheckResult(
-                "MPLBACKEND",
-                False,
-                f"MPLBACKEND={backend} makes kernels open windows instead of inline plots",
-                "unset MPLBACKEND (remove it from your shell profile)",
-            )
-        )
+        detail = f"MPLBACKEND={backend} makes kernels open windows instead of inline plots"
+        results += _problem("MPLBACKEND", detail, "unset MPLBACKEND (remove it from your profile)")
     return results
 
 
@@ -335,36 +301,21 @@ def check_kernel(
     try:
         seen = run() if run is not None else run_kernel(timeout=timeout)
     except Exception as err:
-        return [
-            CheckResult(
-                name,
-                False,
-                f"the python3 kernel did not start or answer: {type(err).__name__}: {err}",
-                f"{_pip('ipykernel>=6.29')}; then `jupyter kernelspec list` shows which kernel "
-                "'python3' is",
-            )
-        ]
+        detail = f"the python3 kernel did not start or answer: {type(err).__name__}: {err}"
+        fix = f"{_pip('ipykernel>=6.29')}; then `jupyter kernelspec list` shows which is 'python3'"
+        return _problem(name, detail, fix)
     if seen.get("status") != "ok" or seen.get("result") != "2":
-        return [
-            CheckResult(
-                name,
-                False,
-                f"1+1 gave {seen.get('result')!r} ({seen.get('status')})",
-                _pip("--force-reinstall ipykernel>=6.29"),
-            )
-        ]
+        detail = f"1+1 gave {seen.get('result')!r} ({seen.get('status')})"
+        return _problem(name, detail, _pip("--force-reinstall ipykernel>=6.29"))
     missing = seen.get("missing") or []
     where = seen.get("executable", "?")
     if missing:
-        return [
-            CheckResult(
-                name,
-                False,
-                f"the python3 kernel runs {where}, which cannot import {', '.join(missing)}",
-                f"{shlex.quote(sys.executable)} -m ipykernel install --user --name python3  "
-                "(or `jupyter kernelspec remove python3` if it is a stale one)",
-            )
-        ]
+        detail = f"the python3 kernel runs {where}, which cannot import {', '.join(missing)}"
+        fix = (
+            f"{shlex.quote(sys.executable)} -m ipykernel install --user --name python3  "
+            "(or `jupyter kernelspec remove python3` if it is a stale one)"
+        )
+        return _problem(name, detail, fix)
     return [CheckResult(name, True, f"1+1 = 2 in {seen.get('seconds', 0):.1f} s ({where})")]
 
 
