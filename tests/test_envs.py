@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import subprocess
+import sys
 import warnings
 
 import numpy as np
@@ -181,3 +183,18 @@ def test_gridworld_start_takes_one_state_or_a_list():
 def test_ascii_policy_takes_labels_or_indices():
     env = aima_4x3()
     assert env.ascii({(2, 1): "west"}) == env.ascii({(2, 1): 3})
+
+
+def test_envs_do_not_import_gymnasium_until_used():
+    """Planning and learning on our worlds never loads Gymnasium; an env made after
+    ``import gymnasium`` is a ``gymnasium.Env`` and its spaces are Gymnasium's."""
+    code = (
+        "import sys, rlnotes, rlnotes.envs, rlnotes.mdp, rlnotes.td\n"
+        "env = rlnotes.envs.aima_4x3(); env.reset(seed=1); env.step('north')\n"
+        "rlnotes.mdp.value_iteration(env, 0.9)\n"
+        "assert 'gymnasium' not in sys.modules\n"
+        "import gymnasium\n"
+        "assert isinstance(rlnotes.envs.aima_4x3(), gymnasium.Env)\n"
+        "assert isinstance(env.action_space, gymnasium.spaces.Discrete)\n"
+    )
+    subprocess.run([sys.executable, "-c", code], check=True)

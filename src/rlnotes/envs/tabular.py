@@ -1,12 +1,17 @@
-"""A Gymnasium face for any :class:`~rlnotes.mdp.TabularMDP`: sample it one step at a time."""
+"""A Gymnasium face for any :class:`~rlnotes.mdp.TabularMDP`: sample it one step at a time.
+
+Gymnasium is imported only when it is used: an env made after ``import gymnasium`` is also a
+``gymnasium.Env`` (Gymnasium's checker and wrappers need that), and the spaces are built on
+first access. A notebook that only plans and learns never loads it.
+"""
 
 from __future__ import annotations
 
+import sys
 from collections.abc import Hashable
+from functools import cache, cached_property
 
-import gymnasium as gym
 import numpy as np
-from gymnasium import spaces
 
 from .._validate import as_rng, check_index_or_label, check_int
 from ..mdp import TabularMDP
@@ -32,8 +37,8 @@ def _draw(mdp: TabularMDP, s: int, a: int, rng: np.random.Generator) -> tuple[in
     return s_next, float(reward[k]), float(prob[nxt == s_next].sum())
 
 
-class TabularEnv(gym.Env):
-    """A ``gymnasium.Env`` that samples a known tabular model.
+class TabularEnv:
+    """A Gymnasium-style env that samples a known tabular model.
 
     Observation space ``Discrete(S)`` (the index of ``mdp.states``), action space
     ``Discrete(A)`` (the index of ``mdp.actions``). ``step`` draws ``s' ~ p(. | s, a)`` and pays
@@ -45,6 +50,13 @@ class TabularEnv(gym.Env):
     """
 
     metadata = {"render_modes": ["ansi"]}
+    spec = None
+    _np_random: np.random.Generator | None = None
+
+    def __new__(cls, *args, **kwargs):
+        """Once Gymnasium is imported, the new env is also a ``gymnasium.Env``."""
+        gym = sys.modules.get("gymnasium")
+        return super().__new__(cls if gym is None else _with_gymnasium_base(cls, gym.Env))
 
     def __init__(
         self,
@@ -53,18 +65,44 @@ class TabularEnv(gym.Env):
         render_mode: str | None = None,
         positions: dict | None = None,
     ) -> None:
-        super().__init__()
         self.mdp = mdp
         self.max_steps = None if max_steps is None else check_int("max_steps", max_steps, 1)
         if render_mode not in (None, "ansi"):
             raise ValueError(f"render_mode must be None or 'ansi', got {render_mode!r}")
         self.render_mode = render_mode
         self.positions = positions or {}
-        self.observation_space = spaces.Discrete(mdp.n_states)
-        self.action_space = spaces.Discrete(mdp.n_actions)
         self.s = int(np.argmax(mdp.start))
         self.t = 0
         self.last_action: int | None = None
+
+    @cached_property
+    def observation_space(self):
+        """``gymnasium.spaces.Discrete(S)``: the state indices."""
+        from gymnasium.spaces import Discrete
+
+        return Discrete(self.mdp.n_states)
+
+    @cached_property
+    def action_space(self):
+        """``gymnasium.spaces.Discrete(A)``: the action indices."""
+        from gymnasium.spaces import Discrete
+
+        return Discrete(self.mdp.n_actions)
+
+    @property
+    def np_random(self) -> np.random.Generator:
+        """The env's generator (seeded by ``reset(seed=...)``, as Gymnasium seeds it)."""
+        if self._np_random is None:
+            self._np_random = np.random.default_rng()
+        return self._np_random
+
+    @np_random.setter
+    def np_random(self, value: np.random.Generator) -> None:
+        self._np_random = value
+
+    @property
+    def unwrapped(self) -> TabularEnv:
+        return self
 
     @property
     def states(self) -> list:
@@ -81,7 +119,8 @@ class TabularEnv(gym.Env):
         ``mdp.states`` (an int), ``info["state"]`` its label, e.g. ``(1, 1)``. ``seed`` seeds
         the environment's generator (the same seed gives the same episode).
         """
-        super().reset(seed=seed)
+        if seed is not None:
+            self._np_random = np.random.default_rng(check_int("seed", seed, 0))
         self.s = int(self.np_random.choice(self.mdp.n_states, p=self.mdp.start))
         self.t = 0
         self.last_action = None
@@ -95,7 +134,9 @@ class TabularEnv(gym.Env):
         episode ended); True when ``max_steps`` steps were taken without ending (a time
         limit); ``info`` with ``"state"`` (the label of ``s'``) and ``"prob"`` (``p(s'|s, a)``).
         """
-        a = check_index_or_label("action", action, self.mdp.actions, self.action_space)
+        a = check_index_or_label(
+            "action", action, self.mdp.actions, f"Discrete({self.mdp.n_actions})"
+        )
         s_next, r, p = _draw(self.mdp, self.s, a, self.np_random)
         self.s, self.t, self.last_action = s_next, self.t + 1, a
         terminated = bool(self.mdp.terminal[s_next])
@@ -115,3 +156,14 @@ class TabularEnv(gym.Env):
         if self.render_mode == "ansi":
             return f"state {self.mdp.states[self.s]!r} after {self.t} steps\n"
         return None
+
+    def close(self) -> None:
+        """Nothing to release."""
+
+
+@cache
+def _with_gymnasium_base(cls: type, gym_env: type) -> type:
+    """``cls`` with ``gymnasium.Env`` as a further base (same name, same behaviour)."""
+    if issubclass(cls, gym_env):
+        return cls
+    return type(cls.__name__, (cls, gym_env), {"__module__": cls.__module__})
