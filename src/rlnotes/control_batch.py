@@ -7,7 +7,7 @@ terminal transitions target ``r`` alone.
 from __future__ import annotations
 
 from collections.abc import Callable, Hashable, Iterable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from numbers import Real
 from typing import Any
 
@@ -15,7 +15,7 @@ import numpy as np
 
 from ._learner import alpha_rule
 from ._validate import check_gamma, check_int, check_real
-from .qtable import initial_q, policy_of, values_of
+from .qtable import QViews, initial_q
 
 __all__ = ["BatchQResult", "q_learning_from_batch"]
 
@@ -24,16 +24,16 @@ __all__ = ["BatchQResult", "q_learning_from_batch"]
 # Batch (off-policy) Q-learning from fixed data
 # --------------------------------------------------------------------------------------------
 @dataclass
-class BatchQResult:
+class BatchQResult(QViews):
     """What :func:`q_learning_from_batch` returns: ``Q`` ``(S, A)`` (``-inf`` where an action is
     unavailable), ``visits`` the updates per pair, the labels, and the ``terminal`` mask."""
 
     states: list
     actions: list
-    Q: np.ndarray = field(repr=False)
-    visits: np.ndarray = field(repr=False)
-    available: np.ndarray = field(repr=False)
-    terminal: np.ndarray = field(repr=False)
+    Q: np.ndarray
+    visits: np.ndarray
+    available: np.ndarray
+    terminal: np.ndarray
     sweeps: int
     n_transitions: int
 
@@ -42,31 +42,6 @@ class BatchQResult:
             f"BatchQResult({len(self.states)} states, {len(self.actions)} actions, "
             f"{self.n_transitions} transitions x {self.sweeps} sweeps)"
         )
-
-    @property
-    def policy(self) -> dict:
-        """``{state: greedy action}`` (the first of tied ones; None where none is available)."""
-        return policy_of(self.Q, self.available, self.states, self.actions)[0]
-
-    @property
-    def ties(self) -> dict:
-        """``{state: tuple of the tied best actions}``."""
-        return policy_of(self.Q, self.available, self.states, self.actions)[1]
-
-    @property
-    def values(self) -> dict:
-        """``{state: max_a Q(s, a)}`` (0 for terminal states and states without actions)."""
-        return values_of(self.Q, self.available, self.states)
-
-    @property
-    def q_table(self) -> dict:
-        """``{(state, action): Q}`` over the available pairs."""
-        return {
-            (s, a): float(self.Q[i, j])
-            for i, s in enumerate(self.states)
-            for j, a in enumerate(self.actions)
-            if self.available[i, j]
-        }
 
 
 def _flatten(data: Any) -> list[tuple]:
@@ -95,18 +70,6 @@ def _flatten(data: Any) -> list[tuple]:
     if not out:
         raise ValueError("transitions must hold at least one transition")
     return out
-
-
-def _labels(given: Sequence | None, seen: Iterable) -> list:
-    if given is not None:
-        return list(given)
-    labels: list = []
-    known: set = set()
-    for x in seen:
-        if x not in known:
-            known.add(x)
-            labels.append(x)
-    return labels
 
 
 def q_learning_from_batch(
@@ -139,22 +102,42 @@ def q_learning_from_batch(
     alpha_of = alpha_rule(alpha)
     gamma = check_gamma(gamma)
     sweeps = check_int("sweeps", sweeps, 1)
-    states = _labels(states, (x for t in data for x in (t[0], t[2])))
-    actions = _labels(actions, (t[1] for t in data))
+    states = (
+        list(dict.fromkeys(x for t in data for x in (t[0], t[2])))
+        if states is None
+        else list(states)
+    )
+    actions = list(dict.fromkeys(t[1] for t in data)) if actions is None else list(actions)
+    rows, terminal = _rows(data, states, actions, set(terminal_states))
+    legal = _legal(rows, available, terminal, states, actions)
+    Q = initial_q(Q0, legal)
+    N = np.zeros(legal.shape, np.int64)
+    _batch_sweeps(Q, N, legal, rows, alpha_of, gamma, sweeps)
+    return BatchQResult(states, actions, Q, N, legal, terminal, sweeps, len(rows))
+
+
+def _rows(data: list, states: list, actions: list, term_set: set) -> tuple[list, np.ndarray]:
+    """``(rows, terminal)``: the transitions as ``(i, j, k, r, done)`` indices, and the (S,)
+    terminal mask (in ``term_set``, or entered with ``done`` and never left)."""
     sidx = {s: i for i, s in enumerate(states)}
     aidx = {a: i for i, a in enumerate(actions)}
-    term_set = set(terminal_states)
     try:
         rows = [
             (sidx[s], aidx[a], sidx[s2], r, done or s2 in term_set) for s, a, s2, r, done in data
         ]
     except KeyError as e:
         raise ValueError(f"transition label {e.args[0]!r} is not in states/actions") from None
-    S, A = len(states), len(actions)
     terminal = np.array([s in term_set for s in states])
     sources = {i for i, *_ in rows}
     for _, _, k, _, done in rows:
         terminal[k] |= done and k not in sources  # entered with done, never left: terminal
+    return rows, terminal
+
+
+def _legal(rows: list, available, terminal: np.ndarray, states: list, actions: list) -> np.ndarray:
+    """``(S, A)`` bool: ``available`` (default: the pairs in the data), none in terminals;
+    every transition must use a legal pair."""
+    S, A = len(states), len(actions)
     if available is None:
         legal = np.zeros((S, A), bool)
         for i, j, *_ in rows:
@@ -169,10 +152,7 @@ def q_learning_from_batch(
             raise ValueError(
                 f"transition from {states[i]!r} with action {actions[j]!r}: not available"
             )
-    Q = initial_q(Q0, legal)
-    N = np.zeros((S, A), np.int64)
-    _batch_sweeps(Q, N, legal, rows, alpha_of, gamma, sweeps)
-    return BatchQResult(states, actions, Q, N, legal, terminal, sweeps, len(rows))
+    return legal
 
 
 def _batch_sweeps(Q, N, legal, rows, alpha_of, gamma, sweeps) -> None:

@@ -15,6 +15,7 @@ from __future__ import annotations
 from collections import Counter
 from collections.abc import Hashable, Sequence
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import NamedTuple
 
 import numpy as np
@@ -30,6 +31,10 @@ __all__ = [
     "expected_age",
     "AgeCurve",
     "expected_age_curve",
+    "ModelCurve",
+    "model_curve",
+    "age_distribution",
+    "sample_ages",
 ]
 
 
@@ -45,7 +50,8 @@ class ModelEstimate:
     transition / states never left; ``unexplored`` lists those terminal only because never left.
     ``available`` (S, A): the observed ``(s, a)``. ``pi_hat`` (S, A) the observed action
     frequencies and ``policy`` ``{state: most frequent action}``. ``start`` the empirical start
-    distribution. ``mdp`` the learned :class:`TabularMDP`.
+    distribution. ``mdp`` the learned :class:`TabularMDP` (``P``, ``R``, ``terminal``,
+    ``available`` and ``start`` are its arrays).
     """
 
     states: list
@@ -54,17 +60,18 @@ class ModelEstimate:
     T_hat: dict
     R_hat: dict
     N: np.ndarray = field(repr=False)
-    N_sa: np.ndarray = field(repr=False)
-    P: np.ndarray = field(repr=False)
-    R: np.ndarray = field(repr=False)
-    terminal: np.ndarray = field(repr=False)
-    available: np.ndarray = field(repr=False)
-    start: np.ndarray = field(repr=False)
     pi_hat: np.ndarray = field(repr=False)
     policy: dict = field(repr=False)
     unexplored: list = field(repr=False)
     n_episodes: int = 0
     mdp: TabularMDP | None = field(repr=False, default=None)
+
+    N_sa = property(lambda self: self.N.sum(axis=2), doc="``N(s, a)``, (S, A).")
+    P = property(lambda self: self.mdp.P, doc="``T_hat`` as an (S, A, S) array.")
+    R = property(lambda self: self.mdp.R, doc="``R_hat`` as an (S, A, S) array.")
+    terminal = property(lambda self: self.mdp.terminal, doc="(S,) bool.")
+    available = property(lambda self: self.mdp.available, doc="(S, A) bool, observed pairs.")
+    start = property(lambda self: self.mdp.start, doc="The empirical start distribution.")
 
     def T(self, s: Hashable, a: Hashable, s_next: Hashable) -> float:
         """``T_hat(s, a, s')``: 0 for an unobserved triple."""
@@ -79,6 +86,29 @@ def _order(seen: list, given: Sequence[Hashable] | None, what: str) -> list:
     if missing:
         raise ValueError(f"observed {what} {missing} are not in the given {what} {given}")
     return given
+
+
+def _labels(ts: list, states, actions) -> tuple[list, list, dict, dict]:
+    """``(states, actions, state index, action index)`` of the transitions ``ts``."""
+    S_lab = _order([x for t in ts for x in (t.s, t.s_next)], states, "states")
+    A_lab = _order([t.a for t in ts], actions, "actions")
+    return S_lab, A_lab, {s: i for i, s in enumerate(S_lab)}, {a: i for i, a in enumerate(A_lab)}
+
+
+def _declared_terminal(ts: list, S_lab: list, terminal, left: np.ndarray) -> np.ndarray:
+    """(S,) bool: given as terminal or entered by a ``done`` transition; such a state that the
+    episodes leave (``left``) is an error."""
+    si = {s: i for i, s in enumerate(S_lab)}
+    declared = np.array([s in terminal_labels(terminal) for s in S_lab])
+    for t in ts:
+        if t.done:
+            declared[si[t.s_next]] = True
+    bad = declared & left
+    if bad.any():
+        raise ValueError(
+            f"state {S_lab[int(np.argmax(bad))]!r} is terminal but the episodes leave it"
+        )
+    return declared
 
 
 def estimate_model(
@@ -117,10 +147,7 @@ def estimate_model(
 def _estimate(eps, counts, T_hat, R_hat, states, actions, terminal, name) -> ModelEstimate:
     """The counts as arrays, and the learned MDP (what the slide's tables mean as a model)."""
     ts = [t for ep in eps for t in ep]
-    S_lab = _order([x for t in ts for x in (t.s, t.s_next)], states, "states")
-    A_lab = _order([t.a for t in ts], actions, "actions")
-    si = {s: i for i, s in enumerate(S_lab)}
-    ai = {a: i for i, a in enumerate(A_lab)}
+    S_lab, A_lab, si, ai = _labels(ts, states, actions)
     S, A = len(S_lab), len(A_lab)
     N, P, R = np.zeros((S, A, S), dtype=np.int64), np.zeros((S, A, S)), np.zeros((S, A, S))
     for (s, a, s2), n in counts.items():
@@ -128,49 +155,20 @@ def _estimate(eps, counts, T_hat, R_hat, states, actions, terminal, name) -> Mod
         N[i, j, k], P[i, j, k], R[i, j, k] = n, T_hat[s, a, s2], R_hat[s, a, s2]
     N_sa = N.sum(axis=2)
     left = N_sa.sum(axis=1) > 0
-    declared = np.array([s in terminal_labels(terminal) for s in S_lab])
-    for t in ts:
-        if t.done:
-            declared[si[t.s_next]] = True
-    bad = declared & left
-    if bad.any():
-        s = S_lab[int(np.argmax(bad))]
-        raise ValueError(f"state {s!r} is terminal but the episodes leave it")
+    declared = _declared_terminal(ts, S_lab, terminal, left)
     term = declared | ~left
     unexplored = [s for s, d, lft in zip(S_lab, declared, left) if not d and not lft]
-    obs = N_sa > 0
-    loops = np.nonzero(~obs)
+    loops = np.nonzero(N_sa == 0)
     P[loops[0], loops[1], loops[0]] = 1.0  # an unobserved (s, a) stays put
     n_s = N_sa.sum(axis=1, keepdims=True)
     pi_hat = np.divide(N_sa, n_s, out=np.zeros((S, A)), where=n_s > 0)
     policy = {S_lab[i]: A_lab[int(np.argmax(N_sa[i]))] for i in range(S) if left[i]}
-    start = np.zeros(S)
-    for ep in eps:
-        if ep:
-            start[si[ep[0].s]] += 1
-    start /= start.sum()
-    order = [(S_lab[i], A_lab[j], S_lab[k]) for i, j, k in np.argwhere(N > 0)]
-    available = obs & ~term[:, None]
+    start = np.bincount([si[ep[0].s] for ep in eps if ep], minlength=S) / sum(map(bool, eps))
+    available = (N_sa > 0) & ~term[:, None]
     mdp = TabularMDP(S_lab, A_lab, P, R, terminal=term, start=start, available=available, name=name)
-    return ModelEstimate(
-        states=S_lab,
-        actions=A_lab,
-        counts={key: counts[key] for key in order},
-        T_hat={key: T_hat[key] for key in order},
-        R_hat={key: R_hat[key] for key in order},
-        N=N,
-        N_sa=N_sa,
-        P=P,
-        R=R,
-        terminal=term,
-        available=available,
-        start=start,
-        pi_hat=pi_hat,
-        policy=policy,
-        unexplored=unexplored,
-        n_episodes=len(eps),
-        mdp=mdp,
-    )
+    order = [(S_lab[i], A_lab[j], S_lab[k]) for i, j, k in np.argwhere(N > 0)]
+    tables = ({key: d[key] for key in order} for d in (counts, T_hat, R_hat))
+    return ModelEstimate(S_lab, A_lab, *tables, N, pi_hat, policy, unexplored, len(eps), mdp)
 
 
 # --------------------------------------------------------------------------------------------
@@ -234,18 +232,7 @@ def expected_age_curve(
     else about 200 log-spaced sizes ending at N).
     """
     x = _samples(samples)
-    N = x.size
-    if checkpoints is None:
-        ns = np.arange(1, N + 1) if N <= 1000 else np.unique(np.geomspace(1, N, 200).astype(int))
-        ns[-1] = N
-    else:
-        ns = np.array(
-            [
-                check_int(f"checkpoints[{i}]", c.item() if isinstance(c, np.integer) else c, 1, N)
-                for i, c in enumerate(checkpoints)
-            ],
-            dtype=np.int64,
-        )
+    ns = _checkpoints(checkpoints, x.size)
     ages, codes = np.unique(x, return_inverse=True)
     P_hat = np.array([np.bincount(codes[:n], minlength=ages.size) / n for n in ns])
     model_based = P_hat @ ages
@@ -274,14 +261,30 @@ class ModelCurve:
     states: list
     actions: list
     gamma: float
-    N: np.ndarray = field(repr=False)
-    N_sa: np.ndarray = field(repr=False)
-    observed: np.ndarray = field(repr=False)
-    P_hat: np.ndarray = field(repr=False)
-    R_hat: np.ndarray = field(repr=False)
-    error: np.ndarray = field(repr=False)
-    V_hat: np.ndarray = field(repr=False)
-    terminal: np.ndarray = field(repr=False)
+    N: np.ndarray
+    R_hat: np.ndarray
+    V_hat: np.ndarray
+    terminal: np.ndarray
+    error: np.ndarray
+
+    def __repr__(self) -> str:
+        return (
+            f"ModelCurve({self.n.size} checkpoints up to {self.n[-1]} episodes,"
+            f" {len(self.states)} states, {len(self.actions)} actions, gamma={self.gamma})"
+        )
+
+    @cached_property
+    def N_sa(self) -> np.ndarray:
+        return self.N.sum(axis=3)
+
+    @cached_property
+    def observed(self) -> np.ndarray:
+        return self.N_sa > 0
+
+    @cached_property
+    def P_hat(self) -> np.ndarray:
+        N, seen = self.N, self.observed[..., None]
+        return np.divide(N, self.N_sa[..., None], out=np.zeros(N.shape), where=seen)
 
 
 def _checkpoints(checkpoints: Sequence[int] | None, total: int) -> np.ndarray:
@@ -337,77 +340,55 @@ def model_curve(
     eps = as_episodes(episodes, terminal)
     if not eps:
         raise ValueError("episodes must contain at least one episode, got none")
-    ts = [(e, t) for e, ep in enumerate(eps) for t in ep]
+    ts = [t for ep in eps for t in ep]
     if not ts:
         raise ValueError("episodes must contain at least one transition, got none")
     if true_mdp is not None:
         states = true_mdp.states if states is None else states
         actions = true_mdp.actions if actions is None else actions
-    S_lab = _order([x for _, t in ts for x in (t.s, t.s_next)], states, "states")
-    A_lab = _order([t.a for _, t in ts], actions, "actions")
-    si = {s: i for i, s in enumerate(S_lab)}
-    ai = {a: i for i, a in enumerate(A_lab)}
-    S, A, E = len(S_lab), len(A_lab), len(eps)
-    if true_mdp is not None and np.shape(true_mdp.P) != (S, A, S):
-        raise ValueError(f"true_mdp.P has shape {np.shape(true_mdp.P)}, expected {(S, A, S)}")
-
-    e_idx = np.array([e for e, _ in ts])
-    i_idx = np.array([si[t.s] for _, t in ts])
-    j_idx = np.array([ai[t.a] for _, t in ts])
-    k_idx = np.array([si[t.s_next] for _, t in ts])
-    rewards = np.array([t.r for _, t in ts])
-    N_ep = np.zeros((E, S, A, S), dtype=np.int64)
-    R_ep = np.zeros((E, S, A, S))
-    np.add.at(N_ep, (e_idx, i_idx, j_idx, k_idx), 1)
-    np.add.at(R_ep, (e_idx, i_idx, j_idx, k_idx), rewards)
-
-    terminal = terminal_labels(terminal)
-    declared = np.array([s in terminal for s in S_lab])
-    for _, t in ts:
-        if t.done:
-            declared[si[t.s_next]] = True
-    ever_left = N_ep.sum(axis=(0, 2, 3)) > 0
-    if (declared & ever_left).any():
-        s = S_lab[int(np.argmax(declared & ever_left))]
-        raise ValueError(f"state {s!r} is terminal but the episodes leave it")
-
-    ns = _checkpoints(checkpoints, E)
+    S_lab, A_lab, si, ai = _labels(ts, states, actions)
+    shape = (len(S_lab), len(A_lab), len(S_lab))
+    if true_mdp is not None and np.shape(true_mdp.P) != shape:
+        raise ValueError(f"true_mdp.P has shape {np.shape(true_mdp.P)}, expected {shape}")
+    N_ep, R_ep = _episode_counts(eps, si, ai, shape)
+    declared = _declared_terminal(ts, S_lab, terminal, N_ep.sum(axis=(0, 2, 3)) > 0)
+    ns = _checkpoints(checkpoints, len(eps))
     N = np.cumsum(N_ep, axis=0)[ns - 1]
     Rsum = np.cumsum(R_ep, axis=0)[ns - 1]
-    N_sa = N.sum(axis=3)
-    observed = N_sa > 0
-    P_hat = np.divide(N, N_sa[..., None], out=np.zeros(N.shape), where=observed[..., None])
     R_hat = np.divide(Rsum, N, out=np.zeros(N.shape), where=N > 0)
+    V_hat, fixed = _behaviour_values(N, Rsum, declared, gamma)
+    curve = ModelCurve(ns, S_lab, A_lab, gamma, N, R_hat, V_hat, fixed, np.full(ns.size, np.nan))
+    if true_mdp is not None:
+        diff = np.abs(curve.P_hat - np.asarray(true_mdp.P, dtype=float)[None]).max(axis=3)
+        curve.error = np.where(curve.observed, diff, -np.inf).max(axis=(1, 2))
+        curve.error[~np.isfinite(curve.error)] = np.nan
+    return curve
 
-    if true_mdp is None:
-        error = np.full(ns.size, np.nan)
-    else:
-        diff = np.abs(P_hat - np.asarray(true_mdp.P, dtype=float)[None]).max(axis=3)
-        error = np.where(observed, diff, -np.inf).max(axis=(1, 2))
-        error[~np.isfinite(error)] = np.nan
 
-    N_s = N_sa.sum(axis=2)  # (K, S) transitions out of s
+def _episode_counts(eps: list, si: dict, ai: dict, shape: tuple) -> tuple[np.ndarray, ...]:
+    """``(N_ep, R_ep)`` (E, S, A, S): the counts and the summed rewards of each episode."""
+    idx = np.array([(e, si[t.s], ai[t.a], si[t.s_next]) for e, ep in enumerate(eps) for t in ep])
+    N_ep = np.zeros((len(eps), *shape), dtype=np.int64)
+    R_ep = np.zeros((len(eps), *shape))
+    np.add.at(N_ep, tuple(idx.T), 1)
+    np.add.at(R_ep, tuple(idx.T), [t.r for ep in eps for t in ep])
+    return N_ep, R_ep
+
+
+def _behaviour_values(N: np.ndarray, Rsum: np.ndarray, declared: np.ndarray, gamma: float):
+    """``(V_hat, fixed)``: each checkpoint's learned chain under ``pi_hat`` solved exactly,
+    ``V = 0`` where ``fixed`` (declared terminal, or never left)."""
+    N_s = N.sum(axis=(2, 3))  # (K, S) transitions out of s
     left = N_s > 0
     P_pi = np.divide(
-        N.sum(axis=2), N_s[..., None], out=np.zeros((ns.size, S, S)), where=left[..., None]
+        N.sum(axis=2),
+        N_s[..., None],
+        out=np.zeros(N.shape[:2] + N.shape[1:2]),
+        where=left[..., None],
     )
-    r_pi = np.divide(Rsum.sum(axis=(2, 3)), N_s, out=np.zeros((ns.size, S)), where=left)
+    r_pi = np.divide(Rsum.sum(axis=(2, 3)), N_s, out=np.zeros(N_s.shape), where=left)
     fixed = declared[None] | ~left
-    V_hat = _solve_chains(P_pi, r_pi, fixed, gamma)
-    return ModelCurve(
-        n=ns,
-        states=S_lab,
-        actions=A_lab,
-        gamma=gamma,
-        N=N,
-        N_sa=N_sa,
-        observed=observed,
-        P_hat=P_hat,
-        R_hat=R_hat,
-        error=error,
-        V_hat=V_hat,
-        terminal=fixed,
-    )
+    return _solve_chains(P_pi, r_pi, fixed, gamma), fixed
 
 
 # --------------------------------------------------------------------------------------------
@@ -436,6 +417,3 @@ def sample_ages(n: int, rng=None) -> np.ndarray:
     n = check_int("n", n, 1)
     ages, p = age_distribution()
     return as_rng(rng).choice(ages, size=n, p=p)
-
-
-__all__ += ["ModelCurve", "model_curve", "age_distribution", "sample_ages"]

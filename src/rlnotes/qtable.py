@@ -24,6 +24,7 @@ __all__ = [
     "max_q",
     "policy_of",
     "values_of",
+    "QViews",
 ]
 
 
@@ -92,3 +93,32 @@ def initial_values(V0: Any, name: str = "V0") -> tuple[dict, float]:
     if isinstance(V0, Mapping):
         return {k: check_real(f"{name}[{k!r}]", v) for k, v in V0.items()}, 0.0
     return {}, check_real(name, V0)
+
+
+class QViews:
+    """``policy``, ``ties``, ``values`` and ``q_table`` of a result with ``Q``, ``available``,
+    ``states`` and ``actions`` (a result of many runs overrides ``_table`` with their mean)."""
+
+    def _table(self) -> np.ndarray:
+        return self.Q
+
+    @property
+    def policy(self) -> dict:
+        """``{state: greedy action}`` (the first of tied ones; None where none is available)."""
+        return policy_of(self._table(), self.available, self.states, self.actions)[0]
+
+    @property
+    def ties(self) -> dict:
+        """``{state: tuple of the tied best actions}``."""
+        return policy_of(self._table(), self.available, self.states, self.actions)[1]
+
+    @property
+    def values(self) -> dict:
+        """``{state: max_a Q(s, a)}`` (0 for terminal states and states without actions)."""
+        return values_of(self._table(), self.available, self.states)
+
+    @property
+    def q_table(self) -> dict:
+        """``{(state, action): Q}`` over the available pairs."""
+        Q, pairs = self._table(), np.argwhere(self.available)
+        return {(self.states[i], self.actions[j]): float(Q[i, j]) for i, j in pairs}
