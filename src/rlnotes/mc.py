@@ -140,12 +140,7 @@ def _mc_inputs(episodes, gamma, first_visit, alpha, terminal):
 
 
 def mc_evaluate_q(
-    episodes,
-    gamma: float,
-    first_visit: bool = True,
-    alpha: float | None = None,
-    Q0: Mapping | float | None = None,
-    terminal: Sequence[Hashable] = (END_STATE,),
+    episodes, gamma: float, first_visit: bool = True, alpha=None, Q0=None, terminal=(END_STATE,)
 ) -> MCQResult:
     """Monte-Carlo evaluation of ``Q(s, a)``: :func:`mc_evaluate` with the pair ``(S_t, A_t)``
     in place of ``S_t`` ("instead of visiting S_t we consider visiting of a pair S_t, A_t",
@@ -155,10 +150,7 @@ def mc_evaluate_q(
         Episode([replace(t, s=(t.s, t.a)) for t in ep], getattr(ep, "truncated", False))
         for ep in eps
     ]
-    r = mc_evaluate(pairs, gamma, first_visit, alpha, Q0, terminal=())
-    return MCQResult(
-        r.V, r.N, r.returns, r.gamma, r.first_visit, r.alpha, r.n_episodes, r.n_truncated, r.history
-    )
+    return MCQResult(**vars(mc_evaluate(pairs, gamma, first_visit, alpha, Q0, terminal=())))
 
 
 # --------------------------------------------------------------------------------------------
@@ -368,39 +360,56 @@ def mc_curves(
         arrays = episodes
     else:
         arrays = episode_arrays(episodes, states, terminal)
-    states, S_idx, R = arrays.states, arrays.S_idx, arrays.R
+    G, use = _returns(arrays, gamma, first_visit)
+    if alpha is None:
+        V, N = _running_average(arrays, G, use)
+    else:
+        V, N = _running_alpha(arrays, G, use, alpha, V0)
+    return MCCurves(arrays.states, V, N, gamma, first_visit, alpha)
+
+
+def _returns(arrays: EpisodeArrays, gamma: float, first_visit: bool):
+    """``(G, use)`` (M, T): the return of every step, and the steps whose return is used."""
+    S_idx, R = arrays.S_idx, arrays.R
     M, T = S_idx.shape
-    S = len(states)
     G = np.zeros((M, T))
     g = np.zeros(M)
     for t in range(T - 1, -1, -1):  # G <- R_{t+1} + gamma G, all episodes at once
         g = R[:, t] + gamma * g
         G[:, t] = g
     valid = S_idx >= 0
-    use = valid.copy()
-    if first_visit:
-        keys = np.where(valid, np.arange(M)[:, None] * S + S_idx, -1).ravel()
-        _, first = np.unique(keys, return_index=True)
-        use = np.zeros(M * T, dtype=bool)
-        use[first] = True
-        use = use.reshape(M, T) & valid
+    if not first_visit:
+        return G, valid
+    keys = np.where(valid, np.arange(M)[:, None] * len(arrays.states) + S_idx, -1).ravel()
+    use = np.zeros(M * T, dtype=bool)
+    use[np.unique(keys, return_index=True)[1]] = True
+    return G, use.reshape(M, T) & valid
+
+
+def _running_average(arrays: EpisodeArrays, G: np.ndarray, use: np.ndarray):
+    """``(V, N)`` after every episode: ``V(s) = average(Returns(s))``, NaN before any return."""
+    M, S = arrays.S_idx.shape[0], len(arrays.states)
     m_idx, t_idx = np.nonzero(use)
-    s_idx = S_idx[m_idx, t_idx]
-    counts = np.zeros((M, S), dtype=np.int64)
+    s_idx = arrays.S_idx[m_idx, t_idx]
+    counts, sums = np.zeros((M, S), dtype=np.int64), np.zeros((M, S))
     np.add.at(counts, (m_idx, s_idx), 1)
+    np.add.at(sums, (m_idx, s_idx), G[m_idx, t_idx])
     N = np.cumsum(counts, axis=0)
-    if alpha is None:
-        sums = np.zeros((M, S))
-        np.add.at(sums, (m_idx, s_idx), G[m_idx, t_idx])
-        V = np.full((M, S), np.nan)
-        np.divide(np.cumsum(sums, axis=0), N, out=V, where=N > 0)
-    else:
-        V = np.full((M, S), np.nan)
-        cur = [math.nan] * S
-        for m in range(M):
-            ts = np.nonzero(use[m])[0][::-1]  # backwards within the episode, as mc_evaluate
-            for s, ret in zip(S_idx[m, ts].tolist(), G[m, ts].tolist()):
-                old = V0 if math.isnan(cur[s]) else cur[s]
-                cur[s] = old + alpha * (ret - old)
-            V[m] = cur
-    return MCCurves(states, V, N, gamma, first_visit, alpha)
+    V = np.full((M, S), np.nan)
+    np.divide(np.cumsum(sums, axis=0), N, out=V, where=N > 0)
+    return V, N
+
+
+def _running_alpha(arrays: EpisodeArrays, G: np.ndarray, use: np.ndarray, alpha, V0):
+    """``(V, N)`` after every episode: ``V(S_t) <- V(S_t) + alpha (G - V(S_t))`` from ``V0``."""
+    M, S = arrays.S_idx.shape[0], len(arrays.states)
+    V, N = np.full((M, S), np.nan), np.zeros((M, S), dtype=np.int64)
+    cur, n = [math.nan] * S, [0] * S
+    for m in range(M):
+        ts = np.nonzero(use[m])[0][::-1]  # backwards within the episode, as mc_evaluate
+        for s, ret in zip(arrays.S_idx[m, ts].tolist(), G[m, ts].tolist()):
+            old = V0 if math.isnan(cur[s]) else cur[s]
+            cur[s] = old + alpha * (ret - old)
+            n[s] += 1
+        V[m], N[m] = cur, n
+    return V, N
