@@ -41,6 +41,10 @@ __all__ = [
     "EMAWeights",
     "RandomWalkComparison",
     "mc_vs_td_random_walk",
+    "td0_episode_values",
+    "expected_td_error",
+    "TargetStats",
+    "random_walk_targets",
 ]
 
 
@@ -258,7 +262,6 @@ def mc_vs_td_random_walk(
     runs: int = 100,
     episodes: int = 100,
     n_states: int = 5,
-    V0: float = 0.5,
     first_visit: bool = True,
     rng: RngLike = None,
 ) -> RandomWalkComparison:
@@ -268,7 +271,7 @@ def mc_vs_td_random_walk(
     The chain ``A .. E`` (``n_states``, odd, the same chain as ``rlnotes.envs.random_walk(n)``)
     starts in the middle, steps left or right with probability 1/2 and ends off either side;
     reward +1 only when leaving on the right, 0 otherwise; ``gamma = 1``, so
-    ``v(i) = i / (n + 1)`` (1/6 .. 5/6). Every value starts at ``V0`` (0.5 in the book).
+    ``v(i) = i / (n + 1)`` (1/6 .. 5/6). Every value starts at 0.5, as in the book.
     TD: ``V(S) <- V(S) + alpha [R + V(S') - V(S)]`` after each step; MC:
     ``V(S_t) <- V(S_t) + alpha (G_t - V(S_t))`` at the end of each episode (first- or
     every-visit; ``G_t`` is the episode's outcome for every t since ``gamma = 1``). All methods
@@ -284,47 +287,16 @@ def mc_vs_td_random_walk(
     n = check_int("n_states", n_states, 1, 25)
     if n % 2 == 0:
         raise ValueError(f"n_states must be odd so that the walk starts in the middle, got {n}")
-    V0 = check_real("V0", V0)
     first_visit = check_bool("first_visit", first_visit)
     rng = as_rng(rng)
-
-    K1 = td.size
-    V = np.full((K1 + mc.size, runs, n + 2), V0)  # positions 0 and n+1 are the two ends
+    V = np.full((td.size + mc.size, runs, n + 2), 0.5)  # positions 0 and n+1 are the two ends
     V[:, :, 0] = V[:, :, -1] = 0.0
     true = np.arange(1, n + 1) / (n + 1)
-    a_td = td[:, None]
-    a_mc = mc[:, None, None]
-    start = n // 2 + 1  # the middle state (C for n = 5)
-
-    def rms_now() -> np.ndarray:
-        err = V[:, :, 1 : n + 1] - true
-        return np.sqrt((err**2).mean(axis=2)).mean(axis=1)
-
     rms = np.empty((V.shape[0], episodes + 1))
-    rms[:, 0] = rms_now()
-    all_runs = np.arange(runs)
+    rms[:, 0] = _rms(V, true)
     for e in range(1, episodes + 1):
-        pos = np.full(runs, start)
-        counts = np.zeros((runs, n + 2), dtype=np.int64)
-        idx = all_runs
-        while idx.size:
-            s = pos[idx]
-            s2 = s + 2 * rng.integers(0, 2, idx.size) - 1
-            counts[idx, s] += 1
-            if K1:
-                r = (s2 == n + 1).astype(float)
-                old = V[:K1, idx, s]
-                V[:K1, idx, s] = old + a_td * (r + V[:K1, idx, s2] - old)
-            pos[idx] = s2
-            idx = idx[(s2 >= 1) & (s2 <= n)]
-        if mc.size:
-            G = (pos == n + 1).astype(float)[None, :, None]
-            c = counts[None, :, 1 : n + 1]
-            w = np.where(c > 0, a_mc, 0.0) if first_visit else 1.0 - (1.0 - a_mc) ** c
-            Vm = V[K1:, :, 1 : n + 1]
-            V[K1:, :, 1 : n + 1] = Vm + w * (G - Vm)
-        rms[:, e] = rms_now()
-
+        _walk_episode(V, td, mc, first_visit, rng)
+        rms[:, e] = _rms(V, true)
     keys = [("TD", float(a)) for a in td] + [("MC", float(a)) for a in mc]
     mean_V = V[:, :, 1 : n + 1].mean(axis=1)
     return RandomWalkComparison(
@@ -338,13 +310,42 @@ def mc_vs_td_random_walk(
     )
 
 
+def _rms(V: np.ndarray, true: np.ndarray) -> np.ndarray:
+    """The RMS error over the states, averaged over the runs, of each method."""
+    err = V[:, :, 1:-1] - true
+    return np.sqrt((err**2).mean(axis=2)).mean(axis=1)
+
+
+def _walk_episode(V: np.ndarray, td: np.ndarray, mc: np.ndarray, first_visit: bool, rng) -> None:
+    """One walk per run, the same for every method: TD updates ``V[:len(td)]`` after each
+    step, constant-alpha MC updates ``V[len(td):]`` at the end (``V`` is (methods, runs, n+2))."""
+    K1, runs, n = td.size, V.shape[1], V.shape[2] - 2
+    pos = np.full(runs, n // 2 + 1)  # the middle state (C for n = 5)
+    counts = np.zeros((runs, n + 2), dtype=np.int64)
+    idx = np.arange(runs)
+    while idx.size:
+        s = pos[idx]
+        s2 = s + 2 * rng.integers(0, 2, idx.size) - 1
+        counts[idx, s] += 1
+        if K1:
+            r = (s2 == n + 1).astype(float)
+            old = V[:K1, idx, s]
+            V[:K1, idx, s] = old + td[:, None] * (r + V[:K1, idx, s2] - old)
+        pos[idx] = s2
+        idx = idx[(s2 >= 1) & (s2 <= n)]
+    if mc.size:
+        a_mc = mc[:, None, None]
+        G = (pos == n + 1).astype(float)[None, :, None]
+        c = counts[None, :, 1 : n + 1]
+        w = np.where(c > 0, a_mc, 0.0) if first_visit else 1.0 - (1.0 - a_mc) ** c
+        Vm = V[K1:, :, 1 : n + 1]
+        V[K1:, :, 1 : n + 1] = Vm + w * (G - Vm)
+
+
 # --------------------------------------------------------------------------------------------
 # Values after every episode, the expected TD error, and the MC and TD targets of the random
 # walk (bias and variance)
 # --------------------------------------------------------------------------------------------
-__all__ += ["td0_episode_values", "expected_td_error", "TargetStats", "random_walk_targets"]
-
-
 def td0_episode_values(
     experience,
     alpha: float,
