@@ -9,6 +9,14 @@ diverges with these linear features, and so does its expected version (DP). :fun
 runs the eight combinations of function approximation / bootstrapping / off-policy
 distribution (S&B section 11.3). The fast twin, every step as a matrix product, is
 :func:`rlnotes.fast.baird.baird_fast`.
+
+Measured with :func:`baird` (alpha = 0.01, gamma = 0.99): ``||w_0|| = 10.34``; "dp" reaches
+436.9 after 1000 sweeps (42x; spectral radius of ``M`` 1.00239) and crosses 1e6 at sweep 4190;
+"td" grows by 22x-66x in 1000 steps and crosses 1e6 at steps 3845-4752 (seeds 0-9).
+"on-policy-dp" never exceeds ``||w_0||`` (spectral radius 1: the null space of ``X`` does not
+move), nor does "on-policy-td" (seeds 0-2, 1000 steps), and both tend to the projection of
+``w_0`` on that null space, ``-22/6.5 * (-1/2, ..., -1/2, -2, 1)`` with norm 8.63, where
+``v = 0`` everywhere ("on-policy-dp": ``max|v| < 1e-10`` after 200000 sweeps).
 """
 
 from __future__ import annotations
@@ -29,6 +37,7 @@ __all__ = [
     "baird_features",
     "baird_result",
     "check_choice",
+    "check_run",
     "check_threshold",
     "deadly_triad",
 ]
@@ -153,57 +162,65 @@ def baird(
     Baird's, i.e. (3, 3, 3, 3, 3, 3, 12)); ``target="monte-carlo"`` replaces the bootstrapped
     target ``R + gamma v(S')`` by the return ``G``. All rewards are 0, so every return is 0 and so
     is its importance-sampled version ``rho_{t:T} G``: the update is ``w <- w + alpha (0 - v(S))
-    grad v(S)``, a target that does not depend on ``w``.
-
-    Measured (alpha = 0.01, gamma = 0.99): ``||w_0|| = 10.34``; "dp" reaches 436.9 after 1000
-    sweeps (42x; spectral radius of ``M`` 1.00239) and crosses 1e6 at sweep 4190; "td" grows
-    by 22x-66x in 1000 steps and crosses 1e6 at steps 3845-4752 (seeds 0-9).
-    "on-policy-dp" never exceeds ``||w_0||`` (spectral radius 1: the null space of ``X`` does
-    not move), nor does "on-policy-td" (seeds 0-2, 1000 steps), and both tend to the
-    projection of ``w_0`` on that null space, ``-22/6.5 * (-1/2, ..., -1/2, -2, 1)`` with norm
-    8.63, where ``v = 0`` everywhere
-    ("on-policy-dp": ``max|v| < 1e-10`` after 200000 sweeps).
+    grad v(S)``, a target that does not depend on ``w``. How each method behaves, measured: see
+    the module docstring.
     """
     method = check_choice("method", method, BAIRD_METHODS)
     features = check_choice("features", features, ("baird", "tabular"))
     target = check_choice("target", target, ("bootstrap", "monte-carlo"))
-    steps = check_int("steps", steps, 1)
-    alpha = check_alpha(alpha)
-    gamma = check_gamma(gamma)
-    threshold = check_threshold(divergence_threshold)
+    steps, alpha, gamma, threshold = check_run(steps, alpha, gamma, divergence_threshold)
     Xb = baird_features()
     X, w = (Xb, BAIRD_W0.copy()) if features == "baird" else (np.eye(7), Xb @ BAIRD_W0)
     bootstrap = target == "bootstrap"
     on_policy = method.startswith("on-policy")
     mu = _baird_mu(on_policy, gamma)
     M = _baird_update_matrix(X, mu, alpha, gamma, bootstrap)
-    W = [w]
-    diverged_at = None
-    if method.endswith("dp"):
-        for k in range(1, steps + 1):
-            w = M @ w
-            W.append(w)
-            if not np.all(np.isfinite(w)) or np.linalg.norm(w) > threshold:
-                diverged_at = k
-                break
+    if method.endswith("dp"):  # one expected sweep per step (S&B eq. 11.9)
+        W, diverged_at = _run(lambda k, w: M @ w, w, steps, threshold)
     else:
-        # one row of three uniforms per step: a longer run extends a shorter one (same seed)
-        u = as_rng(rng).random((steps, 3))
-        s = np.minimum(np.searchsorted(np.cumsum(mu), u[:, 0], side="right"), 6)
-        solid = np.ones(steps, bool) if on_policy else u[:, 1] < 1.0 / 7.0
-        s_next = np.where(solid, _LOWER, np.minimum((6 * u[:, 2]).astype(int), 5))
-        rho = np.where(solid, 1.0 if on_policy else 7.0, 0.0)
-        for k in range(1, steps + 1):
-            x = X[s[k - 1]]
-            tgt = gamma * X[s_next[k - 1]] @ w if bootstrap else 0.0
-            scale = rho[k - 1] if bootstrap else 1.0
-            w = w + alpha * scale * (tgt - x @ w) * x
-            W.append(w)
-            if not np.all(np.isfinite(w)) or np.linalg.norm(w) > threshold:
-                diverged_at = k
-                break
-    W = np.array(W)
+        update = _td_update(X, mu, on_policy, bootstrap, alpha, gamma, as_rng(rng), steps)
+        W, diverged_at = _run(update, w, steps, threshold)
     return baird_result(method, features, bootstrap, W, X, M, diverged_at, alpha, gamma, threshold)
+
+
+def _td_update(X, mu, on_policy, bootstrap, alpha, gamma, rng, steps):
+    """S&B eq. 11.2 on step ``k``'s sampled transition, as ``update(k, w) -> w``. One row of
+    three uniforms per step: a longer run extends a shorter one (same seed)."""
+    u = rng.random((steps, 3))
+    s = np.minimum(np.searchsorted(np.cumsum(mu), u[:, 0], side="right"), 6)
+    solid = np.ones(steps, bool) if on_policy else u[:, 1] < 1.0 / 7.0
+    s_next = np.where(solid, _LOWER, np.minimum((6 * u[:, 2]).astype(int), 5))
+    rho = np.where(solid, 1.0 if on_policy else 7.0, 0.0)
+
+    def update(k: int, w: np.ndarray) -> np.ndarray:
+        x = X[s[k - 1]]
+        tgt = gamma * X[s_next[k - 1]] @ w if bootstrap else 0.0
+        scale = rho[k - 1] if bootstrap else 1.0
+        return w + alpha * scale * (tgt - x @ w) * x
+
+    return update
+
+
+def check_run(steps: object, alpha: object, gamma: object, threshold: object) -> tuple:
+    """``(steps, alpha, gamma, divergence_threshold)`` of a Baird run, checked."""
+    return (
+        check_int("steps", steps, 1),
+        check_alpha(alpha),
+        check_gamma(gamma),
+        check_threshold(threshold),
+    )
+
+
+def _run(update, w: np.ndarray, steps: int, threshold: float) -> tuple[np.ndarray, int | None]:
+    """``(W, diverged_at)``: ``w_k = update(k, w_{k-1})`` for ``k = 1..steps``, stopping at the
+    first ``w_k`` with ``||w_k|| > threshold`` (or not finite)."""
+    W = [w]
+    for k in range(1, steps + 1):
+        w = update(k, w)
+        W.append(w)
+        if not np.all(np.isfinite(w)) or np.linalg.norm(w) > threshold:
+            return np.array(W), k
+    return np.array(W), None
 
 
 def baird_result(
@@ -211,8 +228,8 @@ def baird_result(
 ) -> BairdResult:
     """The weights ``W`` of a run as a :class:`BairdResult` (norms, spectral radius, message)."""
     norms = np.linalg.norm(W, axis=1)
-    threshold_hit = diverged_at is not None
-    if threshold_hit:
+    hit = diverged_at is not None
+    if hit:
         msg = f"diverged at iteration {diverged_at}: ||w|| = {norms[-1]:.3g} > {threshold:g}"
     else:
         msg = (
@@ -220,21 +237,8 @@ def baird_result(
             f"(max {norms.max():.3g}); max|v - v_pi| = {np.max(np.abs(X @ W[-1])):.3g}"
         )
     radius = float(np.max(np.abs(np.linalg.eigvals(M))))
-    return BairdResult(
-        method,
-        features,
-        bootstrap,
-        W,
-        W @ X.T,
-        norms,
-        radius,
-        threshold_hit,
-        diverged_at,
-        len(W) - 1,
-        alpha,
-        gamma,
-        msg,
-    )
+    fields = (method, features, bootstrap, W, W @ X.T, norms, radius, hit, diverged_at)
+    return BairdResult(*fields, len(W) - 1, alpha, gamma, msg)
 
 
 # ============================================================================================
@@ -270,7 +274,6 @@ def deadly_triad(
     *,
     sampled: bool = False,
     rng: RngLike = None,
-    divergence_threshold: float = 1e6,
 ) -> list[TriadCell]:
     """The eight combinations of the deadly triad (S&B section 11.3), each one a run on Baird.
 
@@ -295,44 +298,26 @@ def deadly_triad(
     """
     steps = check_int("steps", steps, 1)
     g = as_rng(rng) if sampled else None
-    cells = []
-    for fa in (True, False):
-        for boot in (True, False):
-            for off in (True, False):
-                base = "td" if sampled else "dp"
-                method = base if off else f"on-policy-{base}"
-                res = baird(
-                    method,
-                    steps,
-                    alpha,
-                    gamma,
-                    g,
-                    features="baird" if fa else "tabular",
-                    target="bootstrap" if boot else "monte-carlo",
-                    divergence_threshold=divergence_threshold,
-                )
-                kind = "sampled" if sampled else "expected"
-                parts = (
-                    "8 weights for 7 states" if fa else "one-hot (tabular) features",
-                    "TD(0) target R + gamma v(S')" if boot else "Monte-Carlo target G = 0",
-                    "uniform (behaviour) states, rho = 7 or 0" if off else "on-policy mu_pi",
-                    f"{kind} updates ({method!r}), {steps} steps",
-                )
-                desc = "Baird, " + ", ".join(parts)
-                cells.append(
-                    TriadCell(
-                        fa,
-                        boot,
-                        off,
-                        res.diverged,
-                        res.diverged_at,
-                        res.spectral_radius,
-                        float(res.norms[-1]),
-                        float(np.max(np.abs(res.values[-1]))),
-                        float(np.max(np.abs(res.values))),
-                        float(res.norms.max()),
-                        desc,
-                        res.message,
-                    )
-                )
-    return cells
+    combos = [
+        (fa, boot, off) for fa in (True, False) for boot in (True, False) for off in (True, False)
+    ]
+    return [_triad_cell(*c, sampled, steps, alpha, gamma, g) for c in combos]
+
+
+def _triad_cell(fa, boot, off, sampled, steps, alpha, gamma, g) -> TriadCell:
+    """One run of :func:`baird` with (``fa``, ``boot``, ``off``) of the three ingredients."""
+    base = "td" if sampled else "dp"
+    method = base if off else f"on-policy-{base}"
+    features = "baird" if fa else "tabular"
+    target = "bootstrap" if boot else "monte-carlo"
+    res = baird(method, steps, alpha, gamma, g, features=features, target=target)
+    parts = (
+        "8 weights for 7 states" if fa else "one-hot (tabular) features",
+        "TD(0) target R + gamma v(S')" if boot else "Monte-Carlo target G = 0",
+        "uniform (behaviour) states, rho = 7 or 0" if off else "on-policy mu_pi",
+        f"{'sampled' if sampled else 'expected'} updates ({method!r}), {steps} steps",
+    )
+    flags = (fa, boot, off, res.diverged, res.diverged_at, res.spectral_radius)
+    final = (float(res.norms[-1]), float(np.max(np.abs(res.values[-1]))))
+    peaks = (float(np.max(np.abs(res.values))), float(res.norms.max()))
+    return TriadCell(*flags, *final, *peaks, "Baird, " + ", ".join(parts), res.message)

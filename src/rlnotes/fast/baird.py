@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._validate import RngLike, as_rng, check_alpha, check_gamma, check_int
+from .._validate import RngLike, as_rng
 from ..baird import (
     _LOWER,
     BAIRD_METHODS,
@@ -22,7 +22,7 @@ from ..baird import (
     baird_features,
     baird_result,
     check_choice,
-    check_threshold,
+    check_run,
 )
 
 __all__ = ["baird_fast"]
@@ -51,13 +51,7 @@ def _matrix_powers(M: np.ndarray, n: int) -> np.ndarray:
 
 
 def baird_fast(
-    method: str,
-    steps: int,
-    alpha: float = 0.01,
-    gamma: float = 0.99,
-    rng: RngLike = None,
-    *,
-    divergence_threshold: float = 1e6,
+    method, steps, alpha=0.01, gamma=0.99, rng: RngLike = None, *, divergence_threshold=1e6
 ) -> BairdResult:
     """:func:`baird` with Baird's features and the TD target, the same run, ~10x faster.
 
@@ -79,49 +73,59 @@ def baird_fast(
     * ``"on-policy-td"`` updates on every step with ``rho = 1``: it is :func:`baird` itself.
     """
     method = check_choice("method", method, BAIRD_METHODS)
-    steps = check_int("steps", steps, 1)
-    alpha = check_alpha(alpha)
-    gamma = check_gamma(gamma)
-    threshold = check_threshold(divergence_threshold)
+    steps, alpha, gamma, threshold = check_run(steps, alpha, gamma, divergence_threshold)
     if method == "on-policy-td":
         return baird(method, steps, alpha, gamma, rng, divergence_threshold=threshold)
     X = baird_features()
-    on_policy = method.startswith("on-policy")
-    M = _baird_update_matrix(X, _baird_mu(on_policy, gamma), alpha, gamma, True)
+    M = _baird_update_matrix(X, _baird_mu(method == "on-policy-dp", gamma), alpha, gamma, True)
     W = np.empty((steps + 1, X.shape[1]))
     W[0] = BAIRD_W0
-    diverged_at = None
     with np.errstate(over="ignore", invalid="ignore"):
         if method.endswith("dp"):
-            P = _matrix_powers(M, min(_FAST_CHUNK, steps))
-            for start in range(0, steps, _FAST_CHUNK):
-                end = min(start + _FAST_CHUNK, steps)
-                W[start + 1 : end + 1] = P[: end - start] @ W[start]
-                bad = _first_divergent(W[start + 1 : end + 1], threshold)
-                if bad is not None:
-                    diverged_at = start + 1 + bad
-                    break
+            diverged_at = _expected_run(M, W, threshold)
         else:
-            u = as_rng(rng).random((steps, 3))
-            solid_steps = np.flatnonzero(u[:, 1] < 1.0 / 7.0) + 1  # step k uses row k - 1
-            cum = np.cumsum(_baird_mu(False, gamma))
-            s = np.minimum(np.searchsorted(cum, u[solid_steps - 1, 0], side="right"), 6)
-            A = np.eye(X.shape[1]) + alpha * 7.0 * np.einsum(
-                "si,sj->sij", X, gamma * X[_LOWER] - X
-            )  # A[s] w = w + alpha rho (gamma x_lower.w - x_s.w) x_s
-            Ws = np.empty((solid_steps.size + 1, X.shape[1]))  # w after the j-th solid step
-            Ws[0] = W[0]
-            for start in range(0, solid_steps.size, _FAST_CHUNK):
-                end = min(start + _FAST_CHUNK, solid_steps.size)
-                for j in range(start, end):
-                    Ws[j + 1] = A[s[j]] @ Ws[j]
-                bad = _first_divergent(Ws[start + 1 : end + 1], threshold)
-                if bad is not None:
-                    diverged_at = int(solid_steps[start + bad])
-                    break
-            # w_k for every step k: the weights after the last solid step <= k
-            last = min(diverged_at if diverged_at is not None else steps, steps)
-            done = np.searchsorted(solid_steps, np.arange(last + 1), side="right")
-            W[: last + 1] = Ws[done]
-        W = W[: (diverged_at if diverged_at is not None else steps) + 1]
+            diverged_at = _off_policy_td_run(X, W, alpha, gamma, as_rng(rng), threshold)
+    W = W[: (diverged_at if diverged_at is not None else steps) + 1]
     return baird_result(method, "baird", True, W, X, M, diverged_at, alpha, gamma, threshold)
+
+
+def _expected_run(M: np.ndarray, W: np.ndarray, threshold: float) -> int | None:
+    """Fill ``W[k] = M^k W[0]`` chunk by chunk; the first divergent ``k``, or None."""
+    steps = len(W) - 1
+    P = _matrix_powers(M, min(_FAST_CHUNK, steps))
+    for start in range(0, steps, _FAST_CHUNK):
+        end = min(start + _FAST_CHUNK, steps)
+        W[start + 1 : end + 1] = P[: end - start] @ W[start]
+        bad = _first_divergent(W[start + 1 : end + 1], threshold)
+        if bad is not None:
+            return start + 1 + bad
+    return None
+
+
+def _off_policy_td_run(X, W, alpha, gamma, rng, threshold) -> int | None:
+    """Fill ``W`` with off-policy TD's weights (only solid steps move them); the first
+    divergent step, or None. Draws the same uniforms as :func:`baird`."""
+    steps = len(W) - 1
+    u = rng.random((steps, 3))
+    solid_steps = np.flatnonzero(u[:, 1] < 1.0 / 7.0) + 1  # step k uses row k - 1
+    cum = np.cumsum(_baird_mu(False, gamma))
+    s = np.minimum(np.searchsorted(cum, u[solid_steps - 1, 0], side="right"), 6)
+    A = np.eye(X.shape[1]) + alpha * 7.0 * np.einsum(
+        "si,sj->sij", X, gamma * X[_LOWER] - X
+    )  # A[s] w = w + alpha rho (gamma x_lower.w - x_s.w) x_s
+    Ws = np.empty((solid_steps.size + 1, X.shape[1]))  # w after the j-th solid step
+    Ws[0] = W[0]
+    diverged_at = None
+    for start in range(0, solid_steps.size, _FAST_CHUNK):
+        end = min(start + _FAST_CHUNK, solid_steps.size)
+        for j in range(start, end):
+            Ws[j + 1] = A[s[j]] @ Ws[j]
+        bad = _first_divergent(Ws[start + 1 : end + 1], threshold)
+        if bad is not None:
+            diverged_at = int(solid_steps[start + bad])
+            break
+    # w_k for every step k: the weights after the last solid step <= k
+    last = min(diverged_at if diverged_at is not None else steps, steps)
+    done = np.searchsorted(solid_steps, np.arange(last + 1), side="right")
+    W[: last + 1] = Ws[done]
+    return diverged_at
