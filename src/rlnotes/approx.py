@@ -389,19 +389,9 @@ def tsitsiklis_van_roy(
         msg = f"diverged at iteration {diverged_at}: |w| = {abs(w):.3g} > {threshold:g}"
     else:
         msg = f"w_{len(weights) - 1} = {w:.6g} (factor {factor:.6g} per sweep)"
-    W = np.array(weights)
-    return TvRResult(
-        W,
-        W[:, None] * X[:, 0],
-        factor,
-        gamma_star,
-        abs(factor) > 1.0,
-        diverged_at is not None,
-        diverged_at,
-        gamma,
-        epsilon,
-        msg,
-    )
+    W, hit = np.array(weights), diverged_at is not None
+    stability = (factor, gamma_star, abs(factor) > 1.0)
+    return TvRResult(W, W[:, None] * X[:, 0], *stability, hit, diverged_at, gamma, epsilon, msg)
 
 
 def best_fit_error(mdp: TabularMDP, features: np.ndarray, V: np.ndarray) -> float:

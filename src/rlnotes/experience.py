@@ -228,23 +228,14 @@ def parse_episodes(
 
     for n, raw in enumerate(text.splitlines(), start=1):
         line = raw.split("#", 1)[0].strip()
-        if not line:
-            if not raw.strip():
-                close()
-                ended_at = 0
-            continue
-        if _HEADER.match(line):
+        if not line and raw.strip():
+            continue  # a comment line
+        if not line or _HEADER.match(line):
             close()
             ended_at = 0
             continue
         if line in _TRUNCATED:
-            if ended_at:
-                raise ValueError(
-                    f"line {n}: {raw.strip()!r}: the episode already ended in a terminal state at "
-                    f"line {ended_at}; '...' marks an episode cut by a time limit"
-                )
-            if not cur:
-                raise ValueError(f"line {n}: {raw.strip()!r}: '...' must follow a transition")
+            _check_truncation(f"line {n}: {raw.strip()!r}", ended_at, cur)
             close(truncated=True)
             continue
         try:
@@ -260,6 +251,17 @@ def parse_episodes(
             ended_at = n
     close()
     return episodes
+
+
+def _check_truncation(where: str, ended_at: int, cur: Episode) -> None:
+    """A ``...`` line must follow a transition of an episode that has not ended."""
+    if ended_at:
+        raise ValueError(
+            f"{where}: the episode already ended in a terminal state at line {ended_at}; "
+            "'...' marks an episode cut by a time limit"
+        )
+    if not cur:
+        raise ValueError(f"{where}: '...' must follow a transition")
 
 
 def _fmt_label(x: Hashable) -> str:
@@ -305,16 +307,8 @@ def format_episodes(episodes: Sequence[Sequence[Transition]] | str, headers: boo
     for k, ep in enumerate(as_episodes(episodes), start=1):
         lines = [f"Episode {k}"] if headers else []
         for t in ep:
-            lines.append(
-                ", ".join(
-                    (
-                        _check_label(t.s, "state"),
-                        _check_label(t.a, "action"),
-                        _check_label(t.s_next, "next state"),
-                        _fmt_reward(t.r),
-                    )
-                )
-            )
+            labels = zip((t.s, t.a, t.s_next), ("state", "action", "next state"))
+            lines.append(", ".join([*(_check_label(x, w) for x, w in labels), _fmt_reward(t.r)]))
         if getattr(ep, "truncated", False):
             lines.append("...")
         blocks.append("\n".join(lines))

@@ -20,7 +20,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from ._validate import check_alpha, check_bool, check_gamma, check_real
-from .experience import END_STATE, Episode, Transition, as_episodes
+from .experience import END_STATE, Episode, Transition, _fmt_label, as_episodes
 from .qtable import initial_values
 
 __all__ = [
@@ -233,7 +233,7 @@ def step_note(step: Transition, mdp=None) -> str:
     s, a, s2 = step.s, step.a, step.s_next
     if mdp is not None and s in mdp.states and s2 in mdp.states and a in mdp.actions:
         if mdp.P[mdp.index(s), mdp.actions.index(a), mdp.index(s2)] == 0:
-            return f"impossible: p({_label(s2)} | {_label(s)}, {a}) = 0"
+            return f"impossible: p({_fmt_label(s2)} | {_fmt_label(s)}, {a}) = 0"
     if a not in _MOVES or not (_is_cell(s) and _is_cell(s2)):
         return ""
     moved = (s2[0] - s[0], s2[1] - s[1])
@@ -243,10 +243,6 @@ def step_note(step: Transition, mdp=None) -> str:
         return f"{a} stayed put"
     went = [name for name, d in _MOVES.items() if d == moved]
     return f"{a} slipped {went[0]}" if went else ""
-
-
-def _label(s: Hashable) -> str:
-    return "(" + ", ".join(str(v) for v in s) + ")" if isinstance(s, tuple) else str(s)
 
 
 def trial_text(episode: Sequence[Transition], mdp=None) -> str:
