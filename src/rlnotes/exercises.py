@@ -45,7 +45,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["CheckResult", "Choice", "Exercise", "Prediction", "check"]
+__all__ = ["CheckResult", "Choice", "Exercise", "Prediction", "check", "checkers"]
 
 MAX_SHOWN_FAILURES = 3
 MAX_REPR = 120
@@ -266,6 +266,12 @@ class Choice:
 
 
 # ----------------------------------------------------------------------------- time limit
+def checkers(namespace: Mapping[str, Any], *kinds: type) -> dict:
+    """``{name: checker}`` of the objects of ``kinds`` in ``namespace`` (a module's
+    ``globals()``), in the order defined: a task module's ``EXERCISES``."""
+    return {v.name: v for v in namespace.values() if isinstance(v, kinds)}
+
+
 class _time_limit:  # noqa: N801 - used as a context manager
     def __init__(self, seconds: float | None) -> None:
         usable = (

@@ -20,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 from rlnotes.bandits import incremental_estimates, ucb_scores
-from rlnotes.exercises import Choice, Exercise, Prediction
+from rlnotes.exercises import Choice, Exercise, Prediction, checkers
 from rlnotes.exploration import epsilon_greedy
 
 __all__ = ["EXERCISES", "drifting_arms", "greedy_share", "incremental_average", "ucb_score"]
@@ -109,7 +109,5 @@ ucb_score = Exercise(
     ),
 )
 
-EXERCISES = {
-    "incremental_average": incremental_average,
-    "ucb_score": ucb_score,
-}
+
+EXERCISES = checkers(globals(), Exercise)

@@ -24,7 +24,7 @@ from itertools import product
 import numpy as np
 
 from rlnotes.approx import tsitsiklis_van_roy
-from rlnotes.exercises import Choice, Exercise, Prediction
+from rlnotes.exercises import Choice, Exercise, Prediction, checkers
 
 __all__ = ["EXERCISES", "TRIAD_CASES", "triad", "tvr_sweeps", "tvr_update", "why_quadratic"]
 
@@ -148,9 +148,5 @@ triad = Choice(
     correct="d",
 )
 
-EXERCISES = {
-    "tvr_update": tvr_update,
-    "tvr_sweeps": tvr_sweeps,
-    "why_quadratic": why_quadratic,
-    "triad": triad,
-}
+
+EXERCISES = checkers(globals(), Exercise, Prediction, Choice)

@@ -20,7 +20,7 @@ from __future__ import annotations
 from collections.abc import Iterator, Sequence
 
 from rlnotes.envs import AIMA_4X3_POLICY, aima_4x3
-from rlnotes.exercises import Choice, Exercise, Prediction
+from rlnotes.exercises import Choice, Exercise, Prediction, checkers
 from rlnotes.experience import Episode, Transition, parse_episodes
 from rlnotes.mc import DECK_AE, RN_TRIALS, episode_returns, mc_evaluate
 from rlnotes.rollouts import rollouts
@@ -174,8 +174,5 @@ constant_alpha_value = Exercise(
     ),
 )
 
-EXERCISES = {
-    "returns_backwards": returns_backwards,
-    "first_visit_mc": first_visit_mc,
-    "constant_alpha_value": constant_alpha_value,
-}
+
+EXERCISES = checkers(globals(), Exercise)

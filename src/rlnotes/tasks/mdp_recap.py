@@ -29,7 +29,7 @@ from collections.abc import Hashable, Mapping
 import numpy as np
 
 from rlnotes.envs import AIMA_4X3_POLICY, aima_4x3, book_grid, swamp
-from rlnotes.exercises import Exercise, Prediction
+from rlnotes.exercises import Exercise, Prediction, checkers
 from rlnotes.mdp import (
     TabularMDP,
     greedy_policy,
@@ -193,12 +193,6 @@ evaluation_sweep = Exercise(
     ),
 )
 
-EXERCISES = {
-    "bellman_backup": bellman_backup,
-    "greedy_policy_from_q": greedy_policy_from_q,
-    "evaluation_sweep": evaluation_sweep,
-}
-
 
 def _v2_33() -> float:
     return float(value_iteration(aima_4x3().mdp, 1.0).history[2][aima_4x3().mdp.index((3, 3))])
@@ -215,3 +209,6 @@ v2_33 = Prediction(
         "V_2(3, 3) = 0.768 - 0.008 - 0.008 = 0.752."
     ),
 )
+
+
+EXERCISES = checkers(globals(), Exercise)

@@ -20,7 +20,7 @@ from __future__ import annotations
 from collections.abc import Hashable, Mapping, Sequence
 
 from rlnotes.envs import CROSS_POLICY, cross_grid
-from rlnotes.exercises import Exercise, Prediction
+from rlnotes.exercises import Exercise, Prediction, checkers
 from rlnotes.experience import Transition, parse_episodes
 from rlnotes.mc import DECK_AE
 from rlnotes.mdp import value_iteration
@@ -114,12 +114,6 @@ expected_age_two_ways = Exercise(
     ),
 )
 
-EXERCISES = {
-    "t_hat": t_hat,
-    "r_hat": r_hat,
-    "expected_age_two_ways": expected_age_two_ways,
-}
-
 
 def _learned_v_b() -> float:
     return float(value_iteration(estimate_model(DECK_AE).mdp, 1.0).table()["B"])
@@ -136,3 +130,6 @@ learned_v_b = Prediction(
         "episodes taught about C."
     ),
 )
+
+
+EXERCISES = checkers(globals(), Exercise)

@@ -35,7 +35,7 @@ import numpy as np
 from ..control_batch import q_learning_from_batch
 from ..envs.gridworld import GridWorld
 from ..envs.worlds import AIMA_4X3
-from ..exercises import Choice, Exercise, Prediction
+from ..exercises import Choice, Exercise, Prediction, checkers
 
 __all__ = [
     "EXERCISES",
@@ -307,11 +307,5 @@ cliff_online = Choice(
     correct="b",
 )
 
-EXERCISES = {
-    "q_update": q_update,
-    "epsilon_greedy_probs": epsilon_greedy_probs,
-    "q_learning_grid": q_learning_grid,
-    "q_after_two": q_after_two,
-    "untried_first": untried_first,
-    "cliff_online": cliff_online,
-}
+
+EXERCISES = checkers(globals(), Exercise, Prediction, Choice)

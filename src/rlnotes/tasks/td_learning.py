@@ -28,7 +28,7 @@ from collections.abc import Hashable, Mapping
 import numpy as np
 
 from ..envs.tabular import TabularEnv
-from ..exercises import Choice, Exercise, Prediction
+from ..exercises import Choice, Exercise, Prediction, checkers
 from ..experience import Transition
 from ..td import ema_weights as _ema_weights
 from ..td import td0_episode_values, td0_evaluate
@@ -170,28 +170,6 @@ ema_start_weight = Prediction(
 )
 
 
-def _first_episode_changes() -> int:
-    from ..envs import random_walk
-    from ..rollouts import rollouts
-
-    walk = random_walk()
-    episodes = rollouts(walk.mdp, {s: "walk" for s in "ABCDE"}, 1, rng=0)
-    _, values = td0_episode_values(episodes, 0.1, 1.0, states=list("ABCDE"), V0=WALK_V0)
-    return int(np.sum(values[1] != values[0]))
-
-
-first_episode_changes = Prediction(
-    "first_episode_changes",
-    _first_episode_changes,
-    tol=0,
-    explain=(
-        "Inside the walk every reward is 0 and every value 0.5, so each TD error is "
-        "0 + 0.5 - 0.5 = 0. Only the last step, into the end state, has a different target "
-        "(1 on the right, 0 on the left): one value moves, by α · (±0.5) = ±0.05."
-    ),
-)
-
-
 incomplete_episodes = Choice(
     "incomplete_episodes",
     {
@@ -219,10 +197,27 @@ incomplete_episodes = Choice(
     correct="c",
 )
 
-EXERCISES = {
-    "td_update": td_update,
-    "td0_random_walk": td0_random_walk,
-    "ema_start_weight": ema_start_weight,
-    "first_episode_changes": first_episode_changes,
-    "incomplete_episodes": incomplete_episodes,
-}
+
+def _first_episode_changes() -> int:
+    from ..envs import random_walk
+    from ..rollouts import rollouts
+
+    walk = random_walk()
+    episodes = rollouts(walk.mdp, {s: "walk" for s in "ABCDE"}, 1, rng=0)
+    _, values = td0_episode_values(episodes, 0.1, 1.0, states=list("ABCDE"), V0=WALK_V0)
+    return int(np.sum(values[1] != values[0]))
+
+
+first_episode_changes = Prediction(
+    "first_episode_changes",
+    _first_episode_changes,
+    tol=0,
+    explain=(
+        "Inside the walk every reward is 0 and every value 0.5, so each TD error is "
+        "0 + 0.5 - 0.5 = 0. Only the last step, into the end state, has a different target "
+        "(1 on the right, 0 on the left): one value moves, by α · (±0.5) = ±0.05."
+    ),
+)
+
+
+EXERCISES = checkers(globals(), Exercise, Prediction, Choice)
