@@ -55,19 +55,9 @@ def check_real(name: str, value: object) -> float:
     return value
 
 
-def check_interval(
-    name: str,
-    value: object,
-    low: float,
-    high: float,
-    *,
-    low_open: bool = False,
-    high_open: bool = False,
-) -> float:
-    """Check ``low <= value <= high`` (open ends where asked); return the value as float."""
-    lb = "(" if low_open else "["
-    rb = ")" if high_open else "]"
-    rng_txt = f"{lb}{low:g}, {high:g}{rb}"
+def check_interval(name: str, value: object, low: float, high: float, *, low_open=False) -> float:
+    """Check ``low <= value <= high`` (``low < value`` with ``low_open``); return it as float."""
+    rng_txt = f"{'(' if low_open else '['}{low:g}, {high:g}]"
     if isinstance(value, bool) or not isinstance(value, Real):
         raise TypeError(
             f"{name} must be a real number in {rng_txt}, got {type(value).__name__} {value!r}"
@@ -75,9 +65,7 @@ def check_interval(
     v = float(value)
     if not math.isfinite(v):
         raise ValueError(f"{name} must be in {rng_txt}, got {value!r}")
-    lo_ok = v > low if low_open else v >= low
-    hi_ok = v < high if high_open else v <= high
-    if not (lo_ok and hi_ok):
+    if not ((v > low if low_open else v >= low) and v <= high):
         raise ValueError(f"{name} must be in {rng_txt}, got {value!r}")
     return v
 

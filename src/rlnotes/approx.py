@@ -298,20 +298,8 @@ class _FVILog:
                 f"not converged after {K} sweeps: last change {self.changes[-1]:.3g}; "
                 f"max|V - V*| = {errors[-1]:.3g}"
             )
-        return FVIResult(
-            self.mdp,
-            np.array(self.W),
-            values,
-            errors,
-            np.array(self.wrong),
-            np.array(self.changes),
-            self.V_exact,
-            converged,
-            at is not None,
-            at,
-            K,
-            msg,
-        )
+        arrays = (np.array(self.W), values, errors, np.array(self.wrong), np.array(self.changes))
+        return FVIResult(self.mdp, *arrays, self.V_exact, converged, at is not None, at, K, msg)
 
 
 # ============================================================================================

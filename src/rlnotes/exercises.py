@@ -265,13 +265,13 @@ class Choice:
         return ", ".join(repr(k) for k in self.options)
 
 
-# ----------------------------------------------------------------------------- time limit
 def checkers(namespace: Mapping[str, Any], *kinds: type) -> dict:
     """``{name: checker}`` of the objects of ``kinds`` in ``namespace`` (a module's
     ``globals()``), in the order defined: a task module's ``EXERCISES``."""
     return {v.name: v for v in namespace.values() if isinstance(v, kinds)}
 
 
+# ----------------------------------------------------------------------------- time limit
 class _time_limit:  # noqa: N801 - used as a context manager
     def __init__(self, seconds: float | None) -> None:
         usable = (
