@@ -55,6 +55,14 @@ def check_real(name: str, value: object) -> float:
     return value
 
 
+def check_positive(name: str, value: object) -> float:
+    """A finite number > 0 (a tolerance, a divergence threshold)."""
+    v = check_real(name, value)
+    if v <= 0:
+        raise ValueError(f"{name} must be > 0, got {value!r}")
+    return v
+
+
 def check_interval(name: str, value: object, low: float, high: float, *, low_open=False) -> float:
     """Check ``low <= value <= high`` (``low < value`` with ``low_open``); return it as float."""
     rng_txt = f"{'(' if low_open else '['}{low:g}, {high:g}]"

@@ -30,6 +30,7 @@ from ._validate import (
     check_epsilon,
     check_gamma,
     check_int,
+    check_positive,
     check_real,
 )
 from .baird import check_threshold
@@ -229,9 +230,7 @@ class _FVILog:
         log.mdp, log.gamma = mdp, check_gamma(gamma)
         check_int("iterations", iterations, 1)
         log.threshold = check_threshold(threshold)
-        log.tol = check_real("tol", tol)
-        if log.tol <= 0:
-            raise ValueError(f"tol must be > 0, got {tol}")
+        log.tol = check_positive("tol", tol)
         X = np.asarray(features, dtype=float)
         if X.ndim != 2 or X.shape[0] != mdp.n_states:
             raise ValueError(

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._validate import RngLike, as_rng, check_alpha, check_gamma, check_int, check_real
+from ._validate import RngLike, as_rng, check_alpha, check_gamma, check_int, check_positive
 
 __all__ = [
     "BAIRD_METHODS",
@@ -45,10 +45,7 @@ __all__ = [
 
 def check_threshold(value: object) -> float:
     """A divergence threshold: a finite number > 0."""
-    v = check_real("divergence_threshold", value)
-    if v <= 0:
-        raise ValueError(f"divergence_threshold must be > 0, got {value!r}")
-    return v
+    return check_positive("divergence_threshold", value)
 
 
 def check_choice(name: str, value: object, allowed: Sequence[str]) -> str:

@@ -21,7 +21,7 @@ from . import _successors
 from ._validate import (
     check_gamma,
     check_int,
-    check_real,
+    check_positive,
     check_values,
     is_one_of,
 )
@@ -79,13 +79,6 @@ class PlanResult:
         """``{state: value}`` in the MDP's convention (costs for a cost world)."""
         v = self.mdp.to_display(self.V) if display else self.V
         return self.mdp.table(v)
-
-
-def _check_tol(tol: float) -> float:
-    tol = check_real("tol", tol)
-    if tol <= 0:
-        raise ValueError(f"tol must be > 0, got {tol}")
-    return tol
 
 
 def q_from_v(mdp: TabularMDP, V: np.ndarray, gamma: float) -> np.ndarray:
@@ -156,7 +149,7 @@ def value_iteration(
     ``converged=False`` and a ``UserWarning``). Terminal states keep ``V = 0``.
     """
     mdp, gamma = as_mdp(mdp), check_gamma(gamma)
-    tol = _check_tol(tol)
+    tol = check_positive("tol", tol)
     max_iterations = check_int("max_iterations", max_iterations, 1)
     V = np.zeros(mdp.n_states) if V0 is None else check_values("V0", V0, mdp.n_states)
     V[mdp.terminal] = 0.0
@@ -189,7 +182,7 @@ def q_value_iteration(
     ``history`` holds ``V_k = max_a Q_k`` per sweep; ``extra["Q_history"]`` the Q tables.
     """
     mdp, gamma = as_mdp(mdp), check_gamma(gamma)
-    tol = _check_tol(tol)
+    tol = check_positive("tol", tol)
     max_iterations = check_int("max_iterations", max_iterations, 1)
     Q = np.where(mdp.available, 0.0, -np.inf)
     qh = [Q.copy()]
@@ -305,7 +298,7 @@ def policy_evaluation(
         V[nt] = np.linalg.solve(M, r_pi[nt])
         hist, k, converged, msg = V[None].copy(), 0, True, "solved exactly"
     else:
-        tol = _check_tol(tol)
+        tol = check_positive("tol", tol)
         max_iterations = check_int("max_iterations", max_iterations, 1)
         V = np.zeros(mdp.n_states)
         hist = [V.copy()]
