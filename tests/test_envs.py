@@ -196,5 +196,8 @@ def test_envs_do_not_import_gymnasium_until_used():
         "import gymnasium\n"
         "assert isinstance(rlnotes.envs.aima_4x3(), gymnasium.Env)\n"
         "assert isinstance(env.action_space, gymnasium.spaces.Discrete)\n"
+        "import pickle\n"
+        "again = pickle.loads(pickle.dumps(rlnotes.envs.aima_4x3()))\n"
+        "assert isinstance(again, gymnasium.Env) and again.mdp.states == env.mdp.states\n"
     )
     subprocess.run([sys.executable, "-c", code], check=True)

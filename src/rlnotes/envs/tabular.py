@@ -58,6 +58,10 @@ class TabularEnv:
         gym = sys.modules.get("gymnasium")
         return super().__new__(cls if gym is None else _with_gymnasium_base(cls, gym.Env))
 
+    def __reduce__(self):
+        """Pickled as the plain class: loading makes the Gymnasium flavour again if needed."""
+        return _new_env, (getattr(type(self), "_plain", type(self)),), self.__dict__
+
     def __init__(
         self,
         mdp: TabularMDP,
@@ -166,4 +170,8 @@ def _with_gymnasium_base(cls: type, gym_env: type) -> type:
     """``cls`` with ``gymnasium.Env`` as a further base (same name, same behaviour)."""
     if issubclass(cls, gym_env):
         return cls
-    return type(cls.__name__, (cls, gym_env), {"__module__": cls.__module__})
+    return type(cls.__name__, (cls, gym_env), {"__module__": cls.__module__, "_plain": cls})
+
+
+def _new_env(cls: type) -> TabularEnv:
+    return cls.__new__(cls)
