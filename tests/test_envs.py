@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+import pathlib
 import subprocess
 import sys
 import warnings
@@ -10,6 +12,7 @@ import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 
+import rlnotes
 from rlnotes.envs import (
     GridWorld,
     aima_4x3,
@@ -200,4 +203,6 @@ def test_envs_do_not_import_gymnasium_until_used():
         "again = pickle.loads(pickle.dumps(rlnotes.envs.aima_4x3()))\n"
         "assert isinstance(again, gymnasium.Env) and again.mdp.states == env.mdp.states\n"
     )
-    subprocess.run([sys.executable, "-c", code], check=True)
+    src = str(pathlib.Path(rlnotes.__file__).parents[1])  # the rlnotes this session tests
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([src, os.environ.get("PYTHONPATH", "")])}
+    subprocess.run([sys.executable, "-c", code], check=True, env=env)
