@@ -227,27 +227,25 @@ class GridWorld(TabularEnv):
         successors = _successors.from_transitions(
             S, A, *(np.concatenate([m, o]) for m, o in zip(moves, special))
         )
+        start_dist = self._start_distribution(start, s_cells, states, terminal)
+        model = {"terminal": terminal, "start": start_dist, "available": available}
+        return TabularMDP(
+            states, actions, **model, convention=convention, name=name, successors=successors
+        )
+
+    def _start_distribution(self, start, s_cells: list, states: list, terminal: np.ndarray):
+        """Uniform over ``start`` (states) if given, else on the ``S`` cell, else None."""
+        idx = {s: i for i, s in enumerate(states)}
         if start is not None:
             start = self._start_states(start, [s for s in states if not terminal[idx[s]]])
-            st = np.zeros(S)
-            for s in start:
-                st[idx[s]] = 1.0
-            start_dist = st / st.sum()
         elif s_cells:
-            start_dist = np.zeros(S)
-            start_dist[idx[self._label[s_cells[0]]]] = 1.0
+            start = [self._label[s_cells[0]]]
         else:
-            start_dist = None
-        return TabularMDP(
-            states,
-            actions,
-            terminal=terminal,
-            start=start_dist,
-            available=available,
-            convention=convention,
-            name=name,
-            successors=successors,
-        )
+            return None
+        dist = np.zeros(len(states))
+        for s in start:
+            dist[idx[s]] = 1.0
+        return dist / dist.sum()
 
     @staticmethod
     def _start_states(start: object, allowed: list) -> list:
