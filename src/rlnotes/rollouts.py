@@ -16,19 +16,12 @@ import numpy as np
 
 from ._validate import RngLike, as_rng, check_int
 from .experience import Episode, Transition
+from .tabular_mdp import find_mdp
 
 __all__ = ["rollout", "rollouts"]
 
 
 Policy = Callable[[Hashable], Hashable] | Mapping | np.ndarray
-
-
-def _find_mdp(env: Any) -> Any:
-    for obj in (env, getattr(env, "unwrapped", None)):
-        mdp = getattr(obj, "mdp", None)
-        if mdp is not None:
-            return mdp
-    return None
 
 
 def _is_mdp(obj: Any) -> bool:
@@ -130,7 +123,7 @@ def _rollout_mdp(mdp: Any, choose: _Chooser, rng: np.random.Generator, max_steps
 
 
 def _rollout_env(env: Any, choose: _Chooser, rng: np.random.Generator, max_steps: int) -> Episode:
-    mdp = _find_mdp(env)
+    mdp = find_mdp(env)
     label = (lambda o: mdp.states[int(o)]) if mdp is not None else (lambda o: o)
     act = (lambda i: mdp.actions[i]) if mdp is not None else (lambda i: i)
     obs, _ = env.reset(seed=int(rng.integers(2**32)))
@@ -173,7 +166,7 @@ def rollout(env: Any, policy: Policy, rng: RngLike = None, max_steps: int = 1000
         return _rollout_mdp(env, choose, rng, max_steps)
     if not (hasattr(env, "reset") and hasattr(env, "step")):
         raise TypeError(f"env must be a gymnasium.Env or a TabularMDP, got {type(env).__name__}")
-    mdp = _find_mdp(env)
+    mdp = find_mdp(env)
     if mdp is None:
         return _rollout_env(env, _Chooser(policy, None, rng), rng, max_steps)
     choose = _Chooser(policy, list(mdp.actions), rng, getattr(mdp, "available", None))

@@ -18,7 +18,7 @@ from ._validate import (
     check_distribution,
 )
 
-__all__ = ["TabularMDP", "as_mdp"]
+__all__ = ["TabularMDP", "as_mdp", "find_mdp"]
 
 _ATOL = 1e-9
 
@@ -220,16 +220,25 @@ class TabularMDP:
         )
 
 
+def find_mdp(env: object) -> TabularMDP | None:
+    """The exact model ``.mdp`` of one of our environments (also through Gymnasium
+    wrappers), or None (a plain Gymnasium env)."""
+    for obj in (env, getattr(env, "unwrapped", None)):
+        model = getattr(obj, "mdp", None)
+        if isinstance(model, TabularMDP):
+            return model
+    return None
+
+
 def as_mdp(mdp_or_env: object, name: str = "mdp") -> TabularMDP:
     """The :class:`TabularMDP` itself, or the exact model ``.mdp`` of one of our environments
     (also through Gymnasium wrappers), so every planner takes ``aima_4x3()`` as well as
     ``aima_4x3().mdp``."""
     if isinstance(mdp_or_env, TabularMDP):
         return mdp_or_env
-    for obj in (mdp_or_env, getattr(mdp_or_env, "unwrapped", None)):
-        model = getattr(obj, "mdp", None)
-        if isinstance(model, TabularMDP):
-            return model
+    model = find_mdp(mdp_or_env)
+    if model is not None:
+        return model
     raise TypeError(
         f"{name} must be a TabularMDP or an environment that has one as .mdp (e.g. aima_4x3() "
         f"or aima_4x3().mdp), got {type(mdp_or_env).__name__}"
