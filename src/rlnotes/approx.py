@@ -30,6 +30,7 @@ from ._validate import (
     check_epsilon,
     check_gamma,
     check_int,
+    check_positive,
     check_real,
 )
 from .baird import check_threshold
@@ -229,9 +230,7 @@ class _FVILog:
         log.mdp, log.gamma = mdp, check_gamma(gamma)
         check_int("iterations", iterations, 1)
         log.threshold = check_threshold(threshold)
-        log.tol = check_real("tol", tol)
-        if log.tol <= 0:
-            raise ValueError(f"tol must be > 0, got {tol}")
+        log.tol = check_positive("tol", tol)
         X = np.asarray(features, dtype=float)
         if X.ndim != 2 or X.shape[0] != mdp.n_states:
             raise ValueError(
@@ -298,20 +297,8 @@ class _FVILog:
                 f"not converged after {K} sweeps: last change {self.changes[-1]:.3g}; "
                 f"max|V - V*| = {errors[-1]:.3g}"
             )
-        return FVIResult(
-            self.mdp,
-            np.array(self.W),
-            values,
-            errors,
-            np.array(self.wrong),
-            np.array(self.changes),
-            self.V_exact,
-            converged,
-            at is not None,
-            at,
-            K,
-            msg,
-        )
+        arrays = (np.array(self.W), values, errors, np.array(self.wrong), np.array(self.changes))
+        return FVIResult(self.mdp, *arrays, self.V_exact, converged, at is not None, at, K, msg)
 
 
 # ============================================================================================
@@ -389,19 +376,9 @@ def tsitsiklis_van_roy(
         msg = f"diverged at iteration {diverged_at}: |w| = {abs(w):.3g} > {threshold:g}"
     else:
         msg = f"w_{len(weights) - 1} = {w:.6g} (factor {factor:.6g} per sweep)"
-    W = np.array(weights)
-    return TvRResult(
-        W,
-        W[:, None] * X[:, 0],
-        factor,
-        gamma_star,
-        abs(factor) > 1.0,
-        diverged_at is not None,
-        diverged_at,
-        gamma,
-        epsilon,
-        msg,
-    )
+    W, hit = np.array(weights), diverged_at is not None
+    stability = (factor, gamma_star, abs(factor) > 1.0)
+    return TvRResult(W, W[:, None] * X[:, 0], *stability, hit, diverged_at, gamma, epsilon, msg)
 
 
 def best_fit_error(mdp: TabularMDP, features: np.ndarray, V: np.ndarray) -> float:

@@ -45,7 +45,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["CheckResult", "Choice", "Exercise", "Prediction", "check"]
+__all__ = ["CheckResult", "Choice", "Exercise", "Prediction", "check", "checkers"]
 
 MAX_SHOWN_FAILURES = 3
 MAX_REPR = 120
@@ -263,6 +263,12 @@ class Choice:
 
     def _letters(self) -> str:
         return ", ".join(repr(k) for k in self.options)
+
+
+def checkers(namespace: Mapping[str, Any], *kinds: type) -> dict:
+    """``{name: checker}`` of the objects of ``kinds`` in ``namespace`` (a module's
+    ``globals()``), in the order defined: a task module's ``EXERCISES``."""
+    return {v.name: v for v in namespace.values() if isinstance(v, kinds)}
 
 
 # ----------------------------------------------------------------------------- time limit
