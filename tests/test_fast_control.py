@@ -16,8 +16,9 @@ import numpy as np
 import pytest
 
 from rlnotes.control import q_learning, sarsa
-from rlnotes.envs import book_grid, cliff_walking, cross_grid, swamp
+from rlnotes.envs import TabularEnv, book_grid, cliff_walking, cross_grid, swamp
 from rlnotes.exploration import decaying, visit_count_alpha
+from rlnotes.mdp import TabularMDP
 from tests.test_control import _NoModel  # a Gymnasium env without a tabular model
 
 LEARNERS = [q_learning, sarsa]
@@ -115,14 +116,29 @@ def test_per_run_validation_messages():
                 learner(**{**kw, **change})
 
 
+def _next_to_the_end() -> TabularEnv:
+    """Start ``A``: ``stay`` (reward 0) keeps you in ``A``, ``end`` (reward 1, or 0 with
+    probability 1/2) ends the episode. A SARSA run restarts in the very state whose ``Q(S, A)``
+    its terminal step updates, so its first choice must see that update."""
+    P, R = np.zeros((3, 2, 3)), np.zeros((3, 2, 3))
+    P[0, 0, 0] = 1.0
+    P[0, 1, 1] = P[0, 1, 2] = 0.5
+    R[0, 1, 1] = 1.0
+    P[1:, :, 0] = 1.0  # never taken: the ends are terminal
+    mdp = TabularMDP(["A", "win", "lose"], ["stay", "end"], P, R, [False, True, True], [1, 0, 0])
+    return TabularEnv(mdp)
+
+
 @pytest.mark.parametrize("learner", LEARNERS)
 def test_twin_equals_the_readable_loop_on_every_kind_of_world(learner):
     """One parameter for all runs: the cliff (runs end at different steps), the noisy cliff
     (two outcomes of one (s, a) can land in the same state with different rewards), cross_grid with
     1/N alpha and the exploration function (two start states), BookGrid with a decaying
     epsilon and truncation at 7 steps, the swamp (costs, horizon 30) with snapshots; and a
-    result does not depend on how many runs there are (runs=3 is a prefix of runs=5)."""
+    result does not depend on how many runs there are (runs=3 is a prefix of runs=5), and a
+    world whose start state can end the episode in one step, with the exploration function."""
     cases = [
+        (_next_to_the_end(), dict(alpha=0.5, epsilon=0.3, exploration=1.0, max_steps=6)),
         (cliff_walking(), dict(alpha=0.5, epsilon=0.1)),
         (cliff_walking(noise=0.2), dict(alpha=0.5, epsilon=0.1, max_steps=40)),
         (cross_grid(), dict(alpha=visit_count_alpha(), epsilon=0.05, exploration=2.0)),

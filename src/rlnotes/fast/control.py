@@ -42,112 +42,127 @@ __all__ = ["learn"]
 
 
 class Streams:
-    """Per-run buffers of uniforms, each consumed at its run's own pace: the numbers are those
-    of calling ``gens[i].random()`` one at a time. While every active run has taken the same
-    count (Q-learning's two per step), one position serves all (:meth:`take_all`)."""
+    """One buffer of uniforms per active run: row ``i`` holds the next numbers of ``gens[i]``
+    (those of calling ``gens[i].random()`` one at a time). Every active run usually takes the
+    same count per step, so one position ``p`` serves all and a draw is a slice (:meth:`all`);
+    a run that takes more (:meth:`some`) gets its own offset until the next refill realigns."""
 
-    def __init__(self, gens: Sequence[np.random.Generator], size: int = 512) -> None:
+    def __init__(self, gens: Sequence[np.random.Generator], size: int = 1024) -> None:
         self.gens, self.size = list(gens), size
         self.buf = np.stack([g.random(size) for g in self.gens])
-        self.flat = self.buf.reshape(-1)
-        self.pos = np.zeros(len(self.gens), np.intp)
-        self.high = 0  # an upper bound of max(pos)
-        self.p: int | None = 0  # the common position while the runs are in lockstep
+        self.p, self.off = 0, None  # the common position; per-run extra offsets (or None)
 
-    def take_all(self, rid: np.ndarray, n: int) -> np.ndarray:
-        """``(len(rid), n)`` uniforms for every active run ``rid`` (each takes ``n``)."""
-        if self.p is None:
-            return self.take(rid, n)
+    def all(self, n: int) -> np.ndarray:
+        """``(runs, n)`` uniforms: ``n`` for every active run."""
+        if self.off is not None:
+            return self.some(np.arange(len(self.gens)), n)
         if self.p + n > self.size:
-            for i in rid:
-                self.buf[i, : self.size - self.p] = self.buf[i, self.p :].copy()
-                self.buf[i, self.size - self.p :] = self.gens[i].random(self.p)
-            self.p = 0
-        out = self.buf[rid, self.p : self.p + n]
+            self._refill()
+        out = self.buf[:, self.p : self.p + n]
         self.p += n
         return out
 
-    def take(self, rid: np.ndarray, n: int) -> np.ndarray:
-        """``(len(rid), n)`` uniforms for the runs ``rid`` (distinct run ids)."""
-        if self.p is not None:  # leave lockstep: every run's own position from here on
-            self.pos[:] = self.p
-            self.high, self.p = self.p, None
-        self.high += n
-        if self.high > self.size:
-            self._refill(n)
-        pos = self.pos[rid]
-        k = rid * self.size + pos
-        self.pos[rid] = pos + n
-        if n == 1:
-            return self.flat.take(k)[:, None]
-        return self.flat.take(k[:, None] + np.arange(n))
+    def some(self, idx: np.ndarray, n: int) -> np.ndarray:
+        """``(len(idx), n)`` uniforms for the active runs at positions ``idx`` (distinct)."""
+        if self.off is None:
+            self.off = np.zeros(len(self.gens), np.intp)
+        if self.p + self.off.max() + n > self.size:
+            self._refill()
+            self.off = np.zeros(len(self.gens), np.intp)
+        at = self.p + self.off[idx]
+        self.off[idx] += n
+        return self.buf[idx[:, None], at[:, None] + np.arange(n)]
 
-    def _refill(self, n: int) -> None:
-        """Move the unused numbers of every run past half its buffer to the front and draw the
-        rest anew (the same numbers the run's generator gives next)."""
-        for i in np.flatnonzero(self.pos > self.size // 2):
-            p = self.pos[i]
-            self.buf[i, : self.size - p] = self.buf[i, p:].copy()
-            self.buf[i, self.size - p :] = self.gens[i].random(p)
-            self.pos[i] = 0
-        self.high = int(self.pos.max()) + n
+    def _refill(self) -> None:
+        """Move every run's unused numbers to the front of its row and draw the rest anew
+        (what the run's generator gives next): the runs are aligned at ``p = 0`` again."""
+        used = self.p + (0 if self.off is None else self.off)
+        for i, (g, k) in enumerate(zip(self.gens, np.broadcast_to(used, len(self.gens)))):
+            self.buf[i, : self.size - k] = self.buf[i, k:].copy()
+            self.buf[i, self.size - k :] = g.random(k)
+        self.p, self.off = 0, None
+
+    def keep(self, mask: np.ndarray) -> None:
+        """Drop the runs that are done (``mask`` False)."""
+        self.gens = [g for g, k in zip(self.gens, mask) if k]
+        self.buf = self.buf[mask]
+        if self.off is not None:
+            self.off = self.off[mask]
 
 
 class Model:
-    """A world's successors for inverse-CDF sampling: ``succ``, ``cdf``, ``rew`` ``(S, A, K)``
-    (``cdf`` as ``Generator.choice`` computes it over ``mdp.successors``: running sums divided
-    by the total, as :class:`~rlnotes.envs.TabularEnv` draws), the start states and their CDF."""
+    """A world's successors for inverse-CDF sampling, flat over ``sa = s * A + a``: ``succ``,
+    ``cdf``, ``rew`` ``(S * A, K)`` (``cdf`` as ``Generator.choice`` computes it over
+    ``mdp.successors``: running sums divided by the total, as :class:`~rlnotes.envs.TabularEnv`
+    draws), the start states and their CDF."""
 
     def __init__(self, mdp: TabularMDP) -> None:
         nxt, prob, reward = mdp.successors  # (S, A, K): what TabularEnv.step draws from
+        self.A, self.K = mdp.n_actions, prob.shape[2]
         c = np.cumsum(prob, axis=-1)
         last = c[..., -1:]
-        self.succ, self.rew = nxt.astype(np.intp), reward
-        self.cdf = np.divide(c, last, out=np.full(c.shape, 2.0), where=last > 0)
+        cdf = np.divide(c, last, out=np.full(c.shape, 2.0), where=last > 0)
+        self.succ = nxt.astype(np.intp).reshape(-1, self.K)
+        self.rew, self.cdf = reward.reshape(-1, self.K), cdf.reshape(-1, self.K)
+        self.succ0, self.rew0 = self.succ[:, 0].copy(), self.rew[:, 0].copy()
         c = np.cumsum(mdp.start)
         self.start_states = np.flatnonzero(mdp.start > 0)
         self.start_cdf = (c / c[-1])[self.start_states]
         self.terminal = mdp.terminal.copy()
-
-        self.A, self.K = mdp.n_actions, self.succ.shape[2]
+        # can an episode end in one step from a start state?
+        first = prob[self.start_states] > 0
+        self.start_next_to_end = bool(self.terminal[nxt[self.start_states][first]].any())
         # no draw of the env changes anything: one outcome per (s, a), one start state
         self.deterministic = bool((prob[..., 1:] == 0).all()) and self.start_states.size == 1
-        self.succ_f, self.rew_f = self.succ.reshape(-1, self.K), self.rew.reshape(-1, self.K)
-        self.cdf_f = self.cdf.reshape(-1, self.K)
 
-    def step(self, s: np.ndarray, a: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        sa = s * self.A + a
-        if self.K == 1:  # a deterministic world: the uniform is drawn, but not needed
-            return self.succ_f[sa, 0], self.rew_f[sa, 0]
-        j = (self.cdf_f[sa] <= u[:, None]).sum(axis=1)
-        return self.succ_f[sa, j], self.rew_f[sa, j]
+    def step(self, sa: np.ndarray, u: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+        """``(s', r)`` of the pairs ``sa`` from one uniform each (None: a deterministic world)."""
+        if u is None or self.K == 1:
+            return self.succ0.take(sa), self.rew0.take(sa)
+        j = sa * self.K + (self.cdf[sa] <= u[:, None]).sum(axis=1)
+        return self.succ.take(j), self.rew.take(j)
 
-    def start(self, u: np.ndarray) -> np.ndarray:
+    def start(self, u: np.ndarray | None) -> np.ndarray | int:
+        """Start states from one uniform each (None: the one start state, as a number)."""
         if self.start_states.size == 1:
-            return np.full(u.shape, self.start_states[0])
+            return int(self.start_states[0])
         return self.start_states[(self.start_cdf[None, :] <= u[:, None]).sum(axis=1)]
 
 
-def pick(values: np.ndarray, eps: float | np.ndarray, u: np.ndarray) -> np.ndarray:
+def pick(values: np.ndarray, eps: float | np.ndarray, u: np.ndarray, avail=None) -> np.ndarray:
     """Epsilon-greedy on rows ``values`` (``-inf`` = unavailable) from uniforms ``u`` ``(n, 2)``:
-    :func:`rlnotes.exploration.epsilon_greedy` row by row."""
-    pool = values == values.max(axis=1, keepdims=True)  # the greedy actions (never -inf)
-    explore = np.flatnonzero(u[:, 0] < eps)
-    if explore.size:
-        pool[explore] = values[explore] > -np.inf  # explore: every available action
-    A = pool.shape[1]
-    if A <= 10:  # the pool as a bit code: its size and its j-th member from a table
-        bits, count, nth = _subsets(A)
-        code = pool @ bits
-        return nth[code, (u[:, 1] * count[code]).astype(np.intp)]
-    j = (u[:, 1] * pool.sum(axis=1)).astype(np.intp)
-    return (np.cumsum(pool, axis=1) > j[:, None]).argmax(axis=1)
+    :func:`rlnotes.exploration.epsilon_greedy` row by row. The candidates (the tied best, or
+    with ``coin < eps`` every available action; ``avail``: their subset codes, if known) as a
+    subset code: its size ``m`` and its ``floor(pick * m)``-th member come from a table."""
+    A = values.shape[1]
+    pool = values == row_max(values)[:, None]  # the greedy actions (never -inf)
+    explore = u[:, 0] < eps
+    if A > 10:  # too many subsets for a table: the j-th candidate by a running count
+        pool[explore] = values[explore] > -np.inf
+        j = (u[:, 1] * pool.sum(axis=1)).astype(np.intp)
+        return (np.cumsum(pool, axis=1) > j[:, None]).argmax(axis=1)
+    bits, count, nth = _subsets(A)
+    if avail is None:
+        avail = (values > -np.inf) @ bits
+    code = np.where(explore, avail, pool @ bits)
+    return nth.take(code * A + (u[:, 1] * count.take(code)).astype(np.intp))
+
+
+def row_max(values: np.ndarray) -> np.ndarray:
+    """``values.max(axis=1)``, read at ``argmax`` (cheaper on short rows)."""
+    n, A = values.shape
+    return values.reshape(-1).take(_row_starts(n, A) + values.argmax(axis=1))
+
+
+@functools.cache
+def _row_starts(n: int, A: int) -> np.ndarray:
+    return np.arange(n) * A
 
 
 @functools.cache
 def _subsets(A: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The bit of each of ``A`` actions, and for every subset code its size and its members in
-    ascending order."""
+    ascending order (``nth[code * A + j]``, flat)."""
     codes = np.arange(2**A)
     members = (codes[:, None] >> np.arange(A)) & 1
     count = members.sum(axis=1)
@@ -155,7 +170,7 @@ def _subsets(A: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     for c in codes:
         idx = np.flatnonzero(members[c])
         nth[c, : idx.size] = idx
-    return (1 << np.arange(A)).astype(np.intp), count, nth
+    return (1 << np.arange(A)).astype(np.intp), count, nth.reshape(-1)
 
 
 def alpha_at(alpha: float | np.ndarray, at: np.ndarray) -> float | np.ndarray:
@@ -175,9 +190,9 @@ class Runs:
         self.gamma = np.array([check_gamma(g, n) for n, g in _each("gamma", gamma, R)])
         ks = [check_k(k, n) for n, k in _each("exploration", options.get("exploration"), R)]
         self.k = None if ks[0] is None else np.array(ks, dtype=float)
-        self.eps = np.stack(
-            [epsilon_table(e, E, ks[i], n) for i, (n, e) in enumerate(_each("epsilon", epsilon, R))]
-        )
+        eps = _each("epsilon", epsilon, R)
+        self.eps = np.stack([epsilon_table(e, E, ks[i], n) for i, (n, e) in enumerate(eps)])
+        self.eps_table = np.pad(self.eps, ((0, 0), (0, 1)), mode="edge")  # SARSA looks ahead
         rules = _each("alpha", alpha, R)
         self.alphas = [alpha_rule(a, n) for n, a in rules]
         self.alpha_const = self.alpha_fn = None
@@ -287,195 +302,197 @@ _FIELDS = ("Q", "visits", "returns", "lengths", "truncated")
 
 
 class _Batch:
-    """The tables of all runs, flat: row ``run * S + s`` of ``Qf`` / ``Nf`` ``(R * S, A)``."""
+    """The tables of all runs, flat: row ``run * S + s`` of ``Qf`` / ``Nf`` ``(R * S, A)``, entry
+    ``(run * S + s) * A + a`` of ``Qa`` / ``Na``. The per-run arrays (:data:`_PER_RUN`) hold the
+    active runs, those with episodes left; a parameter given once for every run stays a number.
+    Every active run takes one step per iteration ``it``, so an episode that started at
+    ``t0`` has ``it - t0`` steps, and its length is the distance between two episode ends."""
 
     def __init__(self, b: Runs) -> None:
         self.b, m = b, b.model
-        R, E, S = b.R, b.E, b.Q0.shape[0]
-        self.S = S
-        self.Q = np.broadcast_to(b.Q0, (R, *b.Q0.shape)).copy()
+        R, E, S, A = b.R, b.E, b.Q0.shape[0], m.A
+        self.A = A
+        self.Q = np.broadcast_to(b.Q0, (R, S, A)).copy()
         self.N = np.zeros(self.Q.shape, np.int64)
-        self.Qf, self.Nf = self.Q.reshape(R * S, -1), self.N.reshape(R * S, -1)
-        self.returns, self.lengths = np.zeros((R, E)), np.zeros((R, E), np.int64)
+        self.Qf, self.Nf = self.Q.reshape(R * S, A), self.N.reshape(R * S, A)
+        self.Qa, self.Na = self.Q.reshape(-1), self.N.reshape(-1)
+        self.returns, self.ended_at = np.zeros((R, E)), np.zeros((R, E), np.int64)
         self.truncated = np.zeros((R, E), bool)
         self.snaps = None
         if b.every is not None:
             self.snaps = np.empty((E // b.every + 1, *self.Q.shape))
             self.snaps[0] = self.Q
-        self.rid, self.every = np.arange(R), np.arange(R)
-        self.ends: list[tuple] = []  # (runs, episodes, returns, lengths, truncated) to fold
-        self.ep, self.t, self.ret = np.zeros(R, np.intp), np.zeros(R, np.intp), np.zeros(R)
-        self.zeros = np.zeros(R)
-        self.s = m.start(self._env_uniforms(self.rid))
-        e = b.eps
-        self.eps_const = float(e[0, 0]) if np.all(e == e[0, 0]) else None
-        g = b.gamma
-        self.gamma = float(g[0]) if np.all(g == g[0]) else None
-        ac = b.alpha_const
-        self.alpha_c = float(ac[0]) if ac is not None and np.all(ac == ac[0]) else None
+        self.rid = np.arange(R)
+        self.rows, self.rowsA, self.gE = self.rid * S, self.rid * S * A, self.rid * E
+        self.ep, self.t0, self.ret = np.zeros(R, np.intp), np.zeros(R, np.intp), np.zeros(R)
+        self.it, self.next_limit = 0, b.max_steps
+        self.eps, self.gamma = _common(b.eps), _common(b.gamma)
+        self.alpha = None if b.alpha_const is None else _common(b.alpha_const)
+        self.k = None if b.k is None else b.k[:, None]
+        self.avail = self.avail_s = None  # the subset code of the available actions: one for
+        if A <= 10:  # every state, or one per state
+            codes = (b.Q0 > -np.inf) @ _subsets(A)[0]
+            same = np.all(codes == codes[0])
+            self.avail, self.avail_s = (int(codes[0]), None) if same else (None, codes)
+        self.s = np.broadcast_to(self._starts(None), R).copy()
 
-    def _env_uniforms(self, rid: np.ndarray) -> np.ndarray:
-        """One uniform of the env's stream for each run ``rid`` (unused, and not drawn, when
-        nothing in the world is random)."""
+    # ---- the pieces of a step ----------------------------------------------------------------
+    def _env_uniforms(self, idx: np.ndarray | None = None) -> np.ndarray | None:
+        """One uniform of the env's stream for every active run (or those at ``idx``); None,
+        and nothing drawn, when nothing in the world is random."""
         if self.b.model.deterministic:
-            return self.zeros[: rid.size]
-        return self.b.env.take(rid, 1)[:, 0]
+            return None
+        env = self.b.env
+        return (env.all(1) if idx is None else env.some(idx, 1))[:, 0]
 
-    def choose(self, idx: np.ndarray, s: np.ndarray, rows: np.ndarray | None = None) -> np.ndarray:
-        """Epsilon-greedy actions for the positions ``idx`` in states ``s`` (``idx=None``:
-        every active run, in lockstep)."""
-        rid = self.rid if idx is None else self.rid[idx]
-        rows = rid * self.S + s if rows is None else rows
-        v, n = self.Qf.take(rows, axis=0), None
-        if self.b.k is not None:
+    def _starts(self, idx: np.ndarray | None) -> np.ndarray:
+        """Start states for the active runs at ``idx`` (None: all), one reset each; one number
+        when the world has one start state."""
+        return self.b.model.start(self._env_uniforms(idx))
+
+    def choose(self, s: np.ndarray, ep: np.ndarray, idx: np.ndarray | None = None) -> np.ndarray:
+        """Epsilon-greedy actions in states ``s`` (episodes ``ep``) for every active run, or
+        for those at ``idx`` (who then leave the agent streams' lockstep)."""
+        every = idx is None
+        rows = (self.rows if every else self.rows[idx]) + s
+        v = self.Qf.take(rows, axis=0)
+        if self.k is not None:  # the exploration function f(u, n) = u + k / n
             n = self.Nf.take(rows, axis=0)
-        ep = self.ep if idx is None else self.ep[idx]
-        return self._pick(rid, v, n, ep, lockstep=idx is None)
+            k = self.k if every else self.k[idx]
+            v = np.where(v > -np.inf, np.where(n > 0, v + k / np.maximum(n, 1), np.inf), -np.inf)
+        eps = self.eps
+        if eps is None:
+            eps = self.b.eps_table[self.rid if every else self.rid[idx], ep]
+        u = self.b.agent.all(2) if every else self.b.agent.some(idx, 2)
+        avail = self.avail if self.avail_s is None else self.avail_s.take(s)
+        return pick(v, eps, u, avail)
 
-    def _pick(self, rid, v, n, ep, lockstep: bool) -> np.ndarray:
-        """Epsilon-greedy on the rows ``v`` (visit counts ``n`` for the exploration function)
-        of the runs ``rid`` in their episodes ``ep``."""
-        b = self.b
-        if b.k is not None:
-            f = np.where(n > 0, v + b.k[rid, None] / np.maximum(n, 1), np.inf)
-            v = np.where(v > -np.inf, f, -np.inf)
-        eps = self.eps_const if self.eps_const is not None else b.eps[rid, ep]
-        u = b.agent.take_all(rid, 2) if lockstep else b.agent.take(rid, 2)
-        return pick(v, eps, u)
+    def _alphas(self, n: np.ndarray) -> float | np.ndarray:
+        """``alpha(N)`` of every active run for its visit count ``n``."""
+        return self.alpha if self.alpha is not None else self.b.alpha(n, self.rid)
 
-    def run_sarsa(self) -> ControlResult:
-        """SARSA with one epsilon-greedy call per step for every run: ``A'`` in ``S'`` (before
-        the update), or, after a terminal step, the first action of the next episode (after the
-        update, as the readable loop chooses it). Every run then draws two uniforms per step,
-        so the agent's streams stay in lockstep (until a time limit makes a run choose twice)."""
-        b, m, S = self.b, self.b.model, self.S
-        a = self.choose(None, self.s)
-        while self.rid.size:
-            rid, s = self.rid, self.s
-            rows = rid * S + s
-            s2, r = m.step(s, a, self._env_uniforms(rid))
-            self.ret += r
-            term = m.terminal[s2]
-            self.t += 1
-            ended = term | (self.t >= b.max_steps)
-            n = self.Nf[rows, a] + 1
-            alpha = self.alpha_c if self.alpha_c is not None else b.alpha(n, rid)
-            old = self.Qf[rows, a]
-            g = self.gamma if self.gamma is not None else b.gamma[rid]
-            if not ended.any():  # every run goes on: A' chosen in S' before the update
-                rows2 = rid * S + s2
-                a2 = self.choose(None, s2, rows2)
-                sample = r + g * self.Qf[rows2, a2]
-                self.Nf[rows, a] = n
-                self.Qf[rows, a] = old + alpha * (sample - old)
-                self.s, a = s2, a2
-                continue
-            self.s, a = self._sarsa_step_with_ends(rows, a, s2, r, term, ended, n, alpha, old, g)
-        return self._result("sarsa")
+    def _ended(self, term: np.ndarray, et: np.ndarray | None) -> np.ndarray | None:
+        """Positions of the episodes that end at this step: terminal, or at the time limit."""
+        if self.it >= self.next_limit:  # a lower bound: the episodes' starts only move on
+            self.next_limit = int(self.t0.min()) + self.b.max_steps
+            if self.it >= self.next_limit:
+                return np.flatnonzero(term | (self.it - self.t0 >= self.b.max_steps))
+        return et
 
-    def _sarsa_step_with_ends(self, rows, a, s2, r, term, ended, n, alpha, old, g):
-        """A step in which some episodes end: one choice per run that goes on (``A'`` in ``S'``
-        for a non-terminal step; the next episode's first action after a terminal one), the
-        update, the episode records; a truncated run that restarts chooses again after."""
-        b, m, S, rid = self.b, self.b.model, self.S, self.rid
-        cont = self.ep + 1 < b.E  # another episode follows this one
-        again = np.flatnonzero(ended & cont)
-        s_next = s2.copy()
-        s_next[again] = m.start(self._env_uniforms(rid[again]))
-        rows_c = rid * S + np.where(term, s_next, s2)  # where each run chooses
-        who_mask = ~term | cont  # the runs that choose now (the others end here)
-        every = bool(who_mask.all())
-        who = slice(None) if every else np.flatnonzero(who_mask)
-        rows_w = rows_c[who]
-        v = self.Qf.take(rows_w, axis=0)
-        nn = self.Nf.take(rows_w, axis=0) if b.k is not None else None
-        after = np.flatnonzero((term & (rows_c == rows))[who])  # restarts in the updated state
-        if after.size:
-            at = after if every else who[after]
-            col = a[at]
-            v[after, col] = old[at] + alpha_at(alpha, at) * (r[at] - old[at])
-            if nn is not None:
-                nn[after, col] = n[at]
-        chosen = self._pick(rid[who], v, nn, (self.ep + term)[who], lockstep=b.agent.p is not None)
-        if every:
-            a2 = chosen
-        else:
-            a2 = np.zeros_like(a)
-            a2[who] = chosen
-        rows2 = rid * S + s2
-        boot = np.where(term, 0.0, self.Qf[rows2, a2])
-        sample = np.where(term, r, r + g * boot)
-        self.Nf[rows, a] = n
-        self.Qf[rows, a] = old + alpha * (sample - old)
-        restart_tr = again[~term[again]]  # truncated, and another episode follows
-        s_new, a_new = self._end(np.flatnonzero(ended), term, s_next, a2, restarted=True)
-        if restart_tr.size:  # these choose their first action now, after the update
-            pos = np.searchsorted(self.rid, rid[restart_tr])
-            a_new[pos] = self.choose(pos, s_new[pos])
-        return s_new, a_new
+    def _record(self, e: np.ndarray, term: np.ndarray) -> np.ndarray | None:
+        """Record the episodes that ended at positions ``e``; drop the runs that are done (the
+        mask of those kept, or None when every run goes on)."""
+        b, ep = self.b, self.ep.take(e)
+        at = self.gE.take(e) + ep  # (run, episode), flat
+        self.returns.reshape(-1).put(at, self.ret.take(e))
+        self.ended_at.reshape(-1).put(at, self.it)
+        if self.it >= self.next_limit:  # some may be truncated
+            self.truncated.reshape(-1).put(at, ~term.take(e))
+        self.ret[e], self.t0[e] = 0.0, self.it
+        self.ep[e] = ep = ep + 1
+        if self.snaps is not None:
+            rid, hit = self.rid[e], ep % b.every == 0
+            self.snaps[ep[hit] // b.every, rid[hit]] = self.Q[rid[hit]]
+        if ep.max() < b.E:
+            return None
+        keep = self.ep < b.E
+        for name in _PER_RUN:
+            x = getattr(self, name)
+            if isinstance(x, np.ndarray):
+                setattr(self, name, x[keep])
+        b.agent.keep(keep)
+        b.env.keep(keep)
+        return keep
 
+    # ---- the two loops -----------------------------------------------------------------------
     def run_q_learning(self) -> ControlResult:
         """Q-learning for every run: choose ``A`` (epsilon-greedy), step, and
         ``Q(S, A) <- Q(S, A) + alpha (R + gamma max_a' Q(S', a') - Q(S, A))`` (``R`` alone when
         ``S'`` is terminal)."""
-        b, m, S = self.b, self.b.model, self.S
+        m, A, E = self.b.model, self.A, self.b.E
         while self.rid.size:
-            rid, s = self.rid, self.s
-            rows = rid * S + s
-            a = self.choose(None, s, rows)
-            s2, r = m.step(s, a, self._env_uniforms(rid))
+            s = self.s
+            a = self.choose(s, self.ep)
+            sa = s * A + a
+            s2, r = m.step(sa, self._env_uniforms())
             self.ret += r
-            term = m.terminal[s2]
-            any_term = term.any()
-            boot = self.Qf.take(rid * S + s2, axis=0).max(axis=1)
-            if any_term:
-                boot = np.where(term, 0.0, boot)
-            g = self.gamma if self.gamma is not None else b.gamma[rid]
-            sample = r + g * boot
-            if any_term:
-                sample = np.where(term, r, sample)
-            n = self.Nf[rows, a] + 1
-            self.Nf[rows, a] = n
-            alpha = self.alpha_c if self.alpha_c is not None else b.alpha(n, rid)
-            old = self.Qf[rows, a]
-            self.Qf[rows, a] = old + alpha * (sample - old)
-            self.t += 1
-            ended = (self.t >= b.max_steps) | term if any_term else self.t >= b.max_steps
-            if ended.any():
-                s2, _ = self._end(np.flatnonzero(ended), term, s2, None)
+            term = m.terminal.take(s2)
+            et = term.nonzero()[0] if term.any() else None
+            boot = row_max(self.Qf.take(self.rows + s2, axis=0))  # max_a' Q(S', a')
+            if et is not None:
+                boot[et] = 0.0
+            sample = r + self.gamma * boot
+            if et is not None:
+                sample[et] = r[et]
+            qi = self.rowsA + sa
+            n = self.Na.take(qi) + 1
+            self.Na[qi] = n
+            old = self.Qa.take(qi)
+            self.Qa[qi] = old + self._alphas(n) * (sample - old)
+            self.it += 1
+            e = self._ended(term, et)
+            if e is not None:
+                go = e[self.ep[e] + 1 < E]  # another episode follows
+                s2[go] = self._starts(go)
+                keep = self._record(e, term)
+                s2 = s2 if keep is None else s2[keep]
             self.s = s2
         return self._result("q_learning")
 
-    def _end(self, e: np.ndarray, term: np.ndarray, s, a, restarted: bool = False):
-        """Record the episodes that ended at positions ``e``; restart or drop their runs
-        (``restarted``: the caller has already drawn the new start states and actions)."""
-        b, rid = self.b, self.rid[e]
-        ep = self.ep[e]
-        self.ends.append((rid, ep, self.ret[e], self.t[e], ~term[e]))
-        self.ret[e], self.t[e] = 0.0, 0
-        ep = ep + 1
-        self.ep[e] = ep
-        if self.snaps is not None:
-            hit = e[ep % b.every == 0]
-            self.snaps[self.ep[hit] // b.every, self.rid[hit]] = self.Q[self.rid[hit]]
-        if ep.max() < b.E:
-            again = e
-        else:
-            again = e[ep < b.E]
-        if again.size and not restarted:
-            s[again] = b.model.start(self._env_uniforms(self.rid[again]))
-        if again.size < e.size:
-            keep = self.ep < b.E
-            self.rid, self.ep, self.t, self.ret = (
-                x[keep] for x in (self.rid, self.ep, self.t, self.ret)
-            )
-            s, a = s[keep], None if a is None else a[keep]
-        return s, a
+    def run_sarsa(self) -> ControlResult:
+        """SARSA for every run, one epsilon-greedy choice per step: ``A'`` in ``S'`` before the
+        update, or after a terminal step the next episode's first action (after the update:
+        only a run restarting in ``S`` itself can see it, so only its update goes first); then
+        ``Q(S, A) <- Q(S, A) + alpha (R + gamma Q(S', A') - Q(S, A))`` (``R`` alone when ``S'``
+        is terminal). So every run draws two uniforms per step and the agent streams stay in
+        lockstep, until a time limit makes a run choose twice. ``sa = S * A + A`` and ``qi``,
+        the entry ``Q(S, A)`` in ``Qa``, carry over from one step to the next."""
+        m, A, E = self.b.model, self.A, self.b.E
+        sa = self.s * A + self.choose(self.s, self.ep)
+        qi = self.rowsA + sa
+        while self.rid.size:
+            s2, r = m.step(sa, self._env_uniforms())
+            self.ret += r
+            term = m.terminal.take(s2)
+            et = term.nonzero()[0] if term.any() else None
+            n, old = self.Na.take(qi) + 1, self.Qa.take(qi)
+            alpha = self._alphas(n)
+            c, ep = s2, self.ep  # where each run chooses, and for which episode
+            if et is not None:  # terminal: reset, the next episode's first action
+                s = self.s
+                c[et] = self._starts(et)
+                ep = ep + term if self.eps is None else ep
+                if m.start_next_to_end:  # restarts in S: its update goes first
+                    first = (term & (c == s)).nonzero()[0]
+                    at, q = qi[first], old[first]
+                    self.Na[at] = n[first]
+                    self.Qa[at] = q + alpha_at(alpha, first) * (r[first] - q)
+            sa2 = c * A + self.choose(c, ep)
+            qi2 = self.rowsA + sa2
+            boot = self.Qa.take(qi2)  # Q(S', A') (c = S' but after an end)
+            if et is not None:
+                boot[et] = 0.0
+            sample = r + self.gamma * boot
+            if et is not None:
+                sample[et] = r[et]
+            self.Na[qi] = n
+            self.Qa[qi] = old + alpha * (sample - old)
+            self.it += 1
+            e = self._ended(term, et)
+            if e is not None:
+                tr = e[~term[e] & (self.ep[e] + 1 < E)]  # truncated, another episode follows
+                if tr.size:  # A' was not taken: reset, and choose again after the update
+                    c[tr] = self._starts(tr)
+                    sa2[tr] = c[tr] * A + self.choose(c[tr], self.ep[tr] + 1, tr)
+                    qi2[tr] = self.rowsA[tr] + sa2[tr]
+                keep = self._record(e, term)
+                if keep is not None:
+                    c, sa2, qi2 = c[keep], sa2[keep], qi2[keep]
+            self.s, sa, qi = c, sa2, qi2
+        return self._result("sarsa")
 
     def _result(self, method: str) -> ControlResult:
         b = self.b
-        rid, ep, ret, length, trunc = (np.concatenate(x) for x in zip(*self.ends))
-        self.returns[rid, ep], self.lengths[rid, ep], self.truncated[rid, ep] = ret, length, trunc
         params = {**b.given, "episodes": b.E, "runs": b.R, "max_steps": b.max_steps}
         every = b.every
         return ControlResult(
@@ -486,10 +503,22 @@ class _Batch:
             self.Q,
             self.N,
             self.returns,
-            self.lengths,
+            np.diff(self.ended_at, axis=1, prepend=0),
             self.truncated,
             params,
             b.mdp,
             self.snaps,
             None if every is None else np.arange(0, b.E + 1, every),
         )
+
+
+def _common(values: np.ndarray) -> float | np.ndarray | None:
+    """The one value of every run as a number, else the per-run values (a table per run: None)."""
+    first = values.flat[0]
+    if np.all(values == first):
+        return first.item()
+    return values if values.ndim == 1 else None
+
+
+#: The per-run arrays of :class:`_Batch`, dropped together when runs are done.
+_PER_RUN = ("rid", "rows", "rowsA", "gE", "ep", "t0", "ret", "alpha", "gamma", "k")
