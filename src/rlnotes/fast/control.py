@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import functools
 from collections.abc import Sequence
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -173,11 +174,6 @@ def _subsets(A: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return (1 << np.arange(A)).astype(np.intp), count, nth.reshape(-1)
 
 
-def alpha_at(alpha: float | np.ndarray, at: np.ndarray) -> float | np.ndarray:
-    """The step sizes of the positions ``at`` (one number for all, or one per position)."""
-    return alpha if np.ndim(alpha) == 0 else alpha[at]
-
-
 class Runs:
     """The per-run parameters and tables of one batched call."""
 
@@ -191,8 +187,8 @@ class Runs:
         ks = [check_k(k, n) for n, k in _each("exploration", options.get("exploration"), R)]
         self.k = None if ks[0] is None else np.array(ks, dtype=float)
         eps = _each("epsilon", epsilon, R)
-        self.eps = np.stack([epsilon_table(e, E, ks[i], n) for i, (n, e) in enumerate(eps)])
-        self.eps_table = np.pad(self.eps, ((0, 0), (0, 1)), mode="edge")  # SARSA looks ahead
+        eps = np.stack([epsilon_table(e, E, ks[i], n) for i, (n, e) in enumerate(eps)])
+        self.eps_table = np.pad(eps, ((0, 0), (0, 1)), mode="edge")  # SARSA looks one ahead
         rules = _each("alpha", alpha, R)
         self.alphas = [alpha_rule(a, n) for n, a in rules]
         self.alpha_const = self.alpha_fn = None
@@ -251,15 +247,12 @@ def _gymnasium_model(env: Any) -> TabularMDP:
 # --------------------------------------------------------------------------------------------
 def learn(method, env, episodes, alpha, gamma, epsilon, runs, rng, options) -> ControlResult:
     """``runs`` runs of ``method`` ("q_learning" or "sarsa") at once."""
-    if find_mdp(env) is None and not _has_gymnasium_model(env):
+    gymnasium_model = isinstance(getattr(getattr(env, "unwrapped", env), "P", None), dict)
+    if find_mdp(env) is None and not gymnasium_model:
         return _one_by_one(method, env, episodes, alpha, gamma, epsilon, runs, rng, options)
     b = Runs(env, episodes, alpha, gamma, epsilon, runs, rng, options)
     batch = _Batch(b)
     return batch.run_sarsa() if method == "sarsa" else batch.run_q_learning()
-
-
-def _has_gymnasium_model(env: Any) -> bool:
-    return isinstance(getattr(getattr(env, "unwrapped", env), "P", None), dict)
 
 
 def _one_by_one(method, env, episodes, alpha, gamma, epsilon, runs, rng, options):
@@ -267,35 +260,17 @@ def _one_by_one(method, env, episodes, alpha, gamma, epsilon, runs, rng, options
     from .. import control
 
     runs = check_int("runs", runs, 1)
-    gens = as_streams(rng, runs)
-    learner = getattr(control, method)
-    eps = [v for _, v in _each("epsilon", epsilon, runs)]
-    k = [v for _, v in _each("exploration", options.get("exploration"), runs)]
+    named = {"alpha": alpha, "gamma": gamma, "epsilon": epsilon}
+    per_run = [[v for _, v in _each(n, x, runs)] for n, x in named.items()]
+    per_run.append([v for _, v in _each("exploration", options.get("exploration"), runs)])
     one = [
-        learner(env, episodes, a, g, e, rng=gen, **{**options, "exploration": kk})
-        for a, g, e, kk, gen in zip(
-            [v for _, v in _each("alpha", alpha, runs)],
-            [v for _, v in _each("gamma", gamma, runs)],
-            eps,
-            k,
-            gens,
-        )
+        getattr(control, method)(env, episodes, a, g, e, rng=gen, **{**options, "exploration": k})
+        for a, g, e, k, gen in zip(*per_run, as_streams(rng, runs))
     ]
     stack = {f: np.stack([getattr(r, f) for r in one]) for f in _FIELDS}
-    first = one[0]
-    snaps = None if first.Q_snapshots is None else np.stack([r.Q_snapshots for r in one], axis=1)
-    params = {**first.params, "runs": runs}
-    return ControlResult(
-        method,
-        first.states,
-        first.actions,
-        first.available,
-        **stack,
-        params=params,
-        mdp=None,
-        Q_snapshots=snaps,
-        snapshot_episodes=first.snapshot_episodes,
-    )
+    snaps = None if one[0].Q_snapshots is None else np.stack([r.Q_snapshots for r in one], 1)
+    params = {**one[0].params, "runs": runs}
+    return replace(one[0], **stack, params=params, Q_snapshots=snaps, trace=None)
 
 
 _FIELDS = ("Q", "visits", "returns", "lengths", "truncated")
@@ -326,7 +301,7 @@ class _Batch:
         self.rows, self.rowsA, self.gE = self.rid * S, self.rid * S * A, self.rid * E
         self.ep, self.t0, self.ret = np.zeros(R, np.intp), np.zeros(R, np.intp), np.zeros(R)
         self.it, self.next_limit = 0, b.max_steps
-        self.eps, self.gamma = _common(b.eps), _common(b.gamma)
+        self.eps, self.gamma = _common(b.eps_table), _common(b.gamma)
         self.alpha = None if b.alpha_const is None else _common(b.alpha_const)
         self.k = None if b.k is None else b.k[:, None]
         self.avail = self.avail_s = None  # the subset code of the available actions: one for
@@ -459,14 +434,12 @@ class _Batch:
             alpha = self._alphas(n)
             c, ep = s2, self.ep  # where each run chooses, and for which episode
             if et is not None:  # terminal: reset, the next episode's first action
-                s = self.s
                 c[et] = self._starts(et)
                 ep = ep + term if self.eps is None else ep
                 if m.start_next_to_end:  # restarts in S: its update goes first
-                    first = (term & (c == s)).nonzero()[0]
-                    at, q = qi[first], old[first]
-                    self.Na[at] = n[first]
-                    self.Qa[at] = q + alpha_at(alpha, first) * (r[first] - q)
+                    first = (term & (c == self.s)).nonzero()[0]
+                    self.Na[qi[first]] = n[first]
+                    self.Qa[qi[first]] = (old + alpha * (r - old))[first]
             sa2 = c * A + self.choose(c, ep)
             qi2 = self.rowsA + sa2
             boot = self.Qa.take(qi2)  # Q(S', A') (c = S' but after an end)
