@@ -293,6 +293,8 @@ class _Batch:
         self.Qa, self.Na = self.Q.reshape(-1), self.N.reshape(-1)
         self.returns, self.ended_at = np.zeros((R, E)), np.zeros((R, E), np.int64)
         self.truncated = np.zeros((R, E), bool)
+        self.returns_f, self.ended_at_f = self.returns.reshape(-1), self.ended_at.reshape(-1)
+        self.truncated_f = self.truncated.reshape(-1)
         self.snaps = None
         if b.every is not None:
             self.snaps = np.empty((E // b.every + 1, *self.Q.shape))
@@ -346,23 +348,23 @@ class _Batch:
         """``alpha(N)`` of every active run for its visit count ``n``."""
         return self.alpha if self.alpha is not None else self.b.alpha(n, self.rid)
 
-    def _ended(self, term: np.ndarray, et: np.ndarray | None) -> np.ndarray | None:
+    def _ended(self, term: np.ndarray, et: np.ndarray) -> np.ndarray | None:
         """Positions of the episodes that end at this step: terminal, or at the time limit."""
         if self.it >= self.next_limit:  # a lower bound: the episodes' starts only move on
             self.next_limit = int(self.t0.min()) + self.b.max_steps
             if self.it >= self.next_limit:
                 return np.flatnonzero(term | (self.it - self.t0 >= self.b.max_steps))
-        return et
+        return et if et.size else None
 
     def _record(self, e: np.ndarray, term: np.ndarray) -> np.ndarray | None:
         """Record the episodes that ended at positions ``e``; drop the runs that are done (the
         mask of those kept, or None when every run goes on)."""
         b, ep = self.b, self.ep.take(e)
         at = self.gE.take(e) + ep  # (run, episode), flat
-        self.returns.reshape(-1).put(at, self.ret.take(e))
-        self.ended_at.reshape(-1).put(at, self.it)
+        self.returns_f.put(at, self.ret.take(e))
+        self.ended_at_f.put(at, self.it)
         if self.it >= self.next_limit:  # some may be truncated
-            self.truncated.reshape(-1).put(at, ~term.take(e))
+            self.truncated_f.put(at, ~term.take(e))
         self.ret[e], self.t0[e] = 0.0, self.it
         self.ep[e] = ep = ep + 1
         if self.snaps is not None:
@@ -384,7 +386,7 @@ class _Batch:
         """Q-learning for every run: choose ``A`` (epsilon-greedy), step, and
         ``Q(S, A) <- Q(S, A) + alpha (R + gamma max_a' Q(S', a') - Q(S, A))`` (``R`` alone when
         ``S'`` is terminal)."""
-        m, A, E = self.b.model, self.A, self.b.E
+        m, A = self.b.model, self.A
         while self.rid.size:
             s = self.s
             a = self.choose(s, self.ep)
@@ -392,12 +394,12 @@ class _Batch:
             s2, r = m.step(sa, self._env_uniforms())
             self.ret += r
             term = m.terminal.take(s2)
-            et = term.nonzero()[0] if term.any() else None
+            et = term.nonzero()[0]  # the runs whose episode ends in a terminal state
             boot = row_max(self.Qf.take(self.rows + s2, axis=0))  # max_a' Q(S', a')
-            if et is not None:
+            if et.size:
                 boot[et] = 0.0
             sample = r + self.gamma * boot
-            if et is not None:
+            if et.size:
                 sample[et] = r[et]
             qi = self.rowsA + sa
             n = self.Na.take(qi) + 1
@@ -407,8 +409,7 @@ class _Batch:
             self.it += 1
             e = self._ended(term, et)
             if e is not None:
-                go = e[self.ep[e] + 1 < E]  # another episode follows
-                s2[go] = self._starts(go)
+                s2[e] = self._starts(e)  # (a run that is done draws one too: unused)
                 keep = self._record(e, term)
                 s2 = s2 if keep is None else s2[keep]
             self.s = s2
@@ -422,18 +423,18 @@ class _Batch:
         is terminal). So every run draws two uniforms per step and the agent streams stay in
         lockstep, until a time limit makes a run choose twice. ``sa = S * A + A`` and ``qi``,
         the entry ``Q(S, A)`` in ``Qa``, carry over from one step to the next."""
-        m, A, E = self.b.model, self.A, self.b.E
+        m, A = self.b.model, self.A
         sa = self.s * A + self.choose(self.s, self.ep)
         qi = self.rowsA + sa
         while self.rid.size:
             s2, r = m.step(sa, self._env_uniforms())
             self.ret += r
             term = m.terminal.take(s2)
-            et = term.nonzero()[0] if term.any() else None
+            et = term.nonzero()[0]  # the runs whose episode ends in a terminal state
             n, old = self.Na.take(qi) + 1, self.Qa.take(qi)
             alpha = self._alphas(n)
             c, ep = s2, self.ep  # where each run chooses, and for which episode
-            if et is not None:  # terminal: reset, the next episode's first action
+            if et.size:  # terminal: reset, the next episode's first action
                 c[et] = self._starts(et)
                 ep = ep + term if self.eps is None else ep
                 if m.start_next_to_end:  # restarts in S: its update goes first
@@ -442,18 +443,16 @@ class _Batch:
                     self.Qa[qi[first]] = (old + alpha * (r - old))[first]
             sa2 = c * A + self.choose(c, ep)
             qi2 = self.rowsA + sa2
-            boot = self.Qa.take(qi2)  # Q(S', A') (c = S' but after an end)
-            if et is not None:
-                boot[et] = 0.0
+            boot = self.Qa.take(qi2)  # Q(S', A') (c = S' but after a terminal step)
             sample = r + self.gamma * boot
-            if et is not None:
+            if et.size:
                 sample[et] = r[et]
             self.Na[qi] = n
             self.Qa[qi] = old + alpha * (sample - old)
             self.it += 1
             e = self._ended(term, et)
             if e is not None:
-                tr = e[~term[e] & (self.ep[e] + 1 < E)]  # truncated, another episode follows
+                tr = e[~term[e]] if self.it >= self.next_limit else e[:0]  # truncated
                 if tr.size:  # A' was not taken: reset, and choose again after the update
                     c[tr] = self._starts(tr)
                     sa2[tr] = c[tr] * A + self.choose(c[tr], self.ep[tr] + 1, tr)
