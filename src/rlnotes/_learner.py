@@ -182,6 +182,13 @@ def check_control(env, episodes, alpha, gamma, epsilon, rng, options) -> Control
     )
 
 
+def start_run(method, env, episodes, alpha, gamma, epsilon, rng, options):
+    """``(p, Q, N, log)`` of one run: the checked parameters, ``Q = Q0``, ``N = 0`` and the
+    :class:`Recorder` of ``method``."""
+    p = check_control(env, episodes, alpha, gamma, epsilon, rng, options)
+    return p, p.Q0.copy(), np.zeros(p.Q0.shape, np.int64), Recorder(method, p)
+
+
 # --------------------------------------------------------------------------------------------
 # The record of a run, and the result
 # --------------------------------------------------------------------------------------------

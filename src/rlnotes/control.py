@@ -17,12 +17,11 @@ worlds and on Gymnasium's (``gymnasium.make("CliffWalking-v1")``) alike. Averagi
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 
-from ._learner import ControlResult, Recorder, check_control
+from ._learner import ControlResult, start_run
 from ._validate import check_int
 from .exploration import epsilon_greedy, exploration_function
 
@@ -36,16 +35,7 @@ def choose(Q_s: np.ndarray, N_s: np.ndarray, epsilon: float, k: float | None, rn
     return epsilon_greedy(values, epsilon, rng)
 
 
-def q_learning(
-    env: Any,
-    episodes: int,
-    alpha: float | Callable,
-    gamma: float,
-    epsilon: float | Callable | None = None,
-    runs: int = 1,
-    rng: Any = None,
-    **options: Any,
-) -> ControlResult:
+def q_learning(env, episodes, alpha, gamma, epsilon=None, runs=1, rng=None, **options):
     """Q-learning (deck 000 "Q-learning: algorithm"), off-policy TD control.
 
     For every step ``(S, A, R, S')`` of the epsilon-greedy behaviour policy::
@@ -59,12 +49,13 @@ def q_learning(
     ``exploration=k`` (choose by ``f(u, n) = u + k / n``), ``max_steps`` (a time limit that
     bootstraps; default the env's own, else 10 000), ``record_Q_every``, ``trace=True`` (every
     update as a record ``s, a, r, s_next, old, sample, new``). ``runs > 1`` (or a list of
-    values per run) averages independent runs: see :mod:`rlnotes.fast.control`.
+    values per run) averages independent runs: see :mod:`rlnotes.fast.control`. Returns a
+    :class:`ControlResult`.
     """
     if _many_runs(runs, alpha, gamma, epsilon, options):
         return _fast().learn("q_learning", env, episodes, alpha, gamma, epsilon, runs, rng, options)
-    p = check_control(env, episodes, alpha, gamma, epsilon, rng, options)
-    Q, N, log = p.Q0.copy(), np.zeros(p.Q0.shape, np.int64), Recorder("q_learning", p)
+    # the checked parameters p, the tables Q = Q0 and N = 0, the record of the run
+    p, Q, N, log = start_run("q_learning", env, episodes, alpha, gamma, epsilon, rng, options)
     for episode in range(episodes):
         s, _ = env.reset(seed=p.seed if episode == 0 else None)
         for t in range(p.max_steps):
@@ -83,16 +74,7 @@ def q_learning(
     return log.result(Q, N)
 
 
-def sarsa(
-    env: Any,
-    episodes: int,
-    alpha: float | Callable,
-    gamma: float,
-    epsilon: float | Callable | None = None,
-    runs: int = 1,
-    rng: Any = None,
-    **options: Any,
-) -> ControlResult:
+def sarsa(env, episodes, alpha, gamma, epsilon=None, runs=1, rng=None, **options):
     """SARSA (deck 000: "SARSA takes Q(S_{t+1}, A_{t+1}) directly, not the max"), on-policy.
 
     For every ``(S, A, R, S', A')``, ``A'`` the epsilon-greedy action the agent will take in
@@ -106,8 +88,8 @@ def sarsa(
     """
     if _many_runs(runs, alpha, gamma, epsilon, options):
         return _fast().learn("sarsa", env, episodes, alpha, gamma, epsilon, runs, rng, options)
-    p = check_control(env, episodes, alpha, gamma, epsilon, rng, options)
-    Q, N, log = p.Q0.copy(), np.zeros(p.Q0.shape, np.int64), Recorder("sarsa", p)
+    # the checked parameters p, the tables Q = Q0 and N = 0, the record of the run
+    p, Q, N, log = start_run("sarsa", env, episodes, alpha, gamma, epsilon, rng, options)
     for episode in range(episodes):
         s, _ = env.reset(seed=p.seed if episode == 0 else None)
         a = choose(Q[s], N[s], p.epsilon(episode), p.k, p.rng)
