@@ -36,6 +36,7 @@ from .._learner import (
     time_limit,
 )
 from .._validate import as_streams, check_alpha, check_gamma, check_int
+from ..exploration import VisitCountAlpha
 from ..mdp import TabularMDP
 from ..qtable import initial_q
 
@@ -44,51 +45,51 @@ __all__ = ["learn"]
 
 class Streams:
     """One buffer of uniforms per active run: row ``i`` holds the next numbers of ``gens[i]``
-    (those of calling ``gens[i].random()`` one at a time). Every active run usually takes the
-    same count per step, so one position ``p`` serves all and a draw is a slice (:meth:`all`);
-    a run that takes more (:meth:`some`) gets its own offset until the next refill realigns."""
+    (those of calling ``gens[i].random()`` one at a time), run ``i`` is at ``p + off[i]``.
+    Every active run usually takes the same count per step, so while no run is ahead
+    (``off == 0``) a draw for all is a slice; a refill realigns the runs."""
 
     def __init__(self, gens: Sequence[np.random.Generator], size: int = 1024) -> None:
         self.gens, self.size = list(gens), size
-        self.buf = np.stack([g.random(size) for g in self.gens])
-        self.p, self.off = 0, None  # the common position; per-run extra offsets (or None)
+        self._rows(np.stack([g.random(size) for g in self.gens]), np.zeros(len(gens), np.intp))
+        self.p = 0
+
+    def _rows(self, buf: np.ndarray, off: np.ndarray) -> None:
+        self.buf, self.flat, self.off = buf, buf.reshape(-1), off
+        self.at0 = np.arange(len(buf)) * self.size  # where each row starts in flat
+        self.ahead = int(off.max()) if off.size else 0
 
     def all(self, n: int) -> np.ndarray:
         """``(runs, n)`` uniforms: ``n`` for every active run."""
-        if self.off is not None:
-            return self.some(np.arange(len(self.gens)), n)
-        if self.p + n > self.size:
+        if self.p + self.ahead + n > self.size:
             self._refill()
-        out = self.buf[:, self.p : self.p + n]
         self.p += n
-        return out
+        if not self.ahead:
+            return self.buf[:, self.p - n : self.p]
+        return self.flat.take((self.at0 + (self.p - n) + self.off)[:, None] + np.arange(n))
 
     def some(self, idx: np.ndarray, n: int) -> np.ndarray:
         """``(len(idx), n)`` uniforms for the active runs at positions ``idx`` (distinct)."""
-        if self.off is None:
-            self.off = np.zeros(len(self.gens), np.intp)
-        if self.p + self.off.max() + n > self.size:
+        if self.p + self.ahead + n > self.size:
             self._refill()
-            self.off = np.zeros(len(self.gens), np.intp)
-        at = self.p + self.off[idx]
+        at = self.at0[idx] + self.p + self.off[idx]
         self.off[idx] += n
-        return self.buf[idx[:, None], at[:, None] + np.arange(n)]
+        self.ahead = int(self.off.max())
+        return self.flat.take(at[:, None] + np.arange(n))
 
     def _refill(self) -> None:
         """Move every run's unused numbers to the front of its row and draw the rest anew
         (what the run's generator gives next): the runs are aligned at ``p = 0`` again."""
-        used = self.p + (0 if self.off is None else self.off)
-        for i, (g, k) in enumerate(zip(self.gens, np.broadcast_to(used, len(self.gens)))):
+        for i, (g, k) in enumerate(zip(self.gens, (self.p + self.off).tolist())):
             self.buf[i, : self.size - k] = self.buf[i, k:].copy()
             self.buf[i, self.size - k :] = g.random(k)
-        self.p, self.off = 0, None
+        self.p, self.ahead = 0, 0
+        self.off[:] = 0
 
     def keep(self, mask: np.ndarray) -> None:
         """Drop the runs that are done (``mask`` False)."""
         self.gens = [g for g, k in zip(self.gens, mask) if k]
-        self.buf = self.buf[mask]
-        if self.off is not None:
-            self.off = self.off[mask]
+        self._rows(self.buf[mask], self.off[mask])
 
 
 class Model:
@@ -120,14 +121,14 @@ class Model:
         """``(s', r)`` of the pairs ``sa`` from one uniform each (None: a deterministic world)."""
         if u is None or self.K == 1:
             return self.succ0.take(sa), self.rew0.take(sa)
-        j = sa * self.K + (self.cdf[sa] <= u[:, None]).sum(axis=1)
+        j = sa * self.K + (self.cdf[sa] > u[:, None]).argmax(axis=1)  # the first above u
         return self.succ.take(j), self.rew.take(j)
 
     def start(self, u: np.ndarray | None) -> np.ndarray | int:
         """Start states from one uniform each (None: the one start state, as a number)."""
         if self.start_states.size == 1:
             return int(self.start_states[0])
-        return self.start_states[(self.start_cdf[None, :] <= u[:, None]).sum(axis=1)]
+        return self.start_states[(self.start_cdf[None, :] > u[:, None]).argmax(axis=1)]
 
 
 def pick(values: np.ndarray, eps: float | np.ndarray, u: np.ndarray, avail=None) -> np.ndarray:
@@ -214,6 +215,8 @@ class Runs:
         """``alpha(N)`` of the runs ``rid`` for their visit counts ``n``."""
         if self.alpha_const is not None:
             return self.alpha_const[rid]
+        if isinstance(self.alpha_fn, VisitCountAlpha):  # in (0, 1] by construction
+            return self.alpha_fn(n)
         if self.alpha_fn is not None:  # one schedule for every run: try it on the whole array
             try:
                 v = np.asarray(self.alpha_fn(n), dtype=float)
