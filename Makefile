@@ -30,9 +30,11 @@ format: $(STAMP)
 	$(BIN)/ruff check --fix src tests benchmarks tools
 
 # Two workers (the CI machine has 2 cores): one runs the browser suite (one JupyterLab, one
-# Chromium), both share the unit tests and the notebooks (each notebook in one worker).
+# Chromium), both share the unit tests and the notebooks (each notebook in one worker). The
+# browser suite is the longest, so it starts first (tests/offline.py orders it first; xdist's
+# reorder by size would put the notebooks first and start it some 25 s late).
 test: lint
-	$(BIN)/python -m pytest -n 2 --dist loadgroup
+	$(BIN)/python -m pytest -n 2 --dist loadgroup --no-loadscope-reorder
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/run.py

@@ -16,7 +16,8 @@ together, finished runs drop out), the loop as many as all runs together: both s
 reported. Both clocks are recorded: CPU time of this process (``time.process_time``) and wall
 time (``time.perf_counter``). On a shared, loaded machine wall times swing with the other
 processes, so the targets are judged on CPU time (the load average is recorded too).
-Targets: batched < 1 s for each method, >= 20x faster than one run at a time.
+Targets: batched <= 0.4 s CPU for each method (issue #12: no slower than the engine the
+twin replaced, 0.3-0.4 s), >= 20x faster than one run at a time.
 Run: ``python benchmarks/bench_control.py [--json PATH]``.
 """
 
@@ -128,7 +129,7 @@ def main(argv: list[str] | None = None) -> dict:
         f"{name}_{what}": ok
         for name, m in methods.items()
         for what, ok in (
-            ("under_1s", m["batched_cpu_s"] < 1.0),
+            ("at_most_0.4s", m["batched_cpu_s"] <= 0.4),
             ("at_least_20x", m["speedup_cpu"] >= 20),
         )
     }

@@ -6,9 +6,10 @@
 - Matplotlib's cache goes to a temporary ``MPLCONFIGDIR``, not the home folder.
 - At the end, the work tree must be as it was: a test that writes into the repository (outside
   git-ignored folders) fails the session (checked by the controller under pytest-xdist).
-- Under pytest-xdist (``make test``: ``-n 2 --dist loadgroup``) the cells of one notebook stay
-  in one worker (nbval runs them in order in one kernel) and the browser suite runs in one
-  worker (one JupyterLab server and one Chromium); every other test goes where there is room.
+- Under pytest-xdist (``make test``: ``-n 2 --dist loadgroup --no-loadscope-reorder``) the
+  cells of one notebook stay in one worker (nbval runs them in order in one kernel) and the
+  browser suite runs in one worker (one JupyterLab server and one Chromium), started first;
+  every other test goes where there is room.
 """
 
 from __future__ import annotations
@@ -93,13 +94,20 @@ def pytest_sessionfinish(session, exitstatus):
 
 
 def pytest_collection_modifyitems(config, items):
-    """Group items for ``--dist loadgroup``: a notebook's cells, and the browser suite."""
+    """Group items for ``--dist loadgroup``: a notebook's cells, and the browser suite; the
+    longest work first (the browser suite, then the notebooks), so that with
+    ``--no-loadscope-reorder`` one worker starts on the browser suite at once and the short
+    tests fill both workers at the end."""
+    rank = {}
     for item in items:
         path = Path(str(item.path))
         if path.suffix == ".ipynb":
             item.add_marker(pytest.mark.xdist_group(f"nbval-{path.stem}"))
+            rank[item.nodeid] = 1
         elif path.is_relative_to(ROOT / "tests" / "browser"):
             item.add_marker(pytest.mark.xdist_group("browser"))
+            rank[item.nodeid] = 0
+    items.sort(key=lambda item: rank.get(item.nodeid, 2))  # stable: each file keeps its order
 
 
 def is_loopback(host: str) -> bool:
