@@ -9,11 +9,28 @@ from numbers import Real
 from typing import Any
 
 import numpy as np
+from matplotlib.artist import Artist
 from matplotlib.axes import Axes
 from matplotlib.collections import PolyCollection
+from matplotlib.colors import Normalize
+from matplotlib.text import Text
 
 from ._base import Drawn
-from ._style import EDGE_COLOR, FONT_SIZE, LABEL_SIZE, WALL_COLOR, Cell
+from ._stamp import stamp_text
+from ._style import (
+    COST_CMAP,
+    EDGE_COLOR,
+    FONT_SIZE,
+    LABEL_SIZE,
+    TITLE_SIZE,
+    VALUE_CMAP,
+    WALL_COLOR,
+    Cell,
+    _cmap,
+    _format,
+    _set_limits,
+    _text_color,
+)
 
 #: The value or Q view drawn on each Axes (a policy drawn over it puts its arrows at the edges).
 _GRIDS: weakref.WeakKeyDictionary[Axes, Drawn] = weakref.WeakKeyDictionary()
@@ -89,3 +106,92 @@ def _as_float(value: object) -> float:
     if isinstance(value, bool) or not isinstance(value, Real):
         raise TypeError(f"values must be numbers, got {type(value).__name__} {value!r}")
     return float(value)
+
+
+def _grid_axes(
+    ax: Axes,
+    cells: Iterable[Cell],
+    walls: Iterable[Cell],
+    layout_shape: tuple[int, int] | None,
+) -> PolyCollection | None:
+    """Limits and ticks for ``cells`` and ``walls`` (or the whole ``layout_shape``); the walls
+    drawn (returned)."""
+    walls = [tuple(w) for w in walls]
+    _setup_grid_axes(ax, _layout_bounds(cells, walls, layout_shape), ticks=True)
+    return _draw_walls(ax, walls)
+
+
+def _value_style(cost: bool, colorbar: bool) -> tuple[str, str | None]:
+    """The colour map and colour-bar label of values (max) or costs (min)."""
+    label = ("cost (min)" if cost else "value (max)") if colorbar else None
+    return (COST_CMAP if cost else VALUE_CMAP), label
+
+
+def _retitle(ax: Axes, title: str | None) -> list[Artist]:
+    """A new Axes title, if one is given; the changed artists."""
+    if title is None:
+        return []
+    ax.set_title(title, fontsize=TITLE_SIZE)
+    return [ax.title]
+
+
+class ColouredCells(Drawn):
+    """Polygons (cells or triangles) coloured by a number written in each: the base of the
+    cell and Q-value views. ``NaN`` is missing: a grey polygon with ``missing`` written in."""
+
+    def __init__(
+        self,
+        ax: Axes,
+        keys: Iterable[Any],
+        polygons: list[np.ndarray],
+        anchors: Iterable[tuple[float, float]],
+        sizes: Iterable[float],
+        *,
+        fmt: str,
+        cmap: str,
+        diverging: bool,
+        fixed_limits: tuple[float | None, float | None],
+        missing: str,
+        linewidth: float,
+        walls: PolyCollection | None = None,
+        owns_figure: bool = False,
+    ) -> None:
+        super().__init__(ax, owns_figure)
+        self.keys = list(keys)
+        self.fmt, self.missing, self.walls = fmt, missing, walls
+        self._fixed, self._diverging = fixed_limits, (cmap if diverging else None)
+        self.colorbar = None
+        self.cells = PolyCollection(
+            polygons, cmap=_cmap(cmap), norm=Normalize(), edgecolors=EDGE_COLOR,
+            linewidths=linewidth, zorder=1,
+        )  # fmt: skip
+        ax.add_collection(self.cells, autolim=False)
+        self.texts: dict[Any, Text] = {
+            k: stamp_text(ax, x, y, "", ha="center", va="center", fontsize=size)
+            for k, (x, y), size in zip(self.keys, anchors, sizes, strict=True)
+        }
+        _GRIDS[ax] = self
+
+    @property
+    def artists(self) -> list[Artist]:
+        return [self.cells, *self.texts.values()]
+
+    def _add_colorbar(self, label: str | None) -> None:
+        if label is not None:
+            self.colorbar = _add_colorbar(self.ax, self.cells, label)
+
+    def _paint(self, data: np.ndarray, title: str | None) -> list[Artist]:
+        """Colour and write ``data`` (one number per key); return the changed artists (with
+        auto colour limits the colour bar's Axes too)."""
+        arr = np.ma.masked_invalid(data)
+        changed = self.artists
+        changed += _set_limits(
+            self.cells, arr.filled(np.nan), self._fixed, self.colorbar, self._diverging
+        )
+        self.cells.set_array(arr)
+        colors = self.cells.to_rgba(arr)
+        for key, value, absent, rgba in zip(self.keys, data, np.ma.getmaskarray(arr), colors):
+            text = self.texts[key]
+            text.set_text(self.missing if absent else _format(self.fmt, float(value)))
+            text.set_color("black" if absent else _text_color(rgba))
+        return changed + _retitle(self.ax, title)

@@ -10,49 +10,43 @@ import numpy as np
 from matplotlib.artist import Artist
 from matplotlib.axes import Axes
 from matplotlib.collections import PolyCollection
-from matplotlib.colors import Normalize
 from matplotlib.patches import Circle, FancyArrow
 from matplotlib.text import Text
 
 from ._base import Drawn, _axes
 from ._grid import (
     _GRIDS,
-    _add_colorbar,
+    ColouredCells,
     _as_float,
     _bounds,
-    _draw_walls,
-    _layout_bounds,
+    _grid_axes,
+    _retitle,
     _setup_grid_axes,
     _square,
+    _value_style,
 )
 from ._stamp import stamp_text
 from ._style import (
     ACTION_DIRECTIONS,
-    COST_CMAP,
     COUNT_CMAP,
-    EDGE_COLOR,
     GRID_ACTIONS,
     LABEL_SIZE,
     SMALL_SIZE,
-    TITLE_SIZE,
-    VALUE_CMAP,
     Cell,
     State,
-    _cmap,
     _format,
-    _set_limits,
     _set_title,
-    _text_color,
     is_cell,
     row_positions,
 )
-from .qvalues import TriangleTable, _is_state_action, _q_table, _triangles
+from .qvalues import TriangleTable, _is_state_action, _q_table
 
 __all__ = ["CellTable", "PolicyView", "grid_counts", "grid_policy", "grid_values", "named_values"]
 
 
-class CellTable(Drawn):
-    """Coloured square cells with a number written in each (values, costs, counts)."""
+class CellTable(ColouredCells):
+    """Coloured square cells with a number written in each (values, costs, counts); ``labels``
+    writes names in the cells' top-left corners, in the colour of the cell's number."""
 
     def __init__(
         self,
@@ -60,89 +54,56 @@ class CellTable(Drawn):
         values: Mapping[State, float],
         positions: Mapping[State, Cell],
         *,
-        walls: Iterable[Cell] = (),
-        bounds: tuple[int, int, int, int],
-        fmt: str,
-        cmap: str,
-        diverging: bool,
-        fixed_limits: tuple[float | None, float | None],
-        colorbar_label: str | None,
         labels: Mapping[State, str] | None = None,
-        missing: str = "–",
-        ticks: bool = True,
+        colorbar_label: str | None = None,
         title: str | None = None,
-        owns_figure: bool = False,
+        missing: str = "–",
+        **look: Any,
     ) -> None:
-        super().__init__(ax, owns_figure)
         self.positions = dict(positions)
-        self.keys = list(self.positions)
-        self.fmt, self.missing = fmt, missing
-        self._fixed = fixed_limits
-        self._diverging = cmap if diverging else None
-        self.colorbar = None
-        _setup_grid_axes(ax, bounds, ticks)
-        self.walls = _draw_walls(ax, walls)
-        self.cells = PolyCollection(
-            [_square(*self.positions[k]) for k in self.keys],
-            cmap=_cmap(cmap),
-            norm=Normalize(),
-            edgecolors=EDGE_COLOR,
-            linewidths=1.5,
-            zorder=1,
-        )
-        ax.add_collection(self.cells, autolim=False)
-        self.texts: dict[State, Text] = {
-            k: stamp_text(ax, *self.positions[k], "", ha="center", va="center", fontsize=LABEL_SIZE)
-            for k in self.keys
+        cells = self.positions.values()
+        squares = [_square(*p) for p in cells]
+        sizes = [LABEL_SIZE] * len(squares)
+        super().__init__(ax, self.positions, squares, cells, sizes, missing=missing,
+                         linewidth=1.5, **look)  # fmt: skip
+        self.labels: dict[State, Text] = {
+            k: stamp_text(
+                ax,
+                self.positions[k][0] - 0.44,
+                self.positions[k][1] + 0.44,
+                name,
+                ha="left",
+                va="top",
+                fontsize=SMALL_SIZE,
+            )  # fmt: skip
+            for k, name in (labels or {}).items()
+            if k in self.positions
         }
-        self.labels: dict[State, Text] = {}
-        for k, name in (labels or {}).items():
-            if k in self.positions:
-                x, y = self.positions[k]
-                self.labels[k] = stamp_text(
-                    ax, x - 0.44, y + 0.44, name, ha="left", va="top", fontsize=SMALL_SIZE
-                )
         self.update(values)
-        self.colorbar = (
-            _add_colorbar(ax, self.cells, colorbar_label) if colorbar_label is not None else None
-        )
+        self._add_colorbar(colorbar_label)
         _set_title(ax, title)
-        _GRIDS[ax] = self
-
-    def _array(self, values: Mapping[State, float]) -> np.ma.MaskedArray:
-        data = np.array([_as_float(values.get(k, math.nan)) for k in self.keys], dtype=float)
-        return np.ma.masked_invalid(data)
 
     @property
     def artists(self) -> list[Artist]:
-        return [self.cells, *self.texts.values(), *self.labels.values()]
+        return [*super().artists, *self.labels.values()]
 
     def update(self, values: Mapping[State, float], title: str | None = None) -> list[Artist]:
         """Write new numbers and colours in place; return the changed artists.
 
         With auto colour limits the colour bar changes too: its Axes is then returned as well.
+        The corner names are returned too: they sit on the (redrawn) cells.
         """
-        arr = self._array(values)
-        changed = self.artists  # the corner names too: they sit on the (redrawn) cells
-        changed += _set_limits(
-            self.cells, arr.filled(np.nan), self._fixed, self.colorbar, self._diverging
-        )
-        self.cells.set_array(arr)
-        colors = self.cells.to_rgba(arr)
-        for i, k in enumerate(self.keys):
-            text = self.texts[k]
-            if arr.mask is not np.ma.nomask and arr.mask[i]:
-                text.set_text(self.missing)
-                text.set_color("black")
-            else:
-                text.set_text(_format(self.fmt, float(arr[i])))
-                text.set_color(_text_color(colors[i]))
+        data = np.array([_as_float(values.get(k, math.nan)) for k in self.keys], dtype=float)
+        changed = self._paint(data, title)
         for k, label in self.labels.items():
             label.set_color(self.texts[k].get_color())
-        if title is not None:
-            self.ax.set_title(title, fontsize=TITLE_SIZE)
-            changed.append(self.ax.title)
         return changed
+
+
+def _cells_of(values: Mapping[Any, Any], cells: Iterable[Cell] | None) -> list[Cell]:
+    """The grid cells among the keys of ``values``, then those of ``cells`` not yet listed."""
+    grid = [s for s in values if is_cell(s)]
+    return list(dict.fromkeys([*grid, *(tuple(c) for c in cells or ())]))
 
 
 def grid_values(
@@ -172,26 +133,12 @@ def grid_values(
     ['+0.50', '-1.00']
     """
     ax, owns = _axes(ax)
-    grid = [s for s in values if is_cell(s)]
-    if cells is not None:
-        grid = list(dict.fromkeys([*grid, *(tuple(c) for c in cells)]))
-    walls = [tuple(w) for w in walls]
-    bounds = _layout_bounds(grid, walls, layout_shape)
-    return CellTable(
-        ax,
-        values,
-        {s: s for s in grid},
-        walls=walls,
-        bounds=bounds,
-        fmt=fmt,
-        cmap=COST_CMAP if cost else VALUE_CMAP,
-        diverging=True,
-        fixed_limits=(vmin, vmax),
-        colorbar_label=("cost (min)" if cost else "value (max)") if colorbar else None,
-        missing=missing,
-        title=title,
-        owns_figure=owns,
-    )
+    grid = _cells_of(values, cells)
+    walls = _grid_axes(ax, grid, walls, layout_shape)
+    cmap, label = _value_style(cost, colorbar)
+    return CellTable(ax, values, {s: s for s in grid}, walls=walls, fmt=fmt, cmap=cmap,
+                     diverging=True, fixed_limits=(vmin, vmax), colorbar_label=label,
+                     missing=missing, title=title, owns_figure=owns)  # fmt: skip
 
 
 def grid_counts(
@@ -212,39 +159,15 @@ def grid_counts(
     """
     ax, owns = _axes(ax)
     label = "visits" if colorbar else None
+    look = {"fmt": fmt, "cmap": COUNT_CMAP, "diverging": False, "fixed_limits": (0.0, vmax),
+            "colorbar_label": label, "title": title, "owns_figure": owns}  # fmt: skip
     if counts and all(_is_state_action(k) for k in counts):
-        return _triangles(
-            ax,
-            _q_table(counts),
-            walls,
-            layout_shape,
-            fmt,
-            COUNT_CMAP,
-            "sequential",
-            (0.0, vmax),
-            label,
-            title,
-            owns,
-            best=None,
-        )
-    grid = [s for s in counts if is_cell(s)]
-    if cells is not None:
-        grid = list(dict.fromkeys([*grid, *(tuple(c) for c in cells)]))
-    walls = [tuple(w) for w in walls]
-    return CellTable(
-        ax,
-        counts,
-        {s: s for s in grid},
-        walls=walls,
-        bounds=_layout_bounds(grid, walls, layout_shape),
-        fmt=fmt,
-        cmap=COUNT_CMAP,
-        diverging=False,
-        fixed_limits=(0.0, vmax),
-        colorbar_label=label,
-        title=title,
-        owns_figure=owns,
-    )
+        table = _q_table(counts)
+        walls = _grid_axes(ax, list(table), walls, layout_shape)
+        return TriangleTable(ax, table, best=None, walls=walls, **look)
+    grid = _cells_of(counts, cells)
+    walls = _grid_axes(ax, grid, walls, layout_shape)
+    return CellTable(ax, counts, {s: s for s in grid}, walls=walls, **look)
 
 
 def named_values(
@@ -272,22 +195,12 @@ def named_values(
     if positions is None:
         positions = row_positions([k for k in values if k != "x"])
     positions = {k: tuple(p) for k, p in positions.items()}
-    return CellTable(
-        ax,
-        values,
-        positions,
-        bounds=_bounds(positions.values()),
-        fmt=fmt,
-        cmap=COST_CMAP if cost else VALUE_CMAP,
-        diverging=True,
-        fixed_limits=(vmin, vmax),
-        colorbar_label=("cost (min)" if cost else "value (max)") if colorbar else None,
-        labels={k: str(k) for k in positions} if names else None,
-        missing=missing,
-        ticks=False,
-        title=title,
-        owns_figure=owns,
-    )
+    _setup_grid_axes(ax, _bounds(positions.values()), ticks=False)
+    cmap, label = _value_style(cost, colorbar)
+    return CellTable(ax, values, positions, fmt=fmt, cmap=cmap, diverging=True,
+                     fixed_limits=(vmin, vmax), colorbar_label=label,
+                     labels={k: str(k) for k in positions} if names else None,
+                     missing=missing, title=title, owns_figure=owns)  # fmt: skip
 
 
 # ----------------------------------------------------------------------------- policies
@@ -361,11 +274,7 @@ class PolicyView(Drawn):
             self._mark(*key)
         for key, mark in self.marks.items():
             mark.set_visible(key in shown)
-        changed = self.artists
-        if title is not None:
-            self.ax.set_title(title, fontsize=TITLE_SIZE)
-            changed.append(self.ax.title)
-        return changed
+        return self.artists + _retitle(self.ax, title)
 
 
 def grid_policy(
@@ -394,9 +303,7 @@ def grid_policy(
     placement = placement or ("edge" if on_table else "center")
     if not on_table:
         grid = [s for s in policy if is_cell(s)]
-        walls = [tuple(w) for w in walls]
-        _setup_grid_axes(ax, _layout_bounds(grid, walls, layout_shape), ticks=True)
-        _draw_walls(ax, walls)
+        _grid_axes(ax, grid, walls, layout_shape)
         outline = PolyCollection(
             [_square(*s) for s in grid], facecolors="white", edgecolors="#999999", lw=1, zorder=1
         )

@@ -7,39 +7,18 @@ from collections.abc import Iterable, Mapping
 from typing import Any
 
 import numpy as np
-from matplotlib.artist import Artist
 from matplotlib.axes import Axes
-from matplotlib.collections import PolyCollection
-from matplotlib.colors import Normalize
-from matplotlib.text import Text
 
-from ._base import Drawn, _axes
-from ._grid import (
-    _GRIDS,
-    _add_colorbar,
-    _as_float,
-    _draw_walls,
-    _layout_bounds,
-    _setup_grid_axes,
-    _square,
-)
-from ._stamp import stamp_text
+from ._base import _axes
+from ._grid import ColouredCells, _as_float, _grid_axes, _square, _value_style
 from ._style import (
     ACTION_DIRECTIONS,
-    COST_CMAP,
-    EDGE_COLOR,
     GRID_ACTIONS,
     LABEL_SIZE,
     SMALL_SIZE,
-    TITLE_SIZE,
-    VALUE_CMAP,
     Cell,
     State,
-    _cmap,
-    _format,
-    _set_limits,
     _set_title,
-    _text_color,
     is_cell,
 )
 
@@ -109,81 +88,46 @@ def _triangle(cell: Cell, action: str) -> np.ndarray:
 _Q_TEXT_OFFSET = {"north": (0, 0.3), "south": (0, -0.3), "east": (0.28, 0), "west": (-0.28, 0)}
 
 
-class TriangleTable(Drawn):
-    """Each grid cell cut into four triangles (north on top ...), coloured and labelled."""
+class TriangleTable(ColouredCells):
+    """Each grid cell cut into four triangles (north on top ...), coloured and labelled; a cell
+    whose only action is ``exit`` is one square. ``best`` (``"max"``, ``"min"`` or ``None``)
+    writes the best action's number of each cell in bold."""
 
     def __init__(
         self,
         ax: Axes,
         table: Mapping[Cell, Mapping[str, float]],
         *,
-        fmt: str,
-        cmap: str,
-        diverging: bool,
-        fixed_limits: tuple[float | None, float | None],
         best: str | None,
-        owns_figure: bool = False,
+        colorbar_label: str | None = None,
+        title: str | None = None,
+        **look: Any,
     ) -> None:
-        super().__init__(ax, owns_figure)
-        self.fmt, self.best, self._fixed = fmt, best, fixed_limits
-        self._diverging = cmap if diverging else None
-        self.colorbar = None
-        self.keys: list[tuple[Cell, str]] = []
-        polys = []
-        for cell, acts in table.items():
-            if set(acts) == {"exit"}:
-                self.keys.append((cell, "exit"))
-                polys.append(_square(*cell))
-            else:
-                for action in ACTION_DIRECTIONS:
-                    self.keys.append((cell, action))
-                    polys.append(_triangle(cell, action))
-        self.cells = PolyCollection(
-            polys,
-            cmap=_cmap(cmap),
-            norm=Normalize(),
-            edgecolors=EDGE_COLOR,
-            linewidths=1.0,
-            zorder=1,
-        )
-        ax.add_collection(self.cells, autolim=False)
-        self.texts: dict[tuple[Cell, str], Text] = {}
-        for cell, action in self.keys:
-            dx, dy = _Q_TEXT_OFFSET.get(action, (0, 0))
-            size = LABEL_SIZE if action == "exit" else SMALL_SIZE
-            self.texts[(cell, action)] = stamp_text(
-                ax, cell[0] + dx, cell[1] + dy, "", ha="center", va="center", fontsize=size
-            )
+        self.best = best
+        keys = [
+            (cell, action)
+            for cell, acts in table.items()
+            for action in (("exit",) if set(acts) == {"exit"} else ACTION_DIRECTIONS)
+        ]
+        polygons = [_square(*c) if a == "exit" else _triangle(c, a) for c, a in keys]
+        offsets = [_Q_TEXT_OFFSET.get(a, (0, 0)) for _, a in keys]
+        anchors = [(c[0] + dx, c[1] + dy) for (c, _), (dx, dy) in zip(keys, offsets)]
+        sizes = [LABEL_SIZE if a == "exit" else SMALL_SIZE for _, a in keys]
+        super().__init__(ax, keys, polygons, anchors, sizes, missing="", linewidth=1.0, **look)
         self.update(table)
+        self._add_colorbar(colorbar_label)
+        _set_title(ax, title)
 
-    @property
-    def artists(self) -> list[Artist]:
-        return [self.cells, *self.texts.values()]
-
-    def update(self, Q: Mapping[Any, Any], title: str | None = None) -> list[Artist]:
+    def update(self, Q: Mapping[Any, Any], title: str | None = None) -> list:
         """New Q-values (either input form) in place; return the changed artists."""
         table = _q_table(Q)
         data = np.array(
             [_as_float(table.get(c, {}).get(a, math.nan)) for c, a in self.keys], dtype=float
         )
-        data[np.isinf(data)] = np.nan  # unavailable actions (-inf) show as missing
-        arr = np.ma.masked_invalid(data)
-        changed: list[Artist] = [self.cells, *self.texts.values()]
-        changed += _set_limits(self.cells, data, self._fixed, self.colorbar, self._diverging)
-        self.cells.set_array(arr)
-        colors = self.cells.to_rgba(arr)
+        changed = self._paint(data, title)  # unavailable actions (-inf) show as missing
         best = self._best_actions(table)
-        for i, key in enumerate(self.keys):
-            text = self.texts[key]
-            if arr.mask is not np.ma.nomask and arr.mask[i]:
-                text.set_text("")
-                continue
-            text.set_text(_format(self.fmt, float(arr[i])))
-            text.set_color(_text_color(colors[i]))
+        for key, text in self.texts.items():
             text.set_fontweight("bold" if key in best else "normal")
-        if title is not None:
-            self.ax.set_title(title, fontsize=TITLE_SIZE)
-            changed.append(self.ax.title)
         return changed
 
     def _best_actions(self, table: Mapping[Cell, Mapping[str, float]]) -> set[tuple[Cell, str]]:
@@ -197,40 +141,6 @@ class TriangleTable(Drawn):
                 target = pick(finite.values())
                 best |= {(cell, a) for a, q in finite.items() if abs(q - target) <= 1e-12}
         return best
-
-
-def _triangles(
-    ax: Axes,
-    table: Mapping[Cell, Mapping[str, float]],
-    walls: Iterable[Cell],
-    layout_shape: tuple[int, int] | None,
-    fmt: str,
-    cmap: str,
-    kind: str,
-    fixed: tuple[float | None, float | None],
-    label: str | None,
-    title: str | None,
-    owns: bool,
-    best: str | None,
-) -> TriangleTable:
-    walls = [tuple(w) for w in walls]
-    _setup_grid_axes(ax, _layout_bounds(list(table), walls, layout_shape), ticks=True)
-    _draw_walls(ax, walls)
-    view = TriangleTable(
-        ax,
-        table,
-        fmt=fmt,
-        cmap=cmap,
-        diverging=kind == "diverging",
-        fixed_limits=fixed,
-        best=best,
-        owns_figure=owns,
-    )
-    if label is not None:
-        view.colorbar = _add_colorbar(ax, view.cells, label)
-    _set_title(ax, title)
-    _GRIDS[ax] = view
-    return view
 
 
 def grid_q_values(
@@ -255,20 +165,10 @@ def grid_q_values(
     (max, or min with ``cost=True``).
     """
     ax, owns = _axes(ax)
-    label = ("cost (min)" if cost else "value (max)") if colorbar else None
+    table = _q_table(Q)
+    walls = _grid_axes(ax, list(table), walls, layout_shape)
+    cmap, label = _value_style(cost, colorbar)
     best = ("min" if cost else "max") if highlight_best else None
-    cmap = COST_CMAP if cost else VALUE_CMAP
-    return _triangles(
-        ax,
-        _q_table(Q),
-        walls,
-        layout_shape,
-        fmt,
-        cmap,
-        "diverging",
-        (vmin, vmax),
-        label,
-        title,
-        owns,
-        best,
-    )
+    return TriangleTable(ax, table, best=best, walls=walls, fmt=fmt, cmap=cmap, diverging=True,
+                         fixed_limits=(vmin, vmax), colorbar_label=label, title=title,
+                         owns_figure=owns)  # fmt: skip
