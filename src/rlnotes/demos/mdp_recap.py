@@ -66,20 +66,14 @@ INITIALS = {"north": "N", "south": "S", "east": "E", "west": "W", "exit": "X"}
 
 #: PNGs kept per live figure: moving back to a setting seen before costs nothing.
 PNG_CACHE = 128
+#: The last sweep of the k sliders; the last iteration of the policy-iteration slider.
+K_MAX, MAX_SHOWN = 50, 6
 
 #: Shown instead of the plot when policy iteration on the swamp has no answer.
 GAMMA_ONE_SWAMP = (
     "γ = 1: the swamp costs 1 per step for ever, so Vπ is infinite there and policy "
     "evaluation has no solution.\nTake γ < 1, or the horizon T = 30 (next plot)."
 )
-
-
-_SUBSCRIPT = str.maketrans("0123456789", "₀₁₂₃₄₅₆₇₈₉")
-
-
-def sub(n: int) -> str:
-    """``n`` in subscript digits (V₁₂): plain text, no mathtext to parse on every redraw."""
-    return str(n).translate(_SUBSCRIPT)
 
 
 # ----------------------------------------------------------------------------- worlds, solvers
@@ -130,11 +124,11 @@ def _vi_step(world: str, gamma: float, noise: float, k: int) -> tuple[dict, dict
     return mdp.table(V), greedy_policy(mdp, q_from_v(mdp, V, gamma))
 
 
-def _sweeps_text(run: PlanResult, k: int) -> str:
+def _sweeps_text(run: PlanResult, k: int, gamma: float, noise: float) -> str:
+    """The changing line of the value- and Q-value-iteration figures."""
     n = run.iterations
-    if k >= n:
-        return f"converged after {n} sweeps"
-    return f"converges in {n} sweeps"
+    sweeps = f"converged after {n} sweeps" if k >= n else f"converges in {n} sweeps"
+    return f"k = {k} · {_settings(gamma, noise)} · {sweeps}"
 
 
 def _headline(ax, static: str, dynamic: str):
@@ -151,52 +145,57 @@ def _settings(gamma: float, noise: float) -> str:
     return f"γ = {gamma:.2f} · noise {noise:.2f}"
 
 
+def _live(draw, figsize, step: tuple[str, Any], gamma: float, noise: float) -> widgets.LiveFigure:
+    """The live figure of a demo: its step slider (``(name, slider)``: k, Iter or t), then
+    ``gamma`` and ``noise``; the PNGs of the last :data:`PNG_CACHE` settings kept."""
+    gamma, noise = widgets.gamma_slider(gamma), widgets.noise_slider(noise)
+    return widgets.live(
+        draw, figsize=figsize, cache=PNG_CACHE, **dict([step]), gamma=gamma, noise=noise
+    )
+
+
+def _sweeps_live(draw, world, k, gamma, noise, figsize) -> widgets.LiveFigure:
+    """The live figure of the value- and Q-value-iteration demos: sliders k, gamma, noise."""
+    gamma = WORLDS[world][1] if gamma is None and world in WORLDS else gamma
+    k_slider = widgets.int_slider("k", 0, K_MAX, check_int("k", k, 0, K_MAX), "k sweeps")
+    return _live(draw, figsize, ("k", k_slider), gamma, noise)
+
+
 # ----------------------------------------------------------------------------- 4x3: V_k
 def value_iteration_demo(
     world: str = "aima_4x3",
     *,
     k: int = 5,
-    k_max: int = 50,
     gamma: float | None = None,
     noise: float = 0.2,
-    fmt: str = "{:.2f}",
-    figsize: tuple[float, float] = (8.0, 5.6),
 ) -> widgets.LiveFigure:
-    """``V_k`` and the greedy policy of ``V_k`` on the 4x3 world, ``k = 0 .. k_max``.
+    """``V_k`` and the greedy policy of ``V_k`` on the 4x3 world, ``k = 0 .. K_MAX``.
 
     ``world``: ``"aima_4x3"`` (living reward -0.04, default gamma 1) or ``"book_grid"``
     (living reward 0, default gamma 0.9). Sliders: ``k`` (sweeps), ``gamma``, ``noise``.
     Colours are fixed to [-1, 1] (value, max); all tied greedy actions get an arrow.
     """
-    gamma = WORLDS[world][1] if gamma is None and world in WORLDS else gamma
-    k_max = check_int("k_max", k_max, 1)
-    env = grid_world(world, noise)
+    walls = grid_world(world, noise).walls
 
-    def subtitle(k: int, gamma: float, noise: float) -> str:
-        run = value_iteration_run(world, slider_key(gamma), slider_key(noise))
-        return f"k = {k} · {_settings(gamma, noise)} · {_sweeps_text(run, k)}"
+    def state(k, gamma, noise):
+        g, p = slider_key(gamma), slider_key(noise)
+        V, pi = _vi_step(world, g, p, k)
+        return V, pi, _sweeps_text(value_iteration_run(world, g, p), k, gamma, noise)
 
     def draw(ax, k, gamma, noise):
-        V, pi = _vi_step(world, slider_key(gamma), slider_key(noise), k)
-        values = plots.grid_values(ax, V, walls=env.walls, vmin=-1.0, vmax=1.0, fmt=fmt)
+        V, pi, text = state(k, gamma, noise)
+        values = plots.grid_values(ax, V, walls=walls, vmin=-1.0, vmax=1.0, fmt="{:.2f}")
         policy = plots.grid_policy(ax, pi)
-        line = _headline(ax, "Vₖ after k sweeps and its greedy policy", subtitle(k, gamma, noise))
+        line = _headline(ax, "Vₖ after k sweeps and its greedy policy", text)
 
         def update(k, gamma, noise):
-            V, pi = _vi_step(world, slider_key(gamma), slider_key(noise), k)
-            line.set_text(subtitle(k, gamma, noise))
+            V, pi, text = state(k, gamma, noise)
+            line.set_text(text)
             return [*values.update(V), *policy.update(pi), line]
 
         return update
 
-    return widgets.live(
-        draw,
-        figsize=figsize,
-        cache=PNG_CACHE,
-        k=widgets.int_slider("k", 0, k_max, check_int("k", k, 0, k_max), "k sweeps"),
-        gamma=widgets.gamma_slider(gamma),
-        noise=widgets.noise_slider(noise),
-    )
+    return _sweeps_live(draw, world, k, gamma, noise, (8.0, 5.6))
 
 
 # ----------------------------------------------------------------------------- 4x3: Q_k
@@ -204,30 +203,25 @@ def q_value_iteration_demo(
     world: str = "aima_4x3",
     *,
     k: int = 5,
-    k_max: int = 50,
     gamma: float | None = None,
     noise: float = 0.2,
-    q_fmt: str = "{:.2f}",
-    figsize: tuple[float, float] = (8.5, 5.8),
 ) -> widgets.LiveFigure:
-    """``Q_k(s, a)`` of Q-value iteration on the 4x3 world, ``k = 0 .. k_max``.
+    """``Q_k(s, a)`` of Q-value iteration on the 4x3 world, ``k = 0 .. K_MAX``.
 
     North triangle on top, east on the right, ...; an exit cell is one square (its one action);
     the best action of each cell is written in bold (``pi(s) = argmax_a Q_k(s, a)``).
     """
-    gamma = WORLDS[world][1] if gamma is None and world in WORLDS else gamma
-    k_max = check_int("k_max", k_max, 1)
-    env = grid_world(world, noise)
+    walls = grid_world(world, noise).walls
 
     def state(k, gamma, noise):
         run = q_value_iteration_run(world, slider_key(gamma), slider_key(noise))
         qh = run.extra["Q_history"]
         Q = plots.q_dict(run.mdp, qh[min(k, len(qh) - 1)])
-        return Q, f"k = {k} · {_settings(gamma, noise)} · {_sweeps_text(run, k)}"
+        return Q, _sweeps_text(run, k, gamma, noise)
 
     def draw(ax, k, gamma, noise):
         Q, text = state(k, gamma, noise)
-        view = plots.grid_q_values(ax, Q, walls=env.walls, vmin=-1.0, vmax=1.0, fmt=q_fmt)
+        view = plots.grid_q_values(ax, Q, walls=walls, vmin=-1.0, vmax=1.0, fmt="{:.2f}")
         line = _headline(ax, "Qₖ(s, a) after k sweeps (bold: the best action)", text)
 
         def update(k, gamma, noise):
@@ -237,35 +231,19 @@ def q_value_iteration_demo(
 
         return update
 
-    return widgets.live(
-        draw,
-        figsize=figsize,
-        cache=PNG_CACHE,
-        k=widgets.int_slider("k", 0, k_max, check_int("k", k, 0, k_max), "k sweeps"),
-        gamma=widgets.gamma_slider(gamma),
-        noise=widgets.noise_slider(noise),
-    )
+    return _sweeps_live(draw, world, k, gamma, noise, (8.5, 5.8))
 
 
 # ----------------------------------------------------------------------------- swamp
-
-
 def _swamp_marks(ax, env: GridWorld) -> dict:
     """Corner names "start", "goal", "swamp" on the swamp's special cells (redrawn over the
     cells, in the colour of the cell's number)."""
     marks = {}
-    for state, cell in env.positions.items():
-        token = env.layout_cells[cell]
+    for state, (x, y) in env.positions.items():
+        token = env.layout_cells[(x, y)]
         if token in CELL_NAMES:
-            marks[state] = ax.text(
-                cell[0] - 0.45,
-                cell[1] + 0.45,
-                CELL_NAMES[token],
-                ha="left",
-                va="top",
-                fontsize=plots.SMALL_SIZE,
-                zorder=3,
-            )
+            marks[state] = ax.text(x - 0.45, y + 0.45, CELL_NAMES[token], ha="left", va="top",
+                                   fontsize=plots.SMALL_SIZE, zorder=3)  # fmt: skip
     return marks
 
 
@@ -282,66 +260,57 @@ def _moves_only(env: GridWorld, policy: Mapping[Any, Any]) -> dict:
     return {s: a for s, a in policy.items() if env.layout_cells.get(env.positions.get(s)) != "W"}
 
 
+def _swamp_views(ax, env: GridWorld, costs: dict, pi: dict, vmax: float, cells=None):
+    """The swamp's costs (min, colours fixed to [0, vmax]), the policy's arrows, corner names."""
+    values = plots.grid_values(ax, costs, walls=env.walls, cells=cells, cost=True, fmt="{:.1f}",
+                               vmin=0.0, vmax=float(vmax))  # fmt: skip
+    return values, plots.grid_policy(ax, pi), _swamp_marks(ax, env)
+
+
+def _policy_iteration_state(env: GridWorld, iteration: int, gamma: float, noise: float):
+    """``(costs, policy, headline)`` of "Iter: iteration"; ``None``s at gamma = 1."""
+    run = policy_iteration_run(slider_key(gamma), slider_key(noise))
+    if run is None:
+        return None, None, f"Iter: {iteration} · {_settings(gamma, noise)} · no answer"
+    pols, vals = run.extra["policies"], run.extra["values"]
+    last = len(pols) - 1
+    i = min(iteration, last)
+    costs = run.mdp.table(run.mdp.to_display(vals[i]))
+    if iteration < last:
+        status = "π+ ≠ π: go on"
+    elif iteration == last:
+        status = "π+ = π: done"
+    else:
+        status = f"done at Iter: {last}"
+    text = f"Iter: {iteration} · {_settings(gamma, noise)} · start cost {costs[(1, 2)]:.2f} · "
+    return costs, _moves_only(env, pols[i]), text + status
+
+
 def policy_iteration_demo(
     *,
     iteration: int = 0,
-    max_shown: int = 6,
     gamma: float = 0.97,
     noise: float = 0.2,
-    vmax: float = 30.0,
-    figsize: tuple[float, float] = (8.0, 4.6),
 ) -> widgets.LiveFigure:
     """Policy iteration on the swamp (deck 001): "Iter: i", ``pi_i`` and its cost ``V^pi_i``.
 
     Iteration 0 is the first legal action everywhere (north); each next policy is
     ``pi+(s) = argmin_a c(s, a) + gamma E V^pi(s')``. Beyond the last iteration the stable policy
     stays. At gamma = 1 there is no answer (the swamp costs for ever): a message says so.
-    Colours are fixed to [0, vmax] (cost, min; vmax = 30 as the horizon T): costs above are
-    the darkest red, their numbers written in.
+    The slider shows Iter 0 .. :data:`MAX_SHOWN`. Colours are fixed to [0, 30] (cost, min; 30
+    as the horizon T): costs above are the darkest red, their numbers written in.
     """
-    max_shown = check_int("max_shown", max_shown, 1)
     env = grid_world("swamp", noise)
     cells = [s for s in env.mdp.states if plots.is_cell(s)]
 
-    def state(iteration, gamma, noise):
-        run = policy_iteration_run(slider_key(gamma), slider_key(noise))
-        if run is None:
-            return None, None, f"Iter: {iteration} · {_settings(gamma, noise)} · no answer"
-        pols, vals = run.extra["policies"], run.extra["values"]
-        last = len(pols) - 1
-        i = min(iteration, last)
-        costs = run.mdp.table(run.mdp.to_display(vals[i]))
-        if iteration < last:
-            status = "π+ ≠ π: go on"
-        elif iteration == last:
-            status = "π+ = π: done"
-        else:
-            status = f"done at Iter: {last}"
-        text = (
-            f"Iter: {iteration} · {_settings(gamma, noise)} · "
-            f"start cost {costs[(1, 2)]:.2f} · {status}"
-        )
-        return costs, _moves_only(env, pols[i]), text
-
     def draw(ax, iteration, gamma, noise):
-        costs, pi, text = state(iteration, gamma, noise)
-        values = plots.grid_values(
-            ax,
-            costs or {},
-            walls=env.walls,
-            cells=cells,
-            cost=True,
-            fmt="{:.1f}",
-            vmin=0.0,
-            vmax=float(vmax),
-        )
-        policy = plots.grid_policy(ax, pi or {})
-        marks = _swamp_marks(ax, env)
+        costs, pi, text = _policy_iteration_state(env, iteration, gamma, noise)
+        values, policy, marks = _swamp_views(ax, env, costs or {}, pi or {}, 30.0, cells)
         message = plots.no_answer(ax, GAMMA_ONE_SWAMP)
         line = _headline(ax, "Policy iteration: πᵢ and its cost Vπ(s) (min)", text)
 
         def update(iteration, gamma, noise):
-            costs, pi, text = state(iteration, gamma, noise)
+            costs, pi, text = _policy_iteration_state(env, iteration, gamma, noise)
             line.set_text(text)
             ok = costs is not None
             message.set_visible(not ok)
@@ -354,16 +323,9 @@ def policy_iteration_demo(
 
         return update
 
-    return widgets.live(
-        draw,
-        figsize=figsize,
-        cache=PNG_CACHE,
-        iteration=widgets.int_slider(
-            "iteration", 0, max_shown, check_int("iteration", iteration, 0, max_shown), "Iter"
-        ),
-        gamma=widgets.gamma_slider(gamma),
-        noise=widgets.noise_slider(noise),
-    )
+    start = check_int("iteration", iteration, 0, MAX_SHOWN)
+    step = ("iteration", widgets.int_slider("iteration", 0, MAX_SHOWN, start, "Iter"))
+    return _live(draw, (8.0, 4.6), step, gamma, noise)
 
 
 def finite_horizon_demo(
@@ -372,7 +334,6 @@ def finite_horizon_demo(
     t: int | None = None,
     gamma: float = 1.0,
     noise: float = 0.2,
-    figsize: tuple[float, float] = (8.0, 4.6),
 ) -> widgets.LiveFigure:
     """Finite-horizon value iteration on the swamp: ``V_t`` (cost with ``t`` steps to go).
 
@@ -392,11 +353,7 @@ def finite_horizon_demo(
 
     def draw(ax, t, gamma, noise):
         costs, pi, text = state(t, gamma, noise)
-        values = plots.grid_values(
-            ax, costs, walls=env.walls, cost=True, fmt="{:.1f}", vmin=0.0, vmax=float(horizon)
-        )
-        policy = plots.grid_policy(ax, pi)
-        marks = _swamp_marks(ax, env)
+        values, policy, marks = _swamp_views(ax, env, costs, pi, horizon)
         line = _headline(ax, f"Horizon T = {horizon}: Vₜ, cost (min) with t steps to go", text)
 
         def update(t, gamma, noise):
@@ -407,14 +364,8 @@ def finite_horizon_demo(
 
         return update
 
-    return widgets.live(
-        draw,
-        figsize=figsize,
-        cache=PNG_CACHE,
-        t=widgets.int_slider("t", 0, horizon, t, "t steps to go"),
-        gamma=widgets.gamma_slider(gamma),
-        noise=widgets.noise_slider(noise),
-    )
+    return _live(draw, (8.0, 4.6), ("t", widgets.int_slider("t", 0, horizon, t, "t steps to go")),
+                 gamma, noise)  # fmt: skip
 
 
 DEMOS = {
