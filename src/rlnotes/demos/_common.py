@@ -16,12 +16,14 @@ import numpy as np
 
 from ..envs import GridWorld, book_grid, cross_grid, discount_grid
 from ..envs.gridworld import ARROWS as GRID_ARROWS
+from ..plots import FONT_SIZE, LABEL_SIZE, SMALL_SIZE, TITLE_SIZE
 
 __all__ = [
     "ARROWS",
     "CELL_NAMES",
     "cell_labels",
     "grid_cells",
+    "label_axes",
     "lookup",
     "named_world",
     "num",
@@ -102,3 +104,29 @@ def run_streams(rng: int | None, settings: int, runs: int) -> list[np.random.Gen
     """``runs`` fresh child streams per setting, the same for every setting (so a setting's
     runs in a batch are bit for bit the runs of the setting alone)."""
     return [g for _ in range(settings) for g in np.random.default_rng(rng).spawn(runs)]
+
+
+def label_axes(
+    ax: Any,
+    title: str | None = None,
+    *,
+    xlabel: str | None = None,
+    ylabel: str | None = None,
+    grid: bool | str = False,
+    legend: str | None = None,
+    **legend_kw: Any,
+) -> None:
+    """A demo's Axes in the lecture look: axis labels and ticks in the lecture sizes, a light
+    grid (``grid="both"``: minor ticks too), a frameless legend at ``loc=legend`` of what is
+    drawn so far (``legend_kw`` passed on), the title."""
+    if xlabel is not None:
+        ax.set_xlabel(xlabel, fontsize=LABEL_SIZE)
+    if ylabel is not None:
+        ax.set_ylabel(ylabel, fontsize=LABEL_SIZE)
+    ax.tick_params(labelsize=FONT_SIZE)
+    if grid:
+        ax.grid(True, which="both" if grid == "both" else "major", alpha=0.3)
+    if legend is not None:
+        ax.legend(fontsize=SMALL_SIZE, frameon=False, loc=legend, **legend_kw)
+    if title is not None:
+        ax.set_title(title, fontsize=TITLE_SIZE)
