@@ -2,8 +2,8 @@
 
 Every demo of ``DEMOS`` is built, each slider moved to its min, max and interior values: no
 error (``last_error``), no warning (RuntimeWarning is an error anyway), every redraw under
-200 ms of CPU time (the testbed demo computes its whole slider grid at creation, so every
-move only draws, about 30 ms). The book testbed reproduces the shape of Sutton & Barto's
+200 ms of CPU time (the testbed demo computes its whole slider grid on the first move, so
+every later move only draws, about 30 ms). The book testbed reproduces the shape of Sutton & Barto's
 Fig. 2.2 (greedy about 1.0 reward and 1/3 optimal; eps = 0.1 ahead; S&B p. 29).
 The hand-played doors game counts, reveals and restarts.
 """
@@ -56,12 +56,15 @@ def test_every_slider_min_max_interior(demo):
 
 
 def test_epsilon_alpha_demo_precomputes_its_slider_grids():
-    """101 epsilons (0, 0.01, .., 1) and 34 alphas (0.01, 0.04, .., 1) run at creation; a move to
-    any value of the grids computes nothing new (only the drawing)."""
+    """Creation runs the three curves drawn; the first move runs the rest of the 101 epsilons
+    (0, 0.01, .., 1) and 34 alphas (0.01, 0.04, .., 1); a later move to any value of the grids
+    computes nothing new (only the drawing)."""
     db._CURVES.clear()
     lf = db.epsilon_alpha_demo(runs=20, steps=50)
-    assert len(db._CURVES) == 101 + 34
+    assert len(db._CURVES) == 3
     assert widgets.slider_key(lf.sliders["alpha"].step) == db.ALPHA_STEP
+    lf.sliders["epsilon"].value = 0.2
+    assert len(db._CURVES) == 101 + 34
     for name, value in (("alpha", 0.01 + 12 * 0.03), ("epsilon", 0.37), ("alpha", 1.0)):
         lf.sliders[name].value = value
         assert len(db._CURVES) == 135, (name, value)

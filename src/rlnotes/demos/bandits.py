@@ -7,9 +7,9 @@
 * :func:`epsilon_alpha_demo`: a live figure, sliders ``epsilon`` and ``alpha``: average reward
   and % optimal action of epsilon-greedy with sample averages (``1/n``, at the slider's
   epsilon) and with a constant step ``alpha`` (at a fixed epsilon, 0.1, named in the title),
-  next to greedy. Every value of both slider grids (101 epsilons, 34 alphas) is computed at
-  creation in ONE testbed run (:data:`LIVE_RUNS` runs, about 0.45 s), so a slider move costs
-  only the drawing (~20 ms); the PNGs of the last 128 settings are kept as well.
+  next to greedy. Every value of both slider grids (101 epsilons, 34 alphas) is computed on
+  the first move in ONE testbed run (:data:`LIVE_RUNS` runs, about 0.45 s), so every later
+  move costs only the drawing (~20 ms); the PNGs of the last 128 settings are kept as well.
 * :func:`doors_player_demo`: deck 001's doors game played by an epsilon-greedy player; sliders
   ``epsilon`` and ``run`` (the seed): its estimates ``Q_t(door)`` and its regret.
 * :func:`doors_game`: the doors game played by hand (buttons), next to an epsilon-greedy player
@@ -77,9 +77,9 @@ BOOK_METHODS: tuple[Method, ...] = (GREEDY, EPS_001, EPS_01, OPTIMISTIC, REALIST
 
 #: Runs per curve of the live plot. Its whole slider grid (135 methods) runs as rows of one
 #: testbed: 135 x 100 runs x 1000 steps take about 0.45 s on a quiet 2-core machine (the cost
-#: grows with methods x runs), once, at creation; then every slider move only draws.
+#: grows with methods x runs), once, on the first move; then every slider move only draws.
 LIVE_RUNS = 100
-#: Slider steps of the live plot (the grid precomputed at creation): epsilon 0, 0.01, .., 1
+#: Slider steps of the live plot (the grid precomputed on the first move): epsilon 0, 0.01, .., 1
 #: (101 values, S&B's 0.01 and 0.1 on it); alpha 0.01, 0.04, .., 1 (34 values, 0.1 on it).
 EPSILON_STEP = 0.01
 ALPHA_STEP = 0.03
@@ -182,6 +182,49 @@ def _grid(low: float, high: float, step: float) -> list[float]:
     return [slider_key(min(high, low + i * step)) for i in range(n + 1)]
 
 
+def _slider_grid(eps_slider, alpha_slider, a_eps: float) -> list[Method]:
+    """Every method the two sliders can ask for: each epsilon (sample averages), each alpha
+    (at epsilon ``a_eps``)."""
+    grid = [EpsilonGreedy(e) for e in _grid(eps_slider.min, eps_slider.max, EPSILON_STEP)]
+    alphas = _grid(alpha_slider.min, alpha_slider.max, ALPHA_STEP)
+    return grid + [EpsilonGreedy(a_eps, alpha=a) for a in alphas]
+
+
+def _series(names: Sequence[str], got: list, i: int) -> dict:
+    """``{name: curve}``: item ``i`` (0 reward, 1 % optimal) of each :func:`testbed_curves`."""
+    return {name: g[i] for name, g in zip(names, got)}
+
+
+def _headline(got: list, eps: float, alpha: float, a_eps: float, steps: int, runs: int) -> str:
+    """The averages of the last 100 steps of the two learners' curves ``got``."""
+    (r1, o1, _), (r2, o2, _) = got[0], got[1]
+    n = min(100, steps)
+    return (
+        f"last {n} steps: ε = {eps:g}, 1/n: {r1[-n:].mean():.2f} ({o1[-n:].mean():.0f} % "
+        f"optimal); α = {alpha:g} (ε = {a_eps:g}): {r2[-n:].mean():.2f} ({o2[-n:].mean():.0f} %)"
+        f"   [{runs} runs]"
+    )
+
+
+def _curves_panels(axes, names, got, steps: int) -> tuple:
+    """Average reward (with the best possible, dotted) and % optimal action of ``got`` (the
+    :func:`testbed_curves` of the curves ``names``), one legend under both; the two views."""
+    ax_r, ax_o = axes
+    style = {"xlabel": "steps", "legend": False}
+    reward = plots.learning_curves(ax_r, _series(names, got, 0), ylabel="average reward (max)",
+                                   ylim=_Y_REWARD, **style)  # fmt: skip
+    optimal = plots.learning_curves(ax_o, _series(names, got, 1), ylabel="% optimal action",
+                                    ylim=_Y_OPTIMAL, **style)  # fmt: skip
+    best = got[0][2]
+    ax_r.axhline(best, color="grey", ls=":", lw=1.5)
+    ax_r.text(steps, best, "best possible", ha="right", va="bottom",
+              fontsize=plots.SMALL_SIZE, color="grey")  # fmt: skip
+    fig = ax_r.get_figure(root=True)
+    fig.legend(handles=list(reward.lines.values()), loc="outside lower center", ncols=3,
+               fontsize=plots.FONT_SIZE, frameon=False)  # fmt: skip
+    return reward, optimal
+
+
 def epsilon_alpha_demo(
     epsilon: float = 0.1,
     alpha: float = 0.1,
@@ -198,75 +241,47 @@ def epsilon_alpha_demo(
     Curves: ``Q(A) <- Q(A) + (1/N(A)) [R - Q(A)]`` (sample averages, epsilon from the slider)
     and ``Q(A) <- Q(A) + alpha [R - Q(A)]`` (epsilon = ``alpha_epsilon``, shown in the title),
     both epsilon-greedy from ``Q1 = 0``, and greedy with sample averages for reference;
-    ``runs`` x ``steps`` each (seeded). With ``precompute`` every value of both slider grids
-    runs at creation as rows of one :func:`testbed_curves` call (common random numbers: each
-    curve is the one it would get alone), so a move only draws. Returns a
-    :class:`rlnotes.widgets.LiveFigure`.
+    ``runs`` x ``steps`` each (seeded). Creation runs only the three curves drawn; with
+    ``precompute`` the first slider move runs every other value of both slider grids as rows
+    of one :func:`testbed_curves` call (common random numbers: each curve is the one it would
+    get alone), so every later move only draws. Returns a :class:`rlnotes.widgets.LiveFigure`.
     """
     runs, steps = check_int("runs", runs), check_int("steps", steps)
     a_eps = slider_key(check_epsilon(alpha_epsilon, "alpha_epsilon"))
-    names = (
-        "ε-greedy, 1/n (sample average)",
-        f"ε-greedy (ε = {a_eps:g}), constant α",
-        "greedy (ε = 0), 1/n",
-    )
-    last = min(100, steps)
+    names = ("ε-greedy, 1/n (sample average)", f"ε-greedy (ε = {a_eps:g}), constant α",
+             "greedy (ε = 0), 1/n")  # fmt: skip
     eps_slider = widgets.epsilon_slider(epsilon, step=EPSILON_STEP)
     alpha_slider = widgets.alpha_slider(alpha, step=ALPHA_STEP)
-    if precompute:
-        grid = [EpsilonGreedy(e) for e in _grid(eps_slider.min, eps_slider.max, EPSILON_STEP)]
-        grid += [
-            EpsilonGreedy(a_eps, alpha=a)
-            for a in _grid(alpha_slider.min, alpha_slider.max, ALPHA_STEP)
-        ]
-        testbed_curves(grid, runs, steps, seed)
+    pending = [_slider_grid(eps_slider, alpha_slider, a_eps)] if precompute else []
 
-    def methods(eps: float, a: float) -> list[Method]:
-        return [EpsilonGreedy(slider_key(eps)), EpsilonGreedy(a_eps, alpha=slider_key(a)), GREEDY]
+    def curves(eps: float, a: float) -> list:
+        learners = EpsilonGreedy(slider_key(eps)), EpsilonGreedy(a_eps, alpha=slider_key(a))
+        return testbed_curves([*learners, GREEDY], runs, steps, seed)
 
     def headline(epsilon, alpha, got) -> str:
-        (r1, o1, _), (r2, o2, _) = got[0], got[1]
-        return (
-            f"last {last} steps: ε = {slider_key(epsilon):g}, 1/n: {r1[-last:].mean():.2f} "
-            f"({o1[-last:].mean():.0f} % optimal); α = {slider_key(alpha):g} (ε = {a_eps:g}): "
-            f"{r2[-last:].mean():.2f} ({o2[-last:].mean():.0f} %)   [{runs} runs]"
-        )
+        return _headline(got, slider_key(epsilon), slider_key(alpha), a_eps, steps, runs)
 
     def draw(axes, epsilon, alpha):
-        ax_r, ax_o = axes
-        got = testbed_curves(methods(epsilon, alpha), runs, steps, seed)
-        reward = plots.learning_curves(ax_r, {n: g[0] for n, g in zip(names, got)},
-                                       xlabel="steps", ylabel="average reward (max)",
-                                       ylim=_Y_REWARD, legend=False)  # fmt: skip
-        optimal = plots.learning_curves(ax_o, {n: g[1] for n, g in zip(names, got)},
-                                        xlabel="steps", ylabel="% optimal action",
-                                        ylim=_Y_OPTIMAL, legend=False)  # fmt: skip
-        best = got[0][2]
-        ax_r.axhline(best, color="grey", ls=":", lw=1.5)
-        ax_r.text(steps, best, "best possible", ha="right", va="bottom",
-                  fontsize=plots.SMALL_SIZE, color="grey")  # fmt: skip
-        fig = ax_r.get_figure(root=True)
-        fig.legend(handles=list(reward.lines.values()), loc="outside lower center", ncols=3,
-                   fontsize=plots.FONT_SIZE, frameon=False)  # fmt: skip
-        head = fig.suptitle(headline(epsilon, alpha, got), fontsize=plots.TITLE_SIZE)
+        got = curves(epsilon, alpha)
+        reward, optimal = _curves_panels(axes, names, got, steps)
+        head = axes[0].get_figure(root=True).suptitle(headline(epsilon, alpha, got),
+                                                     fontsize=plots.TITLE_SIZE)  # fmt: skip
+        first = (epsilon, alpha)
 
         def update(epsilon, alpha):
-            got = testbed_curves(methods(epsilon, alpha), runs, steps, seed)
-            changed = reward.update({n: g[0] for n, g in zip(names, got)})
-            changed += optimal.update({n: g[1] for n, g in zip(names, got)})
+            if pending and (epsilon, alpha) != first:  # the first move: both grids, one run
+                testbed_curves(pending.pop(), runs, steps, seed)
+            got = curves(epsilon, alpha)
+            changed = reward.update(_series(names, got, 0))
+            changed += optimal.update(_series(names, got, 1))
             head.set_text(headline(epsilon, alpha, got))
             return [*changed, head]
 
         return update
 
-    return widgets.live(
-        draw,
-        figsize=(13, 5),
-        subplots=(1, 2),
-        cache=128,  # PNGs of the last 128 settings: moving back to one costs ~1 ms
-        epsilon=eps_slider,
-        alpha=alpha_slider,
-    )
+    # the PNGs of the last 128 settings: moving back to one costs ~1 ms
+    return widgets.live(draw, figsize=(13, 5), subplots=(1, 2), cache=128, epsilon=eps_slider,
+                        alpha=alpha_slider)  # fmt: skip
 
 
 #: Live figures with sliders (the slider sweep drives every one); the button game is not here.

@@ -15,6 +15,8 @@ from rlnotes._validate import check_epsilon, check_int
 from rlnotes.doors import Doors, DoorsPlay, play_epsilon_greedy
 from rlnotes.widgets import slider_key
 
+from ._common import label_axes
+
 __all__ = ["DOOR_COLORS", "DoorsGame", "doors_game", "doors_player_demo"]
 
 
@@ -37,6 +39,38 @@ def _doors_play(epsilon: float, run: int, steps: int, seed: int) -> tuple[DoorsP
     return play, doors
 
 
+def _estimates_panel(ax, means: np.ndarray, t: np.ndarray) -> list:
+    """One estimate line per door (zero until updated) over its true mean (dotted)."""
+    lines = []
+    for d in range(means.size):
+        color = DOOR_COLORS[d % len(DOOR_COLORS)]
+        ax.axhline(means[d], color=color, ls=":", lw=1.5)
+        (line,) = ax.plot(t, np.zeros(t.size), color=color, lw=2, label=f"Q(door {d + 1})")
+        lines.append(line)
+    ax.set_xlim(1, t.size)
+    ax.set_ylim(-2, 12)
+    label_axes(ax, "estimates (dotted: true means)", xlabel="plays",
+               ylabel="estimate Q(door) (reward, max)", grid=True)  # fmt: skip
+    return lines
+
+
+def _regret_panel(ax, means: np.ndarray, t: np.ndarray) -> list:
+    """The cumulative regret of this epsilon, of greedy and of random (zero until updated)."""
+    zeros = np.zeros(t.size)
+    lines = [
+        ax.plot(t, zeros, color="black", lw=2.5, label="regret, this ε")[0],
+        ax.plot(t, zeros, color="grey", ls="--", lw=1.5, label="ε = 0 (greedy)")[0],
+        ax.plot(t, zeros, color="grey", ls=":", lw=1.5, label="ε = 1 (random)")[0],
+    ]
+    ax.set_xlim(1, t.size)
+    # fixed scale (no rescaling per move): 1.2 x what a random player loses on average; a
+    # greedy player stuck on a poor door leaves the plot at the top (the title has its number)
+    ax.set_ylim(0, 1.2 * float(np.mean(means.max() - means)) * t.size)
+    label_axes(ax, "the cost of exploring, and of not exploring", xlabel="plays",
+               ylabel="cumulative regret", grid=True)  # fmt: skip
+    return lines
+
+
 def doors_player_demo(epsilon: float = 0.1, run: int = 0, steps: int = 300, seed: int = 0):
     """An epsilon-greedy player of deck 001's doors (three doors, 5 +- 1, 6 +- 4, 2 +- 0.5):
     its estimates ``Q_t(door)`` (sample averages from ``Q1 = 0``) against the true means, and its
@@ -54,65 +88,33 @@ def doors_player_demo(epsilon: float = 0.1, run: int = 0, steps: int = 300, seed
         counts = ", ".join(str(int(n)) for n in play.counts)
         return (
             f"ε = {slider_key(epsilon):g}, run {int(run)}: doors opened N = ({counts}), "
-            "total reward "
-            f"{play.rewards.sum():.0f} (reward, max), regret {play.regret[-1]:.0f}"
+            f"total reward {play.rewards.sum():.0f} (reward, max), regret {play.regret[-1]:.0f}"
         )
 
     def draw(axes, epsilon, run):
-        ax_q, ax_r = axes
-        lines = []
-        for d in range(means.size):
-            color = DOOR_COLORS[d % len(DOOR_COLORS)]
-            ax_q.axhline(means[d], color=color, ls=":", lw=1.5)
-            (line,) = ax_q.plot(t, np.zeros(steps), color=color, lw=2, label=f"Q(door {d + 1})")
-            lines.append(line)
-        ax_q.set_xlim(1, steps)
-        ax_q.set_ylim(-2, 12)
-        ax_q.set_xlabel("plays", fontsize=plots.LABEL_SIZE)
-        ax_q.set_ylabel("estimate Q(door) (reward, max)", fontsize=plots.LABEL_SIZE)
-        ax_q.tick_params(labelsize=plots.FONT_SIZE)
-        ax_q.grid(True, alpha=0.3)
-        ax_q.set_title("estimates (dotted: true means)", fontsize=plots.TITLE_SIZE)
-        (mine,) = ax_r.plot(t, np.zeros(steps), color="black", lw=2.5, label="regret, this ε")
-        (greedy,) = ax_r.plot(t, np.zeros(steps), color="grey", ls="--", lw=1.5,
-                              label="ε = 0 (greedy)")  # fmt: skip
-        (rand,) = ax_r.plot(t, np.zeros(steps), color="grey", ls=":", lw=1.5,
-                            label="ε = 1 (random)")  # fmt: skip
-        ax_r.set_xlim(1, steps)
-        # fixed scale (no rescaling per move): 1.2 x what a random player loses on average; a
-        # greedy player stuck on a poor door leaves the plot at the top (the title has its number)
-        ax_r.set_ylim(0, 1.2 * float(np.mean(means.max() - means)) * steps)
-        ax_r.set_xlabel("plays", fontsize=plots.LABEL_SIZE)
-        ax_r.set_ylabel("cumulative regret", fontsize=plots.LABEL_SIZE)
-        ax_r.tick_params(labelsize=plots.FONT_SIZE)
-        ax_r.grid(True, alpha=0.3)
-        ax_r.set_title("the cost of exploring, and of not exploring", fontsize=plots.TITLE_SIZE)
-        fig = ax_q.get_figure(root=True)
-        fig.legend(handles=[*lines, mine, greedy, rand], loc="outside lower center", ncols=6,
+        lines = _estimates_panel(axes[0], means, t)
+        regrets = _regret_panel(axes[1], means, t)
+        fig = axes[0].get_figure(root=True)
+        fig.legend(handles=[*lines, *regrets], loc="outside lower center", ncols=6,
                    fontsize=plots.SMALL_SIZE, frameon=False)  # fmt: skip
         head = fig.suptitle(headline(epsilon, run, plays(epsilon, run)[0]),
                             fontsize=plots.TITLE_SIZE)  # fmt: skip
 
         def update(epsilon, run):
-            play, ref0, ref1 = plays(epsilon, run)
+            got = plays(epsilon, run)
             for d, line in enumerate(lines):
-                line.set_ydata(play.estimates[:, d])
-            mine.set_ydata(play.regret)
-            greedy.set_ydata(ref0.regret)
-            rand.set_ydata(ref1.regret)
-            head.set_text(headline(epsilon, run, play))
-            return [*lines, mine, greedy, rand, head]
+                line.set_ydata(got[0].estimates[:, d])
+            for line, play in zip(regrets, got):
+                line.set_ydata(play.regret)
+            head.set_text(headline(epsilon, run, got[0]))
+            return [*lines, *regrets, head]
 
         return update
 
-    return widgets.live(
-        draw,
-        figsize=(13, 5.2),
-        subplots=(1, 2),
-        cache=128,  # PNGs of the last 128 settings: moving back to one costs ~1 ms
-        epsilon=widgets.epsilon_slider(epsilon),
-        run=widgets.int_slider("run", 0, 19, run, description="run (seed)"),
-    )
+    run_slider = widgets.int_slider("run", 0, 19, run, description="run (seed)")
+    # the PNGs of the last 128 settings: moving back to one costs ~1 ms
+    return widgets.live(draw, figsize=(13, 5.2), subplots=(1, 2), cache=128,
+                        epsilon=widgets.epsilon_slider(epsilon), run=run_slider)  # fmt: skip
 
 
 class DoorsGame(widgets.StaticPicture, ipw.VBox):
