@@ -76,6 +76,11 @@ def test_estimate_axis_holds_every_gamma():
     assert lo < -0.04 and hi > demos.exact_values(1.0)[(3, 2)]
 
 
+def below(texts: dict, x: int, y: int) -> str:
+    """The two small texts under cell (x, y)'s number: ``v^pi`` and ``N``, two spaces apart."""
+    return f"{texts[(x + 0.08, y - 0.4)]}  {texts[(x + 0.14, y - 0.4)]}"
+
+
 def test_convergence_demo_draws_the_learners_numbers():
     """After M = 500 seeded episodes, gamma = 1: the cell (1, 1) shows the first-visit average
     of its 500 returns (+0.72) and below it v^pi(1, 1) = +0.71 (AIMA) and N = 500; (3, 1) is
@@ -87,16 +92,16 @@ def test_convergence_demo_draws_the_learners_numbers():
     res = mc_evaluate(episodes, 1.0)
     texts = {t.get_position(): t.get_text() for t in ax.texts}
     assert texts[(1, 1.1)] == f"{res.V[(1, 1)]:+.2f}" == "+0.72"
-    assert texts[(1, 0.6)] == "vπ +0.71  N 500"
-    assert texts[(3, 1.1)] == "–" and texts[(3, 0.6)] == "vπ +0.61  N 0"
+    assert below(texts, 1, 1) == "vπ +0.71  N 500"
+    assert texts[(3, 1.1)] == "–" and below(texts, 3, 1) == "vπ +0.61  N 0"
     assert ax.get_title() == "first-visit MC after M = 500"
     lf.sliders["visits"].value = "every-visit"
     texts = {t.get_position(): t.get_text() for t in ax.texts}
     every = mc_evaluate(episodes, 1.0, first_visit=False)
-    assert texts[(1, 0.6)] == f"vπ +0.71  N {every.N[(1, 1)]}" == "vπ +0.71  N 638"
+    assert below(texts, 1, 1) == f"vπ +0.71  N {every.N[(1, 1)]}" == "vπ +0.71  N 638"
     lf.sliders["gamma"].value = 0.0  # gamma = 0: G = R_{t+1}, exact after one return
     texts = {t.get_position(): t.get_text() for t in ax.texts}
-    assert texts[(1, 1.1)] == "-0.04" and texts[(1, 0.6)].startswith("vπ -0.04")
+    assert texts[(1, 1.1)] == "-0.04" and below(texts, 1, 1).startswith("vπ -0.04")
     v11 = lf.figure.axes[1].lines[0].get_ydata()  # V(1, 1) after every episode: R = -0.04
     assert np.allclose(v11, -0.04) and len(v11) == demos.N_EPISODES
 

@@ -31,6 +31,7 @@ from rlnotes.envs.gridworld import GridWorld
 from rlnotes.experience import Episode
 from rlnotes.mc import EpisodeArrays, MCCurves, episode_arrays, mc_curves
 from rlnotes.mdp import policy_evaluation
+from rlnotes.plots._stamp import stamp_text
 from rlnotes.rollouts import rollouts
 from rlnotes.widgets import slider_key
 
@@ -106,6 +107,37 @@ def estimate_ylim(
 
 
 # ----------------------------------------------------------------------------- demo 1
+def _cells_panel(ax, env: GridWorld, cells: list) -> tuple:
+    """The estimates as a grid (numbers a little up), and under each number two small texts,
+    the exact ``v^pi`` and the count ``N``: cached bitmaps, so that a move redraws only the
+    strings it changes (gamma changes ``v^pi``, the episodes ``N``)."""
+    grid = plots.grid_values(ax, {}, walls=env.walls, cells=cells, vmin=-1.0, vmax=1.0)
+    small = {"va": "bottom", "fontsize": 10}
+    exact, counts = {}, {}
+    for x, y in cells:
+        grid.texts[(x, y)].set_position((x, y + 0.1))
+        exact[(x, y)] = stamp_text(ax, x + 0.08, y - 0.4, "", ha="right", **small)
+        counts[(x, y)] = stamp_text(ax, x + 0.14, y - 0.4, "", ha="left", **small)
+    return grid, exact, counts
+
+
+def _tracked_panel(ax, mc: MCCurves, exact: dict, cols: list, ylim, episodes: int) -> tuple:
+    """The estimates of :data:`TRACKED` after every episode (log scale) and their exact
+    ``v^pi`` (dashed), a static legend above; the curves, the dashed lines, a marker at M."""
+    names = [f"V({x}, {y})" for x, y in TRACKED]
+    curves = plots.learning_curves(ax, {n: mc.V[:, j] for n, j in zip(names, cols)},
+                                   xlabel="episodes M", ylabel="estimate (value, max)",
+                                   ylim=ylim, legend=False)  # fmt: skip
+    ax.set_xscale("log")
+    lines = [curves.lines[name] for name in names]
+    exact_lines = [ax.axhline(exact[c], color=line.get_color(), ls="--", lw=1.5)
+                   for c, line in zip(TRACKED, lines)]  # fmt: skip
+    exact_key = Line2D([], [], color="grey", ls="--", lw=1.5)
+    ax.legend([*lines, exact_key], [*names, "exact $v^\\pi$"], fontsize=plots.FONT_SIZE - 1,
+              frameon=False, loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=3)  # fmt: skip
+    return curves, exact_lines, ax.axvline(episodes, color="grey", lw=1.5, ls=":")
+
+
 def mc_convergence_demo(
     gamma: float = 1.0, episodes: int = 20, n: int = N_EPISODES, seed: int = 0
 ) -> widgets.LiveFigure:
@@ -120,67 +152,35 @@ def mc_convergence_demo(
     env, _, _ = sampled_episodes(n, seed)
     cells = [s for s in env.mdp.states if plots.is_cell(s)]
     index = {s: i for i, s in enumerate(env.mdp.states)}
+    cols = [index[c] for c in TRACKED]
 
     def draw(axes: Any, gamma: float, episodes: int, visits: str) -> Any:
-        ax_grid, ax_err = axes
-        grid = plots.grid_values(
-            ax_grid, {}, walls=env.walls, cells=cells, vmin=-1.0, vmax=1.0, colorbar=True
-        )
-        info = {}  # one small line per cell: exact v^pi and N (few texts: a move stays fast)
-        for c in cells:
-            grid.texts[c].set_position((c[0], c[1] + 0.1))
-            info[c] = ax_grid.text(c[0], c[1] - 0.4, "", ha="center", va="bottom", fontsize=10)
-        names = [f"V({x}, {y})" for x, y in TRACKED]
-        cols = [index[c] for c in TRACKED]
+        grid, exact_texts, count_texts = _cells_panel(axes[0], env, cells)
         mc0 = _curves(slider_key(gamma), VARIANTS[visits], None, n, seed)
-        curves = plots.learning_curves(
-            ax_err,
-            {name: mc0.V[:, j] for name, j in zip(names, cols)},
-            xlabel="episodes M",
-            ylabel="estimate (value, max)",
-            ylim=estimate_ylim(TRACKED, n, seed),
-            legend=False,
-        )
-        ax_err.set_xscale("log")
-        colors = [curves.lines[name].get_color() for name in names]
-        exact_lines = [
-            ax_err.axhline(exact_values(slider_key(gamma))[c], color=col, ls="--", lw=1.5)
-            for c, col in zip(TRACKED, colors)
-        ]
-        exact_key = Line2D([], [], color="grey", ls="--", lw=1.5)
-        ax_err.legend(  # above the Axes, where no curve goes; static (in the background)
-            [*(curves.lines[name] for name in names), exact_key],
-            [*names, "exact $v^\\pi$"],
-            fontsize=plots.FONT_SIZE - 1,
-            frameon=False,
-            loc="lower center",
-            bbox_to_anchor=(0.5, 1.0),
-            ncol=3,
-        )
-        marker = ax_err.axvline(episodes, color="grey", lw=1.5, ls=":")
+        ylim = estimate_ylim(TRACKED, n, seed)
+        exact = exact_values(slider_key(gamma))
+        curves, exact_lines, marker = _tracked_panel(axes[1], mc0, exact, cols, ylim, episodes)
+        legend = axes[1].get_legend()  # static, in the background
 
         def update(gamma: float, episodes: int, visits: str) -> list:
             g, k = slider_key(gamma), int(episodes)
-            first = VARIANTS[visits]
-            mc = _curves(g, first, None, n, seed)
-            exact = exact_values(g)
+            mc, exact = _curves(g, VARIANTS[visits], None, n, seed), exact_values(g)
             V, N = mc.V[k - 1], mc.N[k - 1]
             table = {c: V[index[c]] for c in cells if N[index[c]] > 0}
             changed = grid.update(table, title=f"{visits} MC after M = {k}")
             for c in cells:
-                v = round(exact[c], 2) + 0.0  # never "-0.00"
-                info[c].set_text(f"vπ {v:+.2f}  N {int(N[index[c]])}")  # plain text: no mathtext
-                info[c].set_color(grid.texts[c].get_color())
-            changed += info.values()
-            legend = ax_err.get_legend()  # static, in the background
-            series = {name: mc.V[:, j] for name, j in zip(names, cols)}
+                color = grid.texts[c].get_color()
+                exact_texts[c].set_text(f"vπ {round(exact[c], 2) + 0.0:+.2f}")  # never "-0.00"
+                count_texts[c].set_text(f"N {int(N[index[c]])}")
+                for text in (exact_texts[c], count_texts[c]):
+                    text.set_color(color)
+            changed += [*exact_texts.values(), *count_texts.values()]
+            series = dict(zip(curves.lines, (mc.V[:, j] for j in cols)))
             changed += [a for a in curves.update(series) if a is not legend]
             for line, c in zip(exact_lines, TRACKED):
                 line.set_ydata([exact[c], exact[c]])
-            changed += exact_lines
             marker.set_xdata([k, k])
-            changed.append(marker)
-            return changed
+            return [*changed, *exact_lines, marker]
 
         return update
 
