@@ -18,7 +18,6 @@ from .plots import FONT_SIZE, new_figure
 
 __all__ = ["Diagram", "agent_environment_loop", "backup_tree", "goal_directed_system"]
 
-FONT = 14
 BOX = {"boxstyle": "round,pad=0.02,rounding_size=0.08", "linewidth": 2}
 
 
@@ -26,7 +25,7 @@ BOX = {"boxstyle": "round,pad=0.02,rounding_size=0.08", "linewidth": 2}
 def _box(ax, fig: Figure, label: str, xy: tuple[float, float], size=(2.6, 1.0), color="#dbe9f6"):
     (x, y), (w, h) = xy, size
     ax.add_patch(FancyBboxPatch((x - w / 2, y - h / 2), w, h, facecolor=color, **BOX))
-    ax.text(x, y, label, ha="center", va="center", fontsize=FONT + 2, weight="bold")
+    ax.text(x, y, label, ha="center", va="center", fontsize=FONT_SIZE + 2, weight="bold")
     fig.boxes[label] = (x, y)
 
 
@@ -55,7 +54,7 @@ def _arrow(
             "shrinkB": 0,
         },
     )
-    ax.text(*text_at, label, fontsize=FONT, **text_kw)
+    ax.text(*text_at, label, fontsize=FONT_SIZE, **text_kw)
     fig.arrows.append((ends[0], ends[1], label))
 
 
@@ -76,37 +75,18 @@ def agent_environment_loop() -> Figure:
     fig, ax = _canvas((8.5, 4.6), (-1.6, 10.6), (0, 6))
     _box(ax, fig, "Agent", (5, 5))
     _box(ax, fig, "Environment", (5, 1), size=(3.4, 1.0), color="#e6f2e1")
-    _arrow(
-        ax,
-        fig,
-        [(6.3, 5), (9, 5), (9, 1), (6.7, 1)],
-        "action\n$A_t$",
-        ("Agent", "Environment"),
-        (9.2, 3),
-        va="center",
-    )
-    _arrow(
-        ax,
-        fig,
-        [(3.3, 0.85), (0.6, 0.85), (0.6, 5.1), (3.7, 5.1)],
-        "state\n$S_t$",
-        ("Environment", "Agent"),
-        (-0.4, 3),
-        va="center",
-        ha="right",
-    )
-    _arrow(
-        ax,
-        fig,
-        [(3.3, 1.2), (1.2, 1.2), (1.2, 4.8), (3.7, 4.8)],
-        "reward\n$R_t$",
-        ("Environment", "Agent"),
-        (1.4, 3),
-        va="center",
-    )
+    for path, label, ends, text_at, ha in (
+        ([(6.3, 5), (9, 5), (9, 1), (6.7, 1)], "action\n$A_t$", ("Agent", "Environment"),
+         (9.2, 3), "left"),
+        ([(3.3, 0.85), (0.6, 0.85), (0.6, 5.1), (3.7, 5.1)], "state\n$S_t$",
+         ("Environment", "Agent"), (-0.4, 3), "right"),
+        ([(3.3, 1.2), (1.2, 1.2), (1.2, 4.8), (3.7, 4.8)], "reward\n$R_t$",
+         ("Environment", "Agent"), (1.4, 3), "left"),
+    ):  # fmt: skip
+        _arrow(ax, fig, path, label, ends, text_at, va="center", ha=ha)
     ax.plot([0.2, 1.8], [1.9, 1.9], color="gray", linestyle="--", linewidth=1.5)
-    ax.text(1.9, 1.9, "$S_{t+1}$, $R_{t+1}$", fontsize=FONT - 2, va="center", color="gray")
-    ax.set_title("The agent-environment loop (Sutton & Barto, Fig. 3.1)", fontsize=FONT)
+    ax.text(1.9, 1.9, "$S_{t+1}$, $R_{t+1}$", fontsize=FONT_SIZE - 2, va="center", color="gray")
+    ax.set_title("The agent-environment loop (Sutton & Barto, Fig. 3.1)", fontsize=FONT_SIZE)
     return fig
 
 
@@ -119,25 +99,18 @@ def goal_directed_system() -> Figure:
     _box(ax, fig, "act", (9, 4.6), size=(2.0, 1.0))
     _box(ax, fig, "environment", (9, 1.2), size=(3.2, 1.0), color="#e6f2e1")
     _box(ax, fig, "sense", (3, 1.2), size=(2.2, 1.0))
-    ax.text(3, 5.85, "goal", ha="center", fontsize=FONT, weight="bold")
-    _arrow(ax, fig, [(3, 5.7), (3, 5.1)], "", ("goal", "compare"), (3, 5.4))
-    _arrow(
-        ax, fig, [(4.2, 4.6), (8.0, 4.6)], "difference", ("compare", "act"), (6.1, 4.8), ha="center"
-    )
-    _arrow(ax, fig, [(9, 4.1), (9, 1.7)], "action", ("act", "environment"), (9.2, 2.9))
-    _arrow(
-        ax,
-        fig,
-        [(7.4, 1.2), (4.1, 1.2)],
-        "state",
-        ("environment", "sense"),
-        (5.75, 1.4),
-        ha="center",
-    )
-    _arrow(ax, fig, [(3, 1.7), (3, 4.1)], "perception", ("sense", "compare"), (3.2, 2.9))
-    _arrow(ax, fig, [(11.6, 2.4), (10.4, 1.75)], "", ("disturbances", "environment"), (11.6, 2.4))
-    ax.text(11.6, 2.55, "disturbances", fontsize=FONT - 2, color="gray", ha="center")
-    ax.set_title("A simple goal-directed system (feedback)", fontsize=FONT)
+    ax.text(3, 5.85, "goal", ha="center", fontsize=FONT_SIZE, weight="bold")
+    for path, label, ends, text_at, ha in (
+        ([(3, 5.7), (3, 5.1)], "", ("goal", "compare"), (3, 5.4), "left"),
+        ([(4.2, 4.6), (8.0, 4.6)], "difference", ("compare", "act"), (6.1, 4.8), "center"),
+        ([(9, 4.1), (9, 1.7)], "action", ("act", "environment"), (9.2, 2.9), "left"),
+        ([(7.4, 1.2), (4.1, 1.2)], "state", ("environment", "sense"), (5.75, 1.4), "center"),
+        ([(3, 1.7), (3, 4.1)], "perception", ("sense", "compare"), (3.2, 2.9), "left"),
+        ([(11.6, 2.4), (10.4, 1.75)], "", ("disturbances", "environment"), (11.6, 2.4), "left"),
+    ):  # fmt: skip
+        _arrow(ax, fig, path, label, ends, text_at, ha=ha)
+    ax.text(11.6, 2.55, "disturbances", fontsize=FONT_SIZE - 2, color="gray", ha="center")
+    ax.set_title("A simple goal-directed system (feedback)", fontsize=FONT_SIZE)
     return fig
 
 
@@ -164,6 +137,41 @@ def _spread(n: int, width: float) -> list[float]:
     return [-width / 2 + i * width / (n - 1) for i in range(n)]
 
 
+#: The rows of the backup tree, top to bottom, and what happens at each.
+_TREE_TEXT = {
+    "s": "s: the agent picks an action a",
+    "(s, a)": "(s, a): the world picks s' with p(s' | s, a)",
+    "s'": "s': reward r(s, a, s'), the next state",
+    "(s', a')": "(s', a'): the next Q-values, max_a' Q(s', a')",
+}
+
+
+def _tree_edges(ax: Axes, levels: dict, on: dict) -> None:
+    """Each node to its children; an edge of the sampled branch ``on`` thick and red."""
+    names = list(levels)
+    for upper, lower in zip(names, names[1:], strict=False):
+        per = len(levels[lower]) // len(levels[upper])
+        for i, (x0, y0) in enumerate(levels[upper]):
+            for k in range(i * per, (i + 1) * per):
+                x1, y1 = levels[lower][k]
+                hit = i in on.get(upper, ()) and k in on.get(lower, ())
+                color, lw = (_SAMPLE, 3.5) if hit else ("0.65", 1.5)
+                ax.plot([x0, x1], [y0, y1], color=color, lw=lw, zorder=1)
+
+
+def _tree_nodes(ax: Axes, levels: dict, on: dict) -> None:
+    """States as blue triangles (max nodes), pairs as orange circles (chance nodes); a node of
+    the sampled branch ``on`` ringed in red; each row's text on the right."""
+    for name, points in levels.items():
+        xs, ys = zip(*points, strict=True)
+        state = name in ("s", "s'")
+        edges = [_SAMPLE if k in on.get(name, ()) else "white" for k in range(len(points))]
+        ax.scatter(xs, ys, s=420 if state else 200, marker="^" if state else "o", zorder=2,
+                   c=_STATE if state else _CHANCE, edgecolors=edges, linewidths=2.5)  # fmt: skip
+    for name, points in levels.items():
+        ax.text(4.2, points[0][1], _TREE_TEXT[name], va="center", ha="left", fontsize=FONT_SIZE)
+
+
 def backup_tree(sample: bool = False, ax: Axes | None = None) -> Diagram:
     """The ``(s) - (s, a) - (s') - (s', a')`` tree of the V / Q-value iteration reminder.
 
@@ -174,10 +182,7 @@ def backup_tree(sample: bool = False, ax: Axes | None = None) -> Diagram:
     the action the agent took, the one ``s'`` the environment chose, and the max over that
     ``s'``'s ``(s', a')``.
     """
-    if ax is None:
-        fig, ax = new_figure((11, 4.6))
-    else:
-        fig = ax.figure
+    fig, ax = new_figure((11, 4.6)) if ax is None else (ax.figure, ax)
     levels = {
         "s": [(0.0, 3.0)],
         "(s, a)": [(x, 2.0) for x in _spread(2, 4.0)],
@@ -185,50 +190,15 @@ def backup_tree(sample: bool = False, ax: Axes | None = None) -> Diagram:
         "(s', a')": [(x, 0.0) for x in _spread(8, 7.0)],
     }
     on = {"s": {0}, "(s, a)": {1}, "s'": {2}, "(s', a')": {4, 5}} if sample else {}
-    names = list(levels)
-    for upper, lower in zip(names, names[1:], strict=False):
-        per = len(levels[lower]) // len(levels[upper])
-        for i, (x0, y0) in enumerate(levels[upper]):
-            for j in range(per):
-                k = i * per + j
-                x1, y1 = levels[lower][k]
-                hit = i in on.get(upper, ()) and k in on.get(lower, ())
-                color, lw = (_SAMPLE, 3.5) if hit else ("0.65", 1.5)
-                ax.plot([x0, x1], [y0, y1], color=color, lw=lw, zorder=1)
-    for name, points in levels.items():
-        xs, ys = zip(*points, strict=True)
-        state = name in ("s", "s'")
-        edges = [_SAMPLE if k in on.get(name, ()) else "white" for k in range(len(points))]
-        ax.scatter(
-            xs,
-            ys,
-            s=420 if state else 200,
-            marker="^" if state else "o",
-            c=_STATE if state else _CHANCE,
-            edgecolors=edges,
-            linewidths=2.5,
-            zorder=2,
-        )
-    text = {
-        "s": "s: the agent picks an action a",
-        "(s, a)": "(s, a): the world picks s' with p(s' | s, a)",
-        "s'": "s': reward r(s, a, s'), the next state",
-        "(s', a')": "(s', a'): the next Q-values, max_a' Q(s', a')",
-    }
-    labels = [text[name] for name in levels]
-    for name, points in levels.items():
-        ax.text(4.2, points[0][1], text[name], va="center", ha="left", fontsize=FONT_SIZE)
+    _tree_edges(ax, levels, on)
+    _tree_nodes(ax, levels, on)
     if sample:
-        ax.set_title(
-            "red: what one Q-learning step sees (the action taken, one sampled s')",
-            color=_SAMPLE,
-            fontsize=FONT_SIZE,
-            loc="left",
-        )
+        ax.set_title("red: what one Q-learning step sees (the action taken, one sampled s')",
+                     color=_SAMPLE, fontsize=FONT_SIZE, loc="left")  # fmt: skip
     ax.set_xlim(-3.8, 11.5)
     ax.set_ylim(-0.4, 3.4)
     ax.axis("off")
-    return Diagram(fig, ax, levels, labels)
+    return Diagram(fig, ax, levels, [_TREE_TEXT[name] for name in levels])
 
 
 # ------------------------------------------------------------------ end of notebooks 04-05
