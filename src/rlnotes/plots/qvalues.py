@@ -150,12 +150,12 @@ def grid_q_values(
     *,
     layout_shape: tuple[int, int] | None = None,
     cost: bool = False,
+    highlight_best: bool = True,
     fmt: str = "{:+.2f}",
     title: str | None = None,
     vmin: float | None = None,
     vmax: float | None = None,
     colorbar: bool = True,
-    highlight_best: bool = True,
 ) -> TriangleTable:
     """Q-values ``Q(s, a)`` of a grid world: four triangles per cell, each coloured and labelled.
 
