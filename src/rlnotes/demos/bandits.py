@@ -271,9 +271,9 @@ def epsilon_alpha_demo(
         def update(epsilon, alpha):
             if pending and (epsilon, alpha) != first:  # the first move: both grids, one run
                 testbed_curves(pending.pop(), runs, steps, seed)
-            got = curves(epsilon, alpha)
-            changed = reward.update(_series(names, got, 0))
-            changed += optimal.update(_series(names, got, 1))
+            got = curves(epsilon, alpha)  # greedy's curves never change: in the background
+            changed = reward.update(_series(names[:2], got, 0))
+            changed += optimal.update(_series(names[:2], got, 1))
             head.set_text(headline(epsilon, alpha, got))
             return [*changed, head]
 
