@@ -28,6 +28,10 @@ DOOR_COLORS = (
 )
 
 
+#: The runs (seeds) of the doors player's slider.
+RUNS = 20
+
+
 def _door_rng(seed: int, run: int, who: int) -> np.random.Generator:
     return np.random.default_rng([seed, run, who])
 
@@ -75,10 +79,13 @@ def doors_player_demo(epsilon: float = 0.1, run: int = 0, steps: int = 300, seed
     """An epsilon-greedy player of deck 001's doors (three doors, 5 +- 1, 6 +- 4, 2 +- 0.5):
     its estimates ``Q_t(door)`` (sample averages from ``Q1 = 0``) against the true means, and its
     cumulative regret next to greedy (epsilon = 0) and random (epsilon = 1) players of the same
-    run. Sliders ``epsilon`` and ``run`` (the seed of doors and player)."""
+    run. Sliders ``epsilon`` and ``run`` (the seed of doors and player); the first move of
+    ``run`` plays the greedy and random players of every run (so a later run move plays only
+    the slider's epsilon)."""
     steps = check_int("steps", steps)
     t = np.arange(1, steps + 1)
     means = Doors().means
+    pending = [[(r, e) for r in range(RUNS) for e in (0.0, 1.0)]]  # greedy and random players
 
     def plays(epsilon, run):
         run = int(run)
@@ -100,7 +107,12 @@ def doors_player_demo(epsilon: float = 0.1, run: int = 0, steps: int = 300, seed
         head = fig.suptitle(headline(epsilon, run, plays(epsilon, run)[0]),
                             fontsize=plots.TITLE_SIZE)  # fmt: skip
 
+        first_run = run
+
         def update(epsilon, run):
+            if pending and run != first_run:  # the first move of run: every run's references
+                for r, e in pending.pop():
+                    _doors_play(e, r, steps, seed)
             got = plays(epsilon, run)
             for d, line in enumerate(lines):
                 line.set_ydata(got[0].estimates[:, d])
@@ -111,7 +123,7 @@ def doors_player_demo(epsilon: float = 0.1, run: int = 0, steps: int = 300, seed
 
         return update
 
-    run_slider = widgets.int_slider("run", 0, 19, run, description="run (seed)")
+    run_slider = widgets.int_slider("run", 0, RUNS - 1, run, description="run (seed)")
     # the PNGs of the last 128 settings: moving back to one costs ~1 ms
     return widgets.live(draw, figsize=(13, 5.2), subplots=(1, 2), cache=128,
                         epsilon=widgets.epsilon_slider(epsilon), run=run_slider)  # fmt: skip
