@@ -245,21 +245,14 @@ class DoorsGame(widgets.StaticPicture, ipw.VBox):
         ax.axhline(0, color="grey", lw=1)
         ax.set_xticks(x, [f"door {i}" for i in x])
         ax.set_xlim(0.4, n + 0.6)
-        ax.set_ylabel("estimate Q (reward, max)", fontsize=plots.LABEL_SIZE)
-        ax.tick_params(labelsize=plots.FONT_SIZE)
-        ax.set_title("sample averages, N = times opened", fontsize=plots.TITLE_SIZE)
-
+        label_axes(ax, "sample averages, N = times opened", ylabel="estimate Q (reward, max)")
         steps = np.arange(0, self.plays + 1)
         for ax_, ylabel, title in (
             (self.ax_t, "total reward (max)", "what you collected"),
             (self.ax_r, "cumulative regret", "regret: reward lost to the best door"),
         ):
             ax_.set_xlim(0, self.plays)
-            ax_.set_xlabel("plays", fontsize=plots.LABEL_SIZE)
-            ax_.set_ylabel(ylabel, fontsize=plots.LABEL_SIZE)
-            ax_.tick_params(labelsize=plots.FONT_SIZE)
-            ax_.grid(True, alpha=0.3)
-            ax_.set_title(title, fontsize=plots.TITLE_SIZE)
+            label_axes(ax_, title, xlabel="plays", ylabel=ylabel, grid=True)
         self.lines = {}
         for ax_, kind in ((self.ax_t, "total"), (self.ax_r, "regret")):
             (you,) = ax_.plot(steps[:1], [0.0], color=blue, lw=2.5, marker="o", ms=4,
