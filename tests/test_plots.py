@@ -303,16 +303,6 @@ def test_bandit_violins_exact_and_sampled():
         plots.bandit_distributions(None, q_star, samples[:, :2])
 
 
-def test_table_cells_and_update():
-    """Counts of deck 000 slide 12: (C, east) 4 times, 3 x D and 1 x A."""
-    view = plots.table(None, ["(B, east)", "(C, east)"], ["C", "D", "A"], [[2, 0, 0], [0, 3, 1]])
-    assert view.cell_text(1, 1) == "3" and view.cell_text(0, 0) == "2"
-    view.update([[2, 0, 0], [0, 0.75, 0.25]])
-    assert view.cell_text(1, 2) == "0.25"
-    with pytest.raises(ValueError, match="2 rows of 3"):
-        view.update([[1, 2, 3]])
-
-
 def test_no_answer_writes_a_wrapped_message_and_hides_views():
     fig, (left, right) = new_figure((10, 4), ncols=2)
     view = plots.grid_values(left, AIMA_V, walls=WALLS)

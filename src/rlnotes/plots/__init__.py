@@ -1,4 +1,4 @@
-"""Lecture figures: grid worlds, named states, learning curves, bandits, tables.
+"""Lecture figures: grid worlds, named states, learning curves, bandits.
 
 One style for every notebook: large fonts (14-16 pt), a diverging colour map centred at 0 for
 values (``RdBu``: blue = good), the Okabe-Ito palette for lines. The views never compute
@@ -21,7 +21,7 @@ Conventions
 
 Modules: :mod:`~rlnotes.plots.grids` (values, counts, named states, policies),
 :mod:`~rlnotes.plots.qvalues` (Q-triangles), :mod:`~rlnotes.plots.curves` (learning curves,
-bandit violins), :mod:`~rlnotes.plots.tables` (text tables, messages),
+bandit violins), :mod:`~rlnotes.plots.tables` (the no-answer message),
 :mod:`~rlnotes.plots.encoding` (PNG bytes), ``_style`` (sizes, colours), ``_base``
 (:class:`Drawn`, figures without pyplot). Everything a notebook uses is re-exported here:
 ``from rlnotes import plots; plots.grid_values(...)``.
@@ -52,7 +52,7 @@ from .curves import CurvesView, bandit_distributions, learning_curves
 from .encoding import to_png
 from .grids import CellTable, PolicyView, grid_counts, grid_policy, grid_values, named_values
 from .qvalues import TriangleTable, grid_q_values, q_dict
-from .tables import TableView, no_answer, table
+from .tables import no_answer
 
 __all__ = [
     "ACTION_DIRECTIONS",
@@ -75,7 +75,6 @@ __all__ = [
     "CurvesView",
     "Drawn",
     "PolicyView",
-    "TableView",
     "TriangleTable",
     "bandit_distributions",
     "grid_counts",
@@ -91,6 +90,5 @@ __all__ = [
     "row_positions",
     "describe",
     "show",
-    "table",
     "to_png",
 ]
