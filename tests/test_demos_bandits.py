@@ -156,7 +156,8 @@ def test_doors_game_by_hand():
     game.click("new game")
     assert len(game.doors.history) == 0 and not game.revealed
     assert not game.buttons["door 1"].disabled
-    assert max(game.redraw_ms) < 1000 and repr(game) == "DoorsGame(plays=0 of 4)"
+    # wall-clock ms: the 10x bound of the sweeps (1000 ms was crossed at load 5.6, unchanged code)
+    assert max(game.redraw_ms) < BUDGET_MS and repr(game) == "DoorsGame(plays=0 of 4)"
     with pytest.raises(ValueError, match="unknown button"):
         game.click("door 9")
 
