@@ -226,15 +226,9 @@ def constant_alpha_demo(
         data = series(alpha)
         names = list(data)
         title = f"first-visit MC of V{label}, γ = {g:.2f}: V(s) ← V(s) + α (G − V(s))"
-        curves = plots.learning_curves(
-            ax,
-            data,
-            xlabel="episodes M",
-            ylabel=f"V{label} (value, max)",
-            ylim=ylim,
-            title=title,
-            legend=False,
-        )
+        ylabel = f"V{label} (value, max)"
+        curves = plots.learning_curves(ax, data, xlabel="episodes M", ylabel=ylabel, ylim=ylim,
+                                       title=title, legend=False)  # fmt: skip
         ax.axhline(exact, color="black", ls="--", lw=1.5, label=f"exact $v^\\pi$ = {exact:+.3f}")
         # outside the Axes, right: the curves never cover it (it stays in the background)
         ax.legend(
@@ -246,10 +240,10 @@ def constant_alpha_demo(
             fontsize=plots.LABEL_SIZE,
         )  # fmt: skip
 
-        def update(alpha: float) -> list:
-            new = series(alpha)
+        def update(alpha: float) -> list:  # the sample average never changes: background
+            const = {names[1]: series(alpha)[names[1]]}
             legend = ax.get_legend()  # static: the α is in `shown`
-            changed = [a for a in curves.update(dict(zip(names, new.values()))) if a is not legend]
+            changed = [a for a in curves.update(const) if a is not legend]
             shown.set_text(f"α = {alpha:.2f}")
             return [*changed, shown]
 
