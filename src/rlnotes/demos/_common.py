@@ -14,20 +14,31 @@ from typing import Any
 
 import numpy as np
 
+from .. import plots
 from ..envs import GridWorld, book_grid, cross_grid, discount_grid
 from ..envs.gridworld import ARROWS as GRID_ARROWS
 
 __all__ = [
     "ARROWS",
+    "BLUE",
+    "GREY",
+    "ORANGE",
+    "RED",
     "CELL_NAMES",
     "cell_labels",
     "grid_cells",
     "lookup",
     "named_world",
+    "note",
     "num",
     "run_streams",
+    "style",
     "values_text",
 ]
+
+#: The figures' colours (Okabe & Ito, readable for colour-blind eyes).
+BLUE, RED, ORANGE = (plots.OKABE_ITO[c] for c in ("blue", "vermillion", "orange"))
+GREY = "#8c8c8c"
 
 #: One character per action: the grid's ``^ v > <`` and ``*`` (exit), and Gymnasium's names.
 ARROWS = {**GRID_ARROWS, "up": "^", "down": "v", "right": ">", "left": "<"}
@@ -102,3 +113,19 @@ def run_streams(rng: int | None, settings: int, runs: int) -> list[np.random.Gen
     """``runs`` fresh child streams per setting, the same for every setting (so a setting's
     runs in a batch are bit for bit the runs of the setting alone)."""
     return [g for _ in range(settings) for g in np.random.default_rng(rng).spawn(runs)]
+
+
+def style(ax, xlabel: str, ylabel: str, ticks: float = plots.FONT_SIZE) -> None:
+    """Axis labels and tick labels in the notebooks' sizes, a light grid under the data."""
+    ax.set_xlabel(xlabel, fontsize=plots.LABEL_SIZE)
+    ax.set_ylabel(ylabel, fontsize=plots.LABEL_SIZE)
+    ax.tick_params(labelsize=ticks)
+    ax.grid(True, alpha=0.3)
+    ax.set_axisbelow(True)
+
+
+def note(ax, x: float, y: float, ha: str = "right", va: str = "top", **kw: Any):
+    """An empty text at ``(x, y)`` in Axes coordinates (``FONT_SIZE - 1`` unless ``fontsize``
+    says otherwise), set on every slider move."""
+    kw.setdefault("fontsize", plots.FONT_SIZE - 1)
+    return ax.text(x, y, "", transform=ax.transAxes, ha=ha, va=va, **kw)

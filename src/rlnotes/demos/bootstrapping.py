@@ -30,16 +30,10 @@ from rlnotes import approx, baird, envs, plots, widgets
 from rlnotes.fast.baird import baird_fast
 from rlnotes.mdp import TabularMDP
 
-__all__ = [
-    "DEMOS",
-    "baird_demo",
-    "baird_runs",
-    "fvi_demo",
-    "fvi_outcome",
-    "fvi_runs",
-    "tvr_demo",
-    "tvr_run",
-]
+from ._common import note, style
+
+__all__ = ["DEMOS", "baird_demo", "baird_runs", "fvi_demo", "fvi_outcome", "fvi_runs"]
+__all__ += ["tvr_demo", "tvr_run"]
 
 TAB_COLOR = plots.OKABE_ITO["blue"]
 QUAD_COLOR = plots.OKABE_ITO["vermillion"]
@@ -139,14 +133,11 @@ def _draw_fit(ax, exact: np.ndarray, vmax: float, colors: dict) -> tuple[dict, d
         (dots[name],) = ax.plot(
             exact + shift, exact, "o", ms=4.5, color=colors[name], alpha=0.8, label=name
         )
-        off[name] = ax.text(0.03, 0.4 - 0.15 * i, "", transform=ax.transAxes, ha="left",
-                            va="top", fontsize=plots.FONT_SIZE - 2, color=colors[name])  # fmt: skip
+        off[name] = note(ax, 0.03, 0.4 - 0.15 * i, ha="left", fontsize=plots.FONT_SIZE - 2,
+                         color=colors[name])  # fmt: skip
     ax.set_ylim(*_fit_ylim(vmax))
     ax.set_xlim(-1, vmax + 1)
-    ax.set_xlabel("exact cost V*(s) (min)", fontsize=plots.LABEL_SIZE)
-    ax.set_ylabel("fitted cost V_k(s)", fontsize=plots.LABEL_SIZE)
-    ax.tick_params(labelsize=plots.FONT_SIZE - 1)
-    ax.grid(True, alpha=0.3)
+    style(ax, "exact cost V*(s) (min)", "fitted cost V_k(s)", ticks=plots.FONT_SIZE - 1)
     ax.legend(fontsize=plots.FONT_SIZE - 2, loc="lower left", bbox_to_anchor=(-0.02, 0.99),
               ncol=3, frameon=False, handlelength=1.2, columnspacing=0.8)  # fmt: skip
     return dots, off
@@ -182,12 +173,30 @@ def _draw_errors(ax, runs: dict, sweeps: int, colors: dict) -> tuple[dict, Any]:
     ax.yaxis.set_major_formatter(FuncFormatter(_power_of_ten))
     ax.yaxis.set_minor_locator(NullLocator())
     ax.set_xlim(0, sweeps)
-    ax.set_xlabel("sweep k", fontsize=plots.LABEL_SIZE)
-    ax.set_ylabel("max_s |V_k(s) − V*(s)|", fontsize=plots.LABEL_SIZE)
-    ax.tick_params(labelsize=plots.FONT_SIZE - 1)
-    ax.grid(True, alpha=0.3)
+    style(ax, "sweep k", "max_s |V_k(s) − V*(s)|", ticks=plots.FONT_SIZE - 1)
     ax.legend(fontsize=plots.FONT_SIZE - 2, loc="upper left", frameon=False)
     return marks, vline
+
+
+def _draw_heat(panels: dict, imgs: dict, n: int, vmax: float) -> tuple[dict, dict]:
+    """The cost images ``V_k(x, y)`` side by side (colour fixed to [-vmax, vmax]) with one
+    colour bar and the goal named; returns the meshes and the goal labels."""
+    norm = Normalize(-vmax, vmax)
+    edges = np.arange(n + 1) + 0.5
+    heat, goal = {}, {}
+    for name, ax in panels.items():
+        heat[name] = ax.pcolormesh(edges, edges, imgs[name][0], cmap=plots.COST_CMAP, norm=norm,
+                                   edgecolors="face")  # fmt: skip
+        ax.set_aspect("equal")
+        goal[name] = ax.text(n, n, "G", ha="center", va="center", fontsize=plots.LABEL_SIZE,
+                             weight="bold")  # fmt: skip
+        ax.set_xticks(range(1, n + 1, 2))
+        ax.set_yticks(range(1, n + 1, 2))
+        ax.tick_params(labelsize=plots.FONT_SIZE)
+    cbar = ax.figure.colorbar(heat["quadratic"], ax=list(panels.values()), extend="both")
+    cbar.set_label("cost V_k (min)", fontsize=plots.LABEL_SIZE)
+    cbar.ax.tick_params(labelsize=plots.FONT_SIZE - 1)
+    return heat, goal
 
 
 def fvi_demo(n: int = 11, gamma: float = 1.0, sweeps: int = 200, k: int = 16) -> Any:
@@ -196,51 +205,31 @@ def fvi_demo(n: int = 11, gamma: float = 1.0, sweeps: int = 200, k: int = 16) ->
     Top: the fitted cost-to-go ``V_k(x, y)`` of each run (cost, min; colour fixed to
     [-20, 20], so the exact ``V*`` in [0, 20] is white to red and an impossible negative cost
     is blue). Bottom left: every state's fitted cost against its exact cost (on the dashed
-    line = exact; symlog axis). Bottom right: ``max_s |V_k(s) - V*(s)|`` over all sweeps, a
-    marker at ``k``. The slider ``k`` only selects a sweep of the two cached runs; after the
+    line = exact). Bottom right: ``max_s |V_k(s) - V*(s)|`` over all sweeps, a marker at
+    ``k``. The slider ``k`` only selects a sweep of the two cached runs; after the
     quadratic's divergence its last (finite) sweep stays on show, labelled "diverged at
     sweep k". Both axes read as plain numbers: the fit on a linear scale around the exact
     costs (states off the scale are drawn at its edge and counted), the error on a log scale.
     """
     mdp, tab, quad = fvi_runs(n, gamma, sweeps)
-    imgs = {"tabular": _images(mdp, tab.values, n), "quadratic": _images(mdp, quad.values, n)}
+    runs = {"tabular": tab, "quadratic": quad}
+    imgs = {name: _images(mdp, res.values, n) for name, res in runs.items()}
     nt = ~mdp.terminal
     exact = mdp.to_display(tab.V_exact)[nt]
-    runs = {"tabular": tab, "quadratic": quad}
     colors = {"tabular": TAB_COLOR, "quadratic": QUAD_COLOR}
     vmax = float(np.max(exact))
 
     def draw(axes: Any, k: int) -> Any:
-        (ax_tab, ax_quad), (ax_sc, ax_err) = axes
-        norm = Normalize(-vmax, vmax)
-        edges = np.arange(n + 1) + 0.5
-        heat, goal = {}, {}
-        for name, ax in (("tabular", ax_tab), ("quadratic", ax_quad)):
-            heat[name] = ax.pcolormesh(
-                edges, edges, imgs[name][0], cmap=plots.COST_CMAP, norm=norm, edgecolors="face"
-            )
-            ax.set_aspect("equal")
-            goal[name] = ax.text(
-                n, n, "G", ha="center", va="center", fontsize=plots.LABEL_SIZE, weight="bold"
-            )
-            ax.set_xticks(range(1, n + 1, 2))
-            ax.set_yticks(range(1, n + 1, 2))
-            ax.tick_params(labelsize=plots.FONT_SIZE)
-        cbar = ax_quad.figure.colorbar(heat["quadratic"], ax=[ax_tab, ax_quad], extend="both")
-        cbar.set_label("cost V_k (min)", fontsize=plots.LABEL_SIZE)
-        cbar.ax.tick_params(labelsize=plots.FONT_SIZE - 1)
-
-        dots, off = _draw_fit(ax_sc, exact, vmax, colors)
-        marks, vline = _draw_errors(ax_err, runs, sweeps, colors)
-        fig = ax_err.get_figure(root=True)
-        fig.suptitle(
-            f"value iteration with features on the {n}x{n} cost grid (γ = {gamma:g}, w_0 = 0)",
-            fontsize=plots.TITLE_SIZE,
-        )
+        panels = dict(zip(runs, axes[0], strict=True))
+        heat, goal = _draw_heat(panels, imgs, n, vmax)
+        dots, off = _draw_fit(axes[1][0], exact, vmax, colors)
+        marks, vline = _draw_errors(axes[1][1], runs, sweeps, colors)
+        title = f"value iteration with features on the {n}x{n} cost grid (γ = {gamma:g}, w_0 = 0)"
+        axes[1][1].get_figure(root=True).suptitle(title, fontsize=plots.TITLE_SIZE)
 
         def update(k: int) -> list:
             changed = [vline]
-            for name, ax in (("tabular", ax_tab), ("quadratic", ax_quad)):
+            for name, ax in panels.items():
                 res = runs[name]
                 shown, title = _run_text(name, res, k, nt)
                 heat[name].set_array(imgs[name][shown])
@@ -248,8 +237,9 @@ def fvi_demo(n: int = 11, gamma: float = 1.0, sweeps: int = 200, k: int = 16) ->
                 fitted = mdp.to_display(res.values[shown])[nt]
                 dots[name].set_ydata(np.clip(fitted, *_fit_ylim(vmax)))
                 off[name].set_text(_off_scale(name, fitted, vmax))
-                at = k if _settled(res) else shown
-                marks[name].set_data([at], [max(res.errors[shown], 1e-3)])
+                marks[name].set_data(
+                    [k if _settled(res) else shown], [max(res.errors[shown], 1e-3)]
+                )
                 changed += [heat[name], goal[name], ax.title, dots[name], marks[name], off[name]]
             vline.set_xdata([k, k])
             return changed
@@ -257,12 +247,8 @@ def fvi_demo(n: int = 11, gamma: float = 1.0, sweeps: int = 200, k: int = 16) ->
         update(k)  # titles in place before the layout is frozen
         return update
 
-    return widgets.live(
-        draw,
-        figsize=(10.0, 8.0),
-        subplots=(2, 2),
-        k=widgets.int_slider("k", 0, sweeps, value=k, description="sweep k"),
-    )
+    k_slider = widgets.int_slider("k", 0, sweeps, value=k, description="sweep k")
+    return widgets.live(draw, figsize=(10.0, 8.0), subplots=(2, 2), k=k_slider)
 
 
 # ============================================================================================
@@ -277,6 +263,72 @@ def tvr_run(gamma: float, epsilon: float, sweeps: int = TVR_SWEEPS) -> approx.Tv
     return approx.tsitsiklis_van_roy(gamma, sweeps, epsilon, w0=1.0)
 
 
+def _threshold(ax, x: float, y: float, va: str = "baseline") -> None:
+    """The divergence threshold 1e6 as a dotted line, named."""
+    ax.axhline(1e6, color="grey", ls=":", lw=1.5)
+    ax.text(x, y, "divergence threshold 1e6", va=va, fontsize=plots.FONT_SIZE - 2)
+
+
+def _tvr_weights_panel(ax) -> Any:
+    """``|w_k|`` on a log scale up to the divergence or sweep 100; returns ``update``."""
+    _threshold(ax, 1, 1.6e6)
+    ax.axhline(1.0, color="grey", lw=1)
+    (line,) = ax.semilogy([0], [1.0], color=QUAD_COLOR, lw=2.5)
+    (end,) = ax.plot([0], [1.0], "o", ms=8, color=QUAD_COLOR)
+    fate = note(ax, 0.5, 0.35, ha="center", va="baseline")
+    ax.set_ylim(1e-8, 1e8)
+    ax.yaxis.set_minor_locator(NullLocator())
+    ax.set_xlim(0, TVR_SWEEPS)
+    style(ax, "sweep k", "|w_k|   (w_0 = 1)", ticks=plots.FONT_SIZE - 1)
+
+    def update(res: approx.TvRResult, gamma: float, epsilon: float) -> list:
+        w = np.abs(res.weights)
+        nz = np.flatnonzero(w > 0)
+        last = int(nz[-1]) if nz.size else 0
+        line.set_data(np.arange(last + 1), w[: last + 1])
+        end.set_data([last], [w[last]])
+        if res.diverged:
+            fate.set_text(f"diverged at iteration {res.diverged_at}")
+        elif last < w.size - 1:
+            fate.set_text("γ = 0: every target is 0, so w_1 = w_2 = … = 0\n(0 is off a log scale)")
+        else:
+            fate.set_text(f"w_{TVR_SWEEPS} = {res.weights[-1]:.3g}")
+        title = f"w_(k+1) = {res.factor:.4g} · w_k  (γ = {gamma:.2f}, ε = {epsilon:.2f})"
+        ax.set_title(title, fontsize=plots.FONT_SIZE)
+        return [line, end, fate, ax.title]
+
+    return update
+
+
+def _tvr_factor_panel(ax, gamma: float) -> Any:
+    """The factor ``(6 - 4ε)/5 · γ`` over γ, the threshold ``γ*`` and the chosen γ; returns
+    ``update``."""
+    gammas = np.linspace(0.0, 1.0, 101)
+    ax.axhspan(1.0, 1.3, color=QUAD_COLOR, alpha=0.08)
+    ax.axhline(1.0, color="black", lw=1)
+    ax.text(0.02, 1.22, "factor > 1: w_k grows", fontsize=plots.FONT_SIZE - 2)
+    (curve,) = ax.plot(gammas, gammas, color=TAB_COLOR, lw=2.5)
+    thresh = ax.axvline(0.5, color=TAB_COLOR, ls="--", lw=1.5)
+    (point,) = ax.plot([gamma], [0.0], "o", ms=10, color=QUAD_COLOR)
+    star = ax.text(0.02, 0.95, "", va="top", fontsize=plots.FONT_SIZE - 1)
+    ax.set_xlim(0, 1)
+    ax.set_ylim(0, 1.3)
+    style(ax, "γ", "factor (6 − 4ε)/5 · γ", ticks=plots.FONT_SIZE - 1)
+
+    def update(res: approx.TvRResult, gamma: float, epsilon: float) -> list:
+        curve.set_ydata((6 - 4 * epsilon) / 5 * gammas)
+        point.set_data([gamma], [res.factor])
+        thresh.set_xdata([res.threshold, res.threshold])
+        thresh.set_visible(res.threshold <= 1)
+        none = "" if res.threshold <= 1 else " > 1:\nno γ in [0, 1] diverges"
+        star.set_text(f"γ* = 5/(6 − 4ε) = {res.threshold:.3f}{none}")
+        verdict = "diverges" if res.unstable else "converges to 0"
+        ax.set_title(f"factor {res.factor:.3f}: {verdict}", fontsize=plots.FONT_SIZE)
+        return [curve, point, thresh, star, ax.title]
+
+    return update
+
+
 def tvr_demo(gamma: float = 0.9, epsilon: float = 0.0) -> Any:
     """The two-state counterexample: ``w_k`` (log scale) and the factor per sweep.
 
@@ -285,74 +337,13 @@ def tvr_demo(gamma: float = 0.9, epsilon: float = 0.0) -> Any:
     factor ``(6 - 4 epsilon)/5 * gamma`` as a function of gamma for the chosen epsilon, the
     threshold ``gamma* = 5/(6 - 4 epsilon)`` where it crosses 1, and the chosen gamma.
     """
-    gammas = np.linspace(0.0, 1.0, 101)
 
     def draw(axes: Any, gamma: float, epsilon: float) -> Any:
-        ax_w, ax_f = axes
-        ax_w.axhline(1e6, color="grey", ls=":", lw=1.5)
-        ax_w.text(1, 1.6e6, "divergence threshold 1e6", fontsize=plots.FONT_SIZE - 2)
-        ax_w.axhline(1.0, color="grey", lw=1)
-        (line,) = ax_w.semilogy([0], [1.0], color=QUAD_COLOR, lw=2.5)
-        (end,) = ax_w.plot([0], [1.0], "o", ms=8, color=QUAD_COLOR)
-        note = ax_w.text(
-            0.5, 0.35, "", transform=ax_w.transAxes, ha="center", fontsize=plots.FONT_SIZE - 1
-        )
-        ax_w.set_ylim(1e-8, 1e8)
-        ax_w.yaxis.set_minor_locator(NullLocator())
-        ax_w.set_xlim(0, TVR_SWEEPS)
-        ax_w.set_xlabel("sweep k", fontsize=plots.LABEL_SIZE)
-        ax_w.set_ylabel("|w_k|   (w_0 = 1)", fontsize=plots.LABEL_SIZE)
-        ax_w.tick_params(labelsize=plots.FONT_SIZE - 1)
-        ax_w.grid(True, alpha=0.3)
-
-        ax_f.axhspan(1.0, 1.3, color=QUAD_COLOR, alpha=0.08)
-        ax_f.axhline(1.0, color="black", lw=1)
-        ax_f.text(0.02, 1.22, "factor > 1: w_k grows", fontsize=plots.FONT_SIZE - 2)
-        (curve,) = ax_f.plot(gammas, gammas, color=TAB_COLOR, lw=2.5)
-        thresh = ax_f.axvline(0.5, color=TAB_COLOR, ls="--", lw=1.5)
-        (point,) = ax_f.plot([gamma], [0.0], "o", ms=10, color=QUAD_COLOR)
-        star = ax_f.text(0.02, 0.95, "", va="top", fontsize=plots.FONT_SIZE - 1)
-        ax_f.set_xlim(0, 1)
-        ax_f.set_ylim(0, 1.3)
-        ax_f.set_xlabel("γ", fontsize=plots.LABEL_SIZE)
-        ax_f.set_ylabel("factor (6 − 4ε)/5 · γ", fontsize=plots.LABEL_SIZE)
-        ax_f.tick_params(labelsize=plots.FONT_SIZE - 1)
-        ax_f.grid(True, alpha=0.3)
+        weights, factor = _tvr_weights_panel(axes[0]), _tvr_factor_panel(axes[1], gamma)
 
         def update(gamma: float, epsilon: float) -> list:
             res = tvr_run(round(gamma, 6), round(epsilon, 6))
-            w = np.abs(res.weights)
-            nz = np.flatnonzero(w > 0)
-            last = int(nz[-1]) if nz.size else 0
-            ks = np.arange(last + 1)
-            line.set_data(ks, w[: last + 1])
-            end.set_data([last], [w[last]])
-            if res.diverged:
-                note.set_text(f"diverged at iteration {res.diverged_at}")
-            elif last < w.size - 1:
-                note.set_text(
-                    "γ = 0: every target is 0, so w_1 = w_2 = … = 0\n(0 is off a log scale)"
-                )
-            else:
-                note.set_text(f"w_{TVR_SWEEPS} = {res.weights[-1]:.3g}")
-            ax_w.set_title(
-                f"w_(k+1) = {res.factor:.4g} · w_k  (γ = {gamma:.2f}, ε = {epsilon:.2f})",
-                fontsize=plots.FONT_SIZE,
-            )
-            curve.set_ydata((6 - 4 * epsilon) / 5 * gammas)
-            point.set_data([gamma], [res.factor])
-            verdict = "diverges" if res.unstable else "converges to 0"
-            if res.threshold <= 1:
-                thresh.set_xdata([res.threshold, res.threshold])
-                thresh.set_visible(True)
-                star.set_text(f"γ* = 5/(6 − 4ε) = {res.threshold:.3f}")
-            else:
-                thresh.set_visible(False)
-                star.set_text(
-                    f"γ* = 5/(6 − 4ε) = {res.threshold:.3f} > 1:\nno γ in [0, 1] diverges"
-                )
-            ax_f.set_title(f"factor {res.factor:.3f}: {verdict}", fontsize=plots.FONT_SIZE)
-            return [line, end, note, ax_w.title, curve, point, thresh, star, ax_f.title]
+            return [*weights(res, gamma, epsilon), *factor(res, gamma, epsilon)]
 
         update(gamma, epsilon)
         return update
@@ -398,6 +389,26 @@ def baird_runs(alpha: float, steps: int = BAIRD_STEPS) -> dict[str, baird.BairdR
     }
 
 
+def _draw_baird(ax, colors: dict, styles: dict) -> tuple[dict, dict, dict]:
+    """The threshold, an empty line, end cross and label per run, the axes; returns them."""
+    _threshold(ax, BAIRD_STEPS * 0.06, 6e5, va="top")
+    lines, ends, labels = {}, {}, {}
+    for i, name in enumerate(BAIRD_RUNS):
+        (lines[name],) = ax.semilogy([0], [1.0], color=colors[name], ls=styles[name], lw=2.3,
+                                     label=name)  # fmt: skip
+        (ends[name],) = ax.plot([0], [1.0], "x", ms=12, mew=3, color=colors[name])
+        labels[name] = note(ax, 0.98, 0.95 - 0.07 * i, color=colors[name])
+    ax.set_ylim(3, 1e8)
+    ax.yaxis.set_minor_locator(NullLocator())
+    ax.set_xlim(0, BAIRD_STEPS)
+    style(ax, "step k (TD: one transition; DP: one expected sweep)", "||w_k||",
+          ticks=plots.FONT_SIZE - 1)  # fmt: skip
+    ax.xaxis.label.set_fontsize(14)
+    ax.legend(fontsize=plots.FONT_SIZE - 2, loc="lower right", bbox_to_anchor=(1.0, 0.1),
+              frameon=False)  # fmt: skip
+    return lines, ends, labels
+
+
 def baird_demo(alpha: float = 0.01) -> Any:
     """Baird's counterexample: ``||w_k||`` (log scale) for ``k`` up to 5000, per ``alpha``.
 
@@ -409,36 +420,10 @@ def baird_demo(alpha: float = 0.01) -> Any:
     styles = dict(zip(BAIRD_RUNS, ("-", "--", "-")))
 
     def draw(ax: Any, alpha: float) -> Any:
-        ax.axhline(1e6, color="grey", ls=":", lw=1.5)
-        ax.text(BAIRD_STEPS * 0.06, 6e5, "divergence threshold 1e6", va="top",
-                fontsize=plots.FONT_SIZE - 2)  # fmt: skip
-        lines, ends, labels = {}, {}, {}
-        for i, name in enumerate(BAIRD_RUNS):
-            (lines[name],) = ax.semilogy(
-                [0], [1.0], color=colors[name], ls=styles[name], lw=2.3, label=name
-            )
-            (ends[name],) = ax.plot([0], [1.0], "x", ms=12, mew=3, color=colors[name])
-            labels[name] = ax.text(
-                0.98, 0.95 - 0.07 * i, "", transform=ax.transAxes, ha="right", va="top",
-                fontsize=plots.FONT_SIZE - 1, color=colors[name],
-            )  # fmt: skip
-        ax.set_ylim(3, 1e8)
-        ax.yaxis.set_minor_locator(NullLocator())
-        ax.set_xlim(0, BAIRD_STEPS)
-        ax.set_xlabel("step k (TD: one transition; DP: one expected sweep)", fontsize=14)
-        ax.set_ylabel("||w_k||", fontsize=plots.LABEL_SIZE)
-        ax.tick_params(labelsize=plots.FONT_SIZE - 1)
-        ax.grid(True, alpha=0.3)
-        ax.legend(
-            fontsize=plots.FONT_SIZE - 2,
-            loc="lower right",
-            bbox_to_anchor=(1.0, 0.1),
-            frameon=False,
-        )
+        lines, ends, labels = _draw_baird(ax, colors, styles)
 
         def update(alpha: float) -> list:
             runs = baird_runs(round(alpha, 6))
-            changed = []
             for name, res in runs.items():
                 k = _decimated(res.norms.size)
                 lines[name].set_data(k, res.norms[k])
@@ -451,13 +436,10 @@ def baird_demo(alpha: float = 0.01) -> Any:
                     labels[name].set_text(
                         f"{short}: bounded, ||w_{BAIRD_STEPS}|| = {res.norms[-1]:.3g}"
                     )
-                changed += [lines[name], ends[name], labels[name]]
             rho = runs["off-policy DP, expected"].spectral_radius
-            ax.set_title(
-                f"α = {alpha:.2f}: spectral radius of off-policy DP's w ← M w: {rho:.4f}",
-                fontsize=plots.FONT_SIZE,
-            )
-            return [*changed, ax.title]
+            title = f"α = {alpha:.2f}: spectral radius of off-policy DP's w ← M w: {rho:.4f}"
+            ax.set_title(title, fontsize=plots.FONT_SIZE)
+            return [*(a for n in runs for a in (lines[n], ends[n], labels[n])), ax.title]
 
         update(alpha)
         return update

@@ -20,10 +20,11 @@ cache hits that only redraw. Each setting's runs use their own fresh streams
 ``default_rng(rng).spawn(runs)``, so every result is bit for bit the one computed alone. Moving
 back costs nothing (the PNG of each setting is kept, ``PNG_CACHE``).
 
-Also the text and figure helpers of the notebook: :func:`q_update_lines` (one Q-learning update
-written out with its numbers), :func:`value_text` / :func:`policy_text` (grids as text, top row
-first), :func:`greedy_path` (follow ``argmax_a Q`` in a deterministic world),
-:func:`cliff_figure` (Sutton & Barto, Example 6.6 / Figure 6.4), :func:`exploration_runs`.
+Also the text and figure helpers of the notebook (:mod:`rlnotes.demos.q_tables`):
+:func:`q_update_lines` (one Q-learning update written out with its numbers), :func:`value_text`
+/ :func:`policy_text` (grids as text, top row first), :func:`greedy_path` (follow
+``argmax_a Q`` in a deterministic world), :func:`cliff_figure` (Sutton & Barto, Example 6.6 /
+Figure 6.4), :func:`exploration_runs`.
 """
 
 from __future__ import annotations
@@ -31,7 +32,6 @@ from __future__ import annotations
 import dataclasses
 import functools
 from collections.abc import Sequence
-from typing import Any
 
 import numpy as np
 
@@ -40,8 +40,8 @@ from .._validate import check_alpha, check_epsilon, check_gamma, check_int
 from ..control import ControlResult, q_learning
 from ..envs import DISCOUNT_GRID, discount_grid
 from ..mdp import PlanResult, q_value_iteration
-from ..widgets import RunCache, moved_slider, slider_key, slider_window
-from ._common import named_world, run_streams
+from ..widgets import RunCache, line_settings, slider_key
+from ._common import RED, named_world, note, run_streams
 from .exploration import (
     LINE_EXPLORATION,
     MAX_STEPS,
@@ -64,64 +64,21 @@ from .q_tables import (
 )
 from .steps import q_step_demo
 
-__all__ = [
-    "q_step_demo",
-    "DEMOS",
-    "DISCOUNT_GRID",
-    "LINE_AGENT",
-    "LINE_EXPLORATION",
-    "LIVE_EPISODES",
-    "LIVE_RUNS",
-    "MAX_STEPS",
-    "agent_run",
-    "agent_runs",
-    "cliff_figure",
-    "cost_q_figure",
-    "discount_grid",
-    "exploration_batch",
-    "exploration_demo",
-    "exploration_runs",
-    "found_far_exit",
-    "greedy_path",
-    "max_q_error",
-    "path_text",
-    "planner",
-    "policy_text",
-    "q_agent_demo",
-    "q_update_lines",
-    "value_text",
-]
-
-BLUE = plots.OKABE_ITO["blue"]
-RED = plots.OKABE_ITO["vermillion"]
-GREEN = plots.OKABE_ITO["bluish green"]
-ORANGE = plots.OKABE_ITO["orange"]
+__all__ = ["DEMOS", "LINE_AGENT", "LIVE_EPISODES", "LIVE_RUNS", "agent_run", "agent_runs"]
+__all__ += ["planner", "q_agent_demo", "q_step_demo", "DISCOUNT_GRID", "discount_grid"]
+# the notebook's exploration runs and its tables, from .exploration and .q_tables
+__all__ += ["LINE_EXPLORATION", "MAX_STEPS", "exploration_batch", "exploration_demo"]
+__all__ += ["exploration_runs", "found_far_exit", "cliff_figure", "cost_q_figure"]
+__all__ += ["greedy_path", "max_q_error", "path_text", "policy_text", "q_update_lines"]
+__all__ += ["value_text"]
 
 #: Runs x episodes of the live plots (the printed results use more).
 LIVE_RUNS = 8
 LIVE_EPISODES = 80
-#: Slider values computed together when a move lands on an uncached value: the agent demo
-#: (x LIVE_RUNS runs) and the exploration demo per slider (x its runs; the ε line has two
-#: methods). Sized so that a miss stays well under the 200 ms redraw budget (~80 runs x 80
-#: episodes, ~160 runs x 150 episodes: 70-90 ms of CPU on a quiet core).
-LINE_AGENT = 10
+#: Slider values of the agent demo computed together when a move lands on an uncached value
+#: (x LIVE_RUNS runs): 13 ahead, one miss per 14 key presses, in one call (~100 ms of CPU).
+LINE_AGENT = 15
 _NAMES = {"book_grid": "BookGrid", "cross_grid": "A–E grid", "discount_grid": "DiscountGrid"}
-
-
-def _split(res: ControlResult, j: int, runs: int, params: dict) -> ControlResult:
-    """Setting ``j`` of a batched result (its runs ``j runs .. (j + 1) runs - 1``)."""
-    sl = slice(j * runs, (j + 1) * runs)
-    snaps = None if res.Q_snapshots is None else res.Q_snapshots[:, sl]
-    return dataclasses.replace(
-        res,
-        Q=res.Q[sl],
-        returns=res.returns[sl],
-        lengths=res.lengths[sl],
-        truncated=res.truncated[sl],
-        visits=res.visits[sl],
-        params={**res.params, "runs": runs, **params},
-        Q_snapshots=snaps,
-    )
 
 
 @functools.lru_cache(maxsize=256)
@@ -139,32 +96,33 @@ def planner(world: str, gamma: float) -> PlanResult:
 _AGENT_CACHE = RunCache(RUN_CACHE)
 
 
-def _agent_batch(
-    world: str, settings: list[tuple], episodes: int, runs: int, rng: int, max_steps: int
-) -> list[tuple[ControlResult, np.ndarray]]:
-    """Q-learning for every ``(alpha, gamma, epsilon)`` of ``settings`` in ONE batched call
-    (``runs`` runs each, per-run parameters)."""
+def _agent_batch(world: str, keys: list[tuple]) -> list[tuple[ControlResult, np.ndarray]]:
+    """Q-learning for the ``(alpha, gamma, epsilon)`` of every cache key in ONE batched call
+    (``runs`` runs each, per-run parameters), split into one result per key."""
     env = named_world(world)
-    per = np.repeat(np.array(settings, dtype=float), runs, axis=0)  # (settings x runs, 3)
-    res = q_learning(
-        env,
-        episodes,
-        per[:, 0],
-        per[:, 1],
-        per[:, 2],
-        per.shape[0],
-        run_streams(rng, len(settings), runs),
-        record_Q_every=1,
-        max_steps=max_steps,
-    )
+    _, *_, episodes, runs, rng, max_steps = keys[0]
+    per = np.repeat(np.array([k[1:4] for k in keys], dtype=float), runs, axis=0)
+    res = q_learning(env, episodes, *per.T, per.shape[0], run_streams(rng, len(keys), runs),
+                     record_Q_every=1, max_steps=max_steps)  # fmt: skip
     s0 = int(np.argmax(env.mdp.start))
-    legal = env.mdp.available[s0]
-    v_all = res.Q_snapshots[:, :, s0, legal].max(axis=-1).T  # (runs, episodes + 1)
+    v_all = res.Q_snapshots[:, :, s0, env.mdp.available[s0]].max(axis=-1).T  # (runs, episodes+1)
     out = []
-    for j, (a, g, e) in enumerate(settings):
-        one = _split(res, j, runs, {"alpha": a, "gamma": g, "epsilon": e})
-        out.append((one, v_all[j * runs : (j + 1) * runs]))
+    for j, (_, a, g, e, *_) in enumerate(keys):
+        sl = slice(j * runs, (j + 1) * runs)
+        one = dataclasses.replace(
+            res, Q=res.Q[sl], returns=res.returns[sl], lengths=res.lengths[sl],
+            truncated=res.truncated[sl], visits=res.visits[sl], Q_snapshots=res.Q_snapshots[:, sl],
+            params={**res.params, "runs": runs, "alpha": a, "gamma": g, "epsilon": e},
+        )  # fmt: skip
+        out.append((one, v_all[sl]))
     return out
+
+
+def _agent_key(setting: Sequence[float], world: str, episodes: int, runs: int) -> tuple:
+    a, g, e = setting
+    abc = slider_key(check_alpha(a)), slider_key(check_gamma(g)), slider_key(check_epsilon(e))
+    return (world, *abc, check_int("episodes", episodes, 1), check_int("runs", runs, 1), 0,
+            MAX_STEPS)  # fmt: skip
 
 
 def agent_runs(
@@ -172,28 +130,16 @@ def agent_runs(
     world: str = "book_grid",
     episodes: int = LIVE_EPISODES,
     runs: int = LIVE_RUNS,
-    rng: int = 0,
-    max_steps: int = MAX_STEPS,
+    ahead: Sequence[tuple[float, float, float]] = (),
 ) -> list[tuple[ControlResult, np.ndarray]]:
-    """:func:`agent_run` for many ``(alpha, gamma, epsilon)`` settings: those not cached yet
-    are computed together in ONE call of :func:`~rlnotes.control.q_learning` with per-run
-    parameters (each setting's runs on fresh streams ``default_rng(rng).spawn(runs)``, so each
-    result is bit for bit the one of the setting alone), and cached."""
-    episodes = check_int("episodes", episodes, 1)
-    runs = check_int("runs", runs, 1)
-    max_steps = check_int("max_steps", max_steps, 1)
-    keys = []
-    for a, g, e in settings:
-        abc = (slider_key(check_alpha(a)), slider_key(check_gamma(g)), slider_key(check_epsilon(e)))
-        keys.append((world, *abc, episodes, runs, rng, max_steps))
-    found = {k: hit for k in keys if (hit := _AGENT_CACHE.get(k)) is not None}
-    missing = list(dict.fromkeys(k for k in keys if k not in found))
-    if missing:
-        new = _agent_batch(world, [k[1:4] for k in missing], episodes, runs, rng, max_steps)
-        for k, value in zip(missing, new, strict=True):
-            _AGENT_CACHE.put(k, value)
-            found[k] = value
-    return [found[k] for k in keys]
+    """:func:`agent_run` for many ``(alpha, gamma, epsilon)`` settings: when one is not cached,
+    it and the uncached ``ahead`` settings are computed together in ONE call of
+    :func:`~rlnotes.control.q_learning` with per-run parameters (each setting's runs on fresh
+    streams ``default_rng(0).spawn(runs)``, so each result is bit for bit the one of the
+    setting alone), and cached."""
+    keys = [_agent_key(s, world, episodes, runs) for s in settings]
+    more = [_agent_key(s, world, episodes, runs) for s in ahead]
+    return _AGENT_CACHE.fetch(keys, lambda missing: _agent_batch(world, missing), more)
 
 
 def agent_run(
@@ -203,12 +149,10 @@ def agent_run(
     world: str = "book_grid",
     episodes: int = LIVE_EPISODES,
     runs: int = LIVE_RUNS,
-    rng: int = 0,
-    max_steps: int = MAX_STEPS,
 ) -> tuple[ControlResult, np.ndarray]:
     """Q-learning on the named world with every episode's ``Q`` recorded, cached per setting.
 
-    An episode is cut after ``max_steps`` steps (a time limit: the last update bootstraps).
+    An episode is cut after ``MAX_STEPS`` steps (a time limit: the last update bootstraps).
     Without it, ε = 0 can walk into a wall for ever: when bumping has the largest ``Q`` the
     greedy agent repeats it, and Q(s, bump) <- γ Q(s, bump) keeps it the largest.
 
@@ -217,13 +161,60 @@ def agent_run(
     ``(runs, episodes + 1)``, the greedy value of the start ``max_a Q(start, a)`` after every
     episode.
     """
-    return agent_runs([(alpha, gamma, epsilon)], world, episodes, runs, rng, max_steps)[0]
+    return agent_runs([(alpha, gamma, epsilon)], world, episodes, runs)[0]
 
 
-def _headline(ax, static: str) -> Any:
-    ax.get_figure(root=True).suptitle(static, fontsize=plots.TITLE_SIZE)
+def _shown(env, Q: np.ndarray) -> dict:
+    """``{(s, a): q}`` rounded as shown, so that -0.001 is drawn 0.00, not -0.00."""
+    return {k: round(v, 2) + 0.0 for k, v in plots.q_dict(env.mdp, Q).items()}
+
+
+def _q_panel(ax, env, Q: np.ndarray, lim: float, title: str):
+    """The Q-triangles of run 1 and the line under the figure title that says the setting;
+    returns ``update``."""
+    view = plots.grid_q_values(ax, _shown(env, Q), env.walls, vmin=-lim, vmax=lim,
+                               colorbar=False, fmt="{:.2f}")  # fmt: skip
+    ax.set_xticks([])
+    ax.set_yticks([])
+    ax.get_figure(root=True).suptitle(title, fontsize=plots.TITLE_SIZE)
     ax.set_title(" ", fontsize=plots.FONT_SIZE)
-    return ax.title
+
+    def update(Q: np.ndarray, episodes, alpha, gamma, epsilon) -> list:
+        q = _shown(env, Q)
+        ax.title.set_text(f"after {episodes} episodes · α = {alpha:.2f} · γ = {gamma:.2f} · "
+                          f"ε = {epsilon:.2f}")  # fmt: skip
+        return [*view.update(q), ax.title]
+
+    return update
+
+
+def _value_panel(ax, v_start: np.ndarray, runs: int, start, lim: float):
+    """``max_a Q(s0, a)`` after every episode (mean ± sd over the runs), ``V*(s0)`` dashed, run
+    1 now as a dot, and the numbers in a corner; returns ``update``."""
+    start_text = f"{start}" if isinstance(start, tuple) else f"({start})"
+    label, n_episodes = "mean ± sd over runs", v_start.shape[1] - 1
+    curves = plots.learning_curves(ax, {label: v_start},
+                                   x=np.arange(n_episodes + 1), xlabel="episodes",
+                                   ylabel="max_a Q(s₀, a)", ylim=(-lim * 1.05, lim * 1.05),
+                                   legend=False)  # fmt: skip
+    (star,) = ax.plot([0, n_episodes], [0, 0], color="black", ls="--", lw=1.5)
+    (mark,) = ax.plot([0], [0.0], "o", color=RED, ms=9)
+    ax.set_xlim(0, n_episodes)
+    legend = ax.legend([curves.lines[label], star, mark],
+                       [f"mean ± sd over {runs} runs", "V* (Q-value iteration)", "run 1, now"],
+                       fontsize=plots.FONT_SIZE - 2, frameon=False, loc="lower right")  # fmt: skip
+    ax.set_title(f"greedy value of the start s₀ = {start_text}", fontsize=plots.FONT_SIZE)
+    corner = note(ax, 0.03, 0.04, ha="left", va="bottom")  # the curves rarely go below 0 there
+
+    def update(v_start: np.ndarray, v_star: float, episodes: int) -> list:
+        star.set_ydata([v_star, v_star])
+        mark.set_data([episodes], [v_start[0, episodes]])
+        mean = float(v_start[:, episodes].mean())
+        corner.set_text(f"after {episodes}: mean {mean:+.3f}\nV*{start_text} = {v_star:+.3f}")
+        new = curves.update({label: v_start})
+        return [star, mark, corner, *(a for a in new if a is not ax and a is not legend)]
+
+    return update
 
 
 def q_agent_demo(
@@ -233,122 +224,37 @@ def q_agent_demo(
     alpha: float = 0.5,
     gamma: float = 0.9,
     epsilon: float = 0.3,
-    n_episodes: int = LIVE_EPISODES,
-    runs: int = LIVE_RUNS,
-    rng: int = 0,
 ) -> widgets.LiveFigure:
     """The Q-learning agent: ``Q(s, a)`` after ``episodes`` episodes and the value it learns.
 
-    Sliders: the number of episodes (``0 .. n_episodes``, selects a recorded ``Q``), α, γ, ε
-    (an uncached step along one slider computes ``LINE_AGENT`` values of its line at once, each
-    ``runs`` x ``n_episodes``, then they are cached). Left: the Q
-    triangles of run 1 (reward convention, max; the best action bold). Right: ``max_a Q(start,
-    a)`` after every episode, mean ± sd over the runs, and the planner's ``V*(start)``.
+    Sliders: the number of episodes (``0 .. LIVE_EPISODES``, selects a recorded ``Q``), α, γ,
+    ε (an uncached step along one slider computes ``LINE_AGENT`` values of its line at once,
+    each ``LIVE_RUNS`` x ``LIVE_EPISODES``, then they are cached). Left: the Q triangles of
+    run 1 (reward convention, max; the best action bold). Right: ``max_a Q(start, a)`` after
+    every episode, mean ± sd over the runs, and the planner's ``V*(start)``.
     """
     env = named_world(world)
-    mdp = env.mdp
-    n_episodes = check_int("n_episodes", n_episodes, 1, 2000)
-    runs = check_int("runs", runs, 1)
-    s0 = int(np.argmax(mdp.start))
-    start = mdp.states[s0]
-    start_text = f"{start}" if isinstance(start, tuple) else f"({start})"
-    lim = max(1.0, float(np.abs(mdp.R).max()))
-    x = np.arange(n_episodes + 1)
-    sliders = {
-        "alpha": widgets.alpha_slider(alpha),
-        "gamma": widgets.gamma_slider(gamma),
-        "epsilon": widgets.epsilon_slider(epsilon),
-    }
+    s0 = int(np.argmax(env.mdp.start))
+    lim = max(1.0, float(np.abs(env.mdp.R).max()))
+    sliders = {"alpha": widgets.alpha_slider(alpha), "gamma": widgets.gamma_slider(gamma),
+               "epsilon": widgets.epsilon_slider(epsilon)}  # fmt: skip
     last: dict = {}
 
-    def run_for(alpha, gamma, epsilon):
-        """The runs of this setting; an uncached move of one slider computes LINE_AGENT
-        values of that slider's line in one call."""
-        now = {"alpha": alpha, "gamma": gamma, "epsilon": epsilon}
-        axis = moved_slider(now, last.get("v"), sliders)
-        prev = None if axis is None else last["v"][axis]
-        last["v"] = now
-        key = (
-            world,
-            slider_key(alpha),
-            slider_key(gamma),
-            slider_key(epsilon),
-            n_episodes,
-            runs,
-            rng,
-            MAX_STEPS,
-        )
-        if axis is None or key in _AGENT_CACHE:
-            return agent_run(alpha, gamma, epsilon, world, n_episodes, runs, rng)
-        settings = [
-            tuple(v if name == axis else now[name] for name in now)
-            for v in slider_window(now[axis], prev, sliders[axis], LINE_AGENT)
-        ]
-        agent_runs(settings, world, n_episodes, runs, rng)
-        return agent_run(alpha, gamma, epsilon, world, n_episodes, runs, rng)
-
-    def state(episodes, alpha, gamma, epsilon):
-        res, v_start = run_for(alpha, gamma, epsilon)
-        # rounded as shown, so that -0.001 is drawn 0.00, not -0.00
-        Q = {
-            k: round(v, 2) + 0.0 for k, v in plots.q_dict(mdp, res.Q_snapshots[episodes, 0]).items()
-        }
-        return Q, v_start, float(planner(world, gamma).V[s0])
-
     def draw(axes, episodes, alpha, gamma, epsilon):
-        ax_q, ax_v = axes
-        Q, v_start, v_star = state(episodes, alpha, gamma, epsilon)
-        view = plots.grid_q_values(
-            ax_q, Q, env.walls, vmin=-lim, vmax=lim, colorbar=False, fmt="{:.2f}"
-        )
-        ax_q.set_xticks([])
-        ax_q.set_yticks([])
-        line = _headline(
-            ax_q,
-            f"Q-learning on the {_NAMES[world]} (left: run 1 of {runs}; bold: the best action)",
-        )
-        curves = plots.learning_curves(
-            ax_v,
-            {"mean ± sd over runs": v_start},
-            x=x,
-            xlabel="episodes",
-            ylabel="max_a Q(s₀, a)",
-            ylim=(-lim * 1.05, lim * 1.05),
-            legend=False,
-        )
-        (star,) = ax_v.plot([0, n_episodes], [v_star, v_star], color="black", ls="--", lw=1.5)
-        (mark,) = ax_v.plot([episodes], [v_start[0, episodes]], "o", color=RED, ms=9)
-        ax_v.set_xlim(0, n_episodes)
-        legend = ax_v.legend(
-            [curves.lines["mean ± sd over runs"], star, mark],
-            [f"mean ± sd over {runs} runs", "V* (Q-value iteration)", "run 1, now"],
-            fontsize=plots.FONT_SIZE - 2,
-            frameon=False,
-            loc="lower right",
-        )
-        ax_v.set_title(f"greedy value of the start s₀ = {start_text}", fontsize=plots.FONT_SIZE)
-        note = ax_v.text(  # lower left: the curves rarely go below 0 there
-            0.03,
-            0.04,
-            "",
-            transform=ax_v.transAxes,
-            ha="left",
-            va="bottom",
-            fontsize=plots.FONT_SIZE - 1,
-        )
+        res, v_start = agent_run(alpha, gamma, epsilon, world)
+        title = f"Q-learning on the {_NAMES[world]} (left: run 1 of {LIVE_RUNS}; bold: the best "
+        q_panel = _q_panel(axes[0], env, res.Q_snapshots[episodes, 0], lim, title + "action)")
+        v_panel = _value_panel(axes[1], v_start, LIVE_RUNS, env.mdp.states[s0], lim)
 
-        def update(episodes, alpha, gamma, epsilon):
-            Q, v_start, v_star = state(episodes, alpha, gamma, epsilon)
-            line.set_text(
-                f"after {episodes} episodes · α = {alpha:.2f} · γ = {gamma:.2f} · ε = {epsilon:.2f}"
-            )
-            star.set_ydata([v_star, v_star])
-            mark.set_data([episodes], [v_start[0, episodes]])
-            mean = float(v_start[:, episodes].mean())
-            note.set_text(f"after {episodes}: mean {mean:+.3f}\nV*{start_text} = {v_star:+.3f}")
-            changed = [*view.update(Q), line, star, mark, note]
-            new = curves.update({"mean ± sd over runs": v_start})
-            return changed + [a for a in new if a is not ax_v and a is not legend]
+        def update(episodes, **now):
+            ahead = line_settings(now, last.get("v"), sliders, LINE_AGENT)
+            last["v"] = now
+            setting = (now["alpha"], now["gamma"], now["epsilon"])
+            line = [(s["alpha"], s["gamma"], s["epsilon"]) for s in ahead]
+            res, v_start = agent_runs([setting], world, ahead=line)[0]
+            v_star = float(planner(world, now["gamma"]).V[s0])
+            changed = q_panel(res.Q_snapshots[episodes, 0], episodes, *setting)
+            return [*changed, *v_panel(v_start, v_star, episodes)]
 
         return update
 
@@ -357,7 +263,7 @@ def q_agent_demo(
         figsize=(12, 4.8),
         subplots=(1, 2),
         cache=PNG_CACHE,
-        episodes=widgets.int_slider("episodes", 0, n_episodes, episodes, "episodes"),
+        episodes=widgets.int_slider("episodes", 0, LIVE_EPISODES, episodes, "episodes"),
         **sliders,
     )
 

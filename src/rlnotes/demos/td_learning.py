@@ -30,28 +30,12 @@ from ..mdp import policy_evaluation, value_iteration
 from ..rollouts import rollouts
 from ..td import ema, ema_weights, mc_vs_td_random_walk, td0_episode_values
 from ..widgets import slider_key
-from ._common import lookup, values_text
+from ._common import BLUE, GREY, ORANGE, RED, lookup, note, style, values_text
 from .steps import td_step_demo
 
-__all__ = [
-    "td_step_demo",
-    "ALPHA_GRID",
-    "DEMOS",
-    "GRID_START",
-    "ema_demo",
-    "ema_signal",
-    "gridworld_setup",
-    "grid_text",
-    "gridworld_td",
-    "mc_vs_td_demo",
-    "random_walk_rms",
-    "random_walk_td",
-    "td_gridworld_demo",
-]
-
-BLUE = plots.OKABE_ITO["blue"]
-RED = plots.OKABE_ITO["vermillion"]
-GREY = "#8c8c8c"
+__all__ = ["ALPHA_GRID", "DEMOS", "GRID_START", "ema_demo", "ema_signal", "gridworld_setup"]
+__all__ += ["grid_text", "gridworld_td", "mc_vs_td_demo", "random_walk_rms", "random_walk_td"]
+__all__ += ["td_gridworld_demo", "td_step_demo"]
 
 #: The α values the random-walk curves are precomputed for (the alpha slider's grid).
 ALPHA_GRID = np.round(np.arange(1, 101) / 100, 2)
@@ -59,14 +43,6 @@ ALPHA_GRID = np.round(np.arange(1, 101) / 100, 2)
 #: Start cells of the 4x3 runs: every cell that is not an exit, uniformly, so that every
 #: state is visited (from (1, 1) alone the optimal policy never reaches (3, 1) and (4, 1)).
 GRID_START = [(1, 1), (2, 1), (3, 1), (4, 1), (1, 2), (3, 2), (1, 3), (2, 3), (3, 3)]
-
-
-def _style(ax, xlabel: str, ylabel: str) -> None:
-    ax.set_xlabel(xlabel, fontsize=plots.LABEL_SIZE)
-    ax.set_ylabel(ylabel, fontsize=plots.LABEL_SIZE)
-    ax.tick_params(labelsize=plots.FONT_SIZE)
-    ax.grid(True, alpha=0.3)
-    ax.set_axisbelow(True)
 
 
 # ----------------------------------------------------------------------------- EMA
@@ -84,6 +60,36 @@ def ema_signal(
     return x, mean
 
 
+def _weights_panel(ax, n_weights: int):
+    """The bars ``α (1 - α)^k`` (newest first), their running sum and the note that adds the
+    weight left on ``x̄_0``; returns ``update(alpha)``."""
+    k = np.arange(n_weights)
+    bars = ax.bar(k, np.zeros(n_weights), width=0.75, color=BLUE, label="weights")
+    (cum,) = ax.step(k, np.zeros(n_weights), where="mid", color=RED, lw=2.2, label="running sum")
+    ax.axhline(1.0, color="black", ls=":", lw=1)
+    ax.set_ylim(0, 1.08)
+    ax.set_xlim(-0.6, n_weights - 0.4)
+    ticks = list(range(0, n_weights, 5))
+    ax.set_xticks(ticks, ["$x_n$"] + [f"$x_{{n-{t}}}$" for t in ticks[1:]])
+    style(ax, "sample (newest first)", "weight in $\\bar{x}_n$")
+    ax.set_title("weight $\\alpha(1-\\alpha)^k$ on $x_{n-k}$", fontsize=plots.TITLE_SIZE)
+    legend = ax.legend(fontsize=plots.FONT_SIZE - 1, frameon=False, loc="center right")
+    sums = note(ax, 0.97, 0.88)
+
+    def update(alpha):
+        w = ema_weights(alpha, n_weights)
+        for bar, h in zip(bars, w.weights, strict=True):
+            bar.set_height(h)
+        cum.set_ydata(np.cumsum(w.weights))
+        sums.set_text(  # plain text: mathtext would be parsed again on every move
+            f"α = {alpha:.2f}\nsum of these {n_weights} = {w.weights.sum():.3f}\n"
+            f"+ (1−α)^{n_weights} left on x̄0 = {w.residual:.3f}\n= {w.total:.3f}"
+        )
+        return [*bars, cum, legend, sums]
+
+    return update
+
+
 def ema_demo(alpha: float = 0.3, n_weights: int = 20, rng: int = 0) -> widgets.LiveFigure:
     """The exponential moving average ``x̄_n = (1 - α) x̄_{n-1} + α x_n`` with an α slider.
 
@@ -95,56 +101,22 @@ def ema_demo(alpha: float = 0.3, n_weights: int = 20, rng: int = 0) -> widgets.L
     n_weights = check_int("n_weights", n_weights, 2, 60)
     x, mean = ema_signal(rng=rng)
     n = np.arange(1, x.size + 1)
-    k = np.arange(n_weights)
 
     def draw(axes, alpha):
         ax_w, ax_x = axes
-        w = ema_weights(alpha, n_weights)
-        bars = ax_w.bar(k, w.weights, width=0.75, color=BLUE, label="weights")
-        (cum,) = ax_w.step(
-            k, np.cumsum(w.weights), where="mid", color=RED, lw=2.2, label="running sum"
-        )
-        ax_w.axhline(1.0, color="black", ls=":", lw=1)
-        ax_w.set_ylim(0, 1.08)
-        ax_w.set_xlim(-0.6, n_weights - 0.4)
-        ticks = list(range(0, n_weights, 5))
-        ax_w.set_xticks(ticks, ["$x_n$"] + [f"$x_{{n-{t}}}$" for t in ticks[1:]])
-        _style(ax_w, "sample (newest first)", "weight in $\\bar{x}_n$")
-        ax_w.set_title("weight $\\alpha(1-\\alpha)^k$ on $x_{n-k}$", fontsize=plots.TITLE_SIZE)
-        legend_w = ax_w.legend(fontsize=plots.FONT_SIZE - 1, frameon=False, loc="center right")
-        note = ax_w.text(
-            0.97,
-            0.88,
-            "",
-            transform=ax_w.transAxes,
-            ha="right",
-            va="top",
-            fontsize=plots.FONT_SIZE - 1,
-        )
-
+        weights = _weights_panel(ax_w, n_weights)
         ax_x.plot(n, x, "o", color=GREY, ms=4, label="samples $x_n$")
         ax_x.step(n, mean, where="mid", color="black", ls="--", lw=1.5, label="true mean")
         (avg,) = ax_x.plot(n, ema(x, alpha), color=BLUE, lw=2.5, label="EMA $\\bar{x}_n$")
         ax_x.set_ylim(-1.3, 2.3)
-        _style(ax_x, "n", "x")
+        style(ax_x, "n", "x")
         ax_x.legend(fontsize=plots.FONT_SIZE - 1, frameon=False, loc="upper left")
-        ax_x.set_title(
-            "$\\bar{x}_n = (1-\\alpha)\\,\\bar{x}_{n-1} + \\alpha\\,x_n$", fontsize=plots.TITLE_SIZE
-        )
+        title = "$\\bar{x}_n = (1-\\alpha)\\,\\bar{x}_{n-1} + \\alpha\\,x_n$"
+        ax_x.set_title(title, fontsize=plots.TITLE_SIZE)
 
         def update(alpha):
-            w = ema_weights(alpha, n_weights)
-            for bar, h in zip(bars, w.weights, strict=True):
-                bar.set_height(h)
-            cum.set_ydata(np.cumsum(w.weights))
-            note.set_text(  # plain text: mathtext would be parsed again on every move
-                f"α = {alpha:.2f}\n"
-                f"sum of these {n_weights} = {w.weights.sum():.3f}\n"
-                f"+ (1−α)^{n_weights} left on x̄0 = {w.residual:.3f}\n"
-                f"= {w.total:.3f}"
-            )
             avg.set_ydata(ema(x, alpha))
-            return [*bars, cum, legend_w, note, avg]
+            return [*weights(alpha), avg]
 
         return update
 
@@ -202,6 +174,60 @@ def grid_text(env, values, fmt: str = "{:+.3f}") -> str:
     return values_text(env, lambda cell, _label: lookup(values, cell), fmt)
 
 
+def _td_grid_panel(ax, env, policy, alpha: float):
+    """The TD(0) values on the grid (two lines a cell: TD value, exact ``v_π`` in brackets),
+    the policy's arrows over them and the setting under the grid; returns ``update``."""
+    cells = [s for s in env.mdp.states if plots.is_cell(s)]
+    view = plots.grid_values(ax, dict.fromkeys(cells, 0.0), env.walls, cells=cells, vmin=-1.0,
+                             vmax=1.0, title=f"TD(0), α = {alpha:g}   (exact vπ)")  # fmt: skip
+    arrows = plots.grid_policy(ax, policy).artists  # drawn over the (animated) cells
+    for text in view.texts.values():
+        text.set_fontsize(plots.LABEL_SIZE - 2)  # two lines per cell
+    ax.set_xticks([])
+    ax.set_yticks([])
+    ax.set_xlabel(" ", fontsize=plots.LABEL_SIZE)  # room for the text below the grid
+    # an Axes text: the axis would draw its label into the background
+    below = note(ax, 0.5, -0.03, ha="center", fontsize=plots.LABEL_SIZE)
+    index = [env.mdp.index(s) for s in cells]
+
+    def update(row: np.ndarray, exact, gamma: float, episodes: int) -> list:
+        changed = view.update({s: float(row[i]) for s, i in zip(cells, index, strict=True)})
+        below.set_text(f"γ = {gamma:.2f}, after {episodes} episodes")
+        if not isinstance(exact, str):
+            for s, i in zip(cells, index, strict=True):  # TD value, and v_pi in brackets
+                view.texts[s].set_text(f"{row[i] + 0.0:+.2f}\n({exact[i] + 0.0:+.2f})")
+        return [*changed, *arrows, below]
+
+    return update
+
+
+def _rms_panel(ax, n_episodes: int):
+    """The RMS error against ``v_π`` after every episode, the current episode marked (or why
+    there is no exact answer); returns ``update``."""
+    x = np.arange(n_episodes + 1)
+    (curve,) = ax.plot(x, np.zeros_like(x, dtype=float), color=BLUE, lw=2)
+    (mark,) = ax.plot([0], [0.0], "o", color=RED, ms=9)
+    corner = note(ax, 0.97, 0.95, fontsize=plots.FONT_SIZE, color=RED)
+    ax.set_xlim(0, n_episodes)
+    ax.set_ylim(0, 1.0)
+    style(ax, "episodes", "RMS error")
+    ax.set_title("RMS error of TD(0) vs exact vπ", fontsize=plots.TITLE_SIZE)
+    message = plots.no_answer(ax, "")
+
+    def update(rms, why: str, episodes: int) -> list:
+        message.set_text(why)
+        message.set_visible(rms is None)  # no exact answer: say why instead of numbers
+        curve.set_visible(rms is not None)
+        mark.set_visible(rms is not None)
+        corner.set_text("" if rms is None else f"after {episodes} episodes: {rms[episodes]:.3f}")
+        if rms is not None:
+            curve.set_ydata(rms)
+            mark.set_data([episodes], [rms[episodes]])
+        return [curve, mark, corner, message]
+
+    return update
+
+
 def td_gridworld_demo(
     gamma: float = 1.0, episodes: int = 100, alpha: float = 0.1, n_episodes: int = 500, rng: int = 0
 ) -> widgets.LiveFigure:
@@ -216,79 +242,15 @@ def td_gridworld_demo(
     alpha = check_alpha(alpha)
     n_episodes = check_int("n_episodes", n_episodes, 1, 5000)
     env, policy, _ = gridworld_setup(n_episodes, rng)
-    mdp = env.mdp
-    grid = [i for i, s in enumerate(mdp.states) if plots.is_cell(s)]
-    cells = [mdp.states[i] for i in grid]
-    x = np.arange(n_episodes + 1)
 
     def draw(fig, gamma, episodes):
         ax_v, ax_e = fig.subplots(1, 2, width_ratios=(1.35, 1))
-        values, _, _ = gridworld_td(gamma, alpha, n_episodes, rng)
-        view = plots.grid_values(
-            ax_v,
-            {s: float(values[episodes, i]) for s, i in zip(cells, grid, strict=True)},
-            env.walls,
-            cells=cells,
-            vmin=-1.0,
-            vmax=1.0,
-            title=f"TD(0), α = {alpha:g}   (exact vπ)",
-        )
-        arrows = plots.grid_policy(ax_v, policy).artists  # drawn over the (animated) cells
-        for text in view.texts.values():
-            text.set_fontsize(plots.LABEL_SIZE - 2)  # two lines per cell
-        ax_v.set_xticks([])
-        ax_v.set_yticks([])
-        ax_v.set_xlabel(" ", fontsize=plots.LABEL_SIZE)  # room for the text below the grid
-        below = ax_v.text(  # an Axes text: the axis would draw its label into the background
-            0.5,
-            -0.03,
-            "",
-            transform=ax_v.transAxes,
-            ha="center",
-            va="top",
-            fontsize=plots.LABEL_SIZE,
-        )
-
-        (curve,) = ax_e.plot(x, np.zeros_like(x, dtype=float), color=BLUE, lw=2)
-        (mark,) = ax_e.plot([episodes], [0.0], "o", color=RED, ms=9)
-        note = ax_e.text(
-            0.97,
-            0.95,
-            "",
-            transform=ax_e.transAxes,
-            ha="right",
-            va="top",
-            fontsize=plots.FONT_SIZE,
-            color=RED,
-        )
-        ax_e.set_xlim(0, n_episodes)
-        ax_e.set_ylim(0, 1.0)
-        _style(ax_e, "episodes", "RMS error")
-        ax_e.set_title("RMS error of TD(0) vs exact vπ", fontsize=plots.TITLE_SIZE)
-        message = plots.no_answer(ax_e, "")
-        message.set_visible(False)
+        grid, errors = _td_grid_panel(ax_v, env, policy, alpha), _rms_panel(ax_e, n_episodes)
 
         def update(gamma, episodes):
             values, exact, rms = gridworld_td(gamma, alpha, n_episodes, rng)
-            row = values[episodes]
-            changed = view.update({s: float(row[i]) for s, i in zip(cells, grid, strict=True)})
-            below.set_text(f"γ = {gamma:.2f}, after {episodes} episodes")
-            if rms is None:  # no exact answer: say why instead of numbers
-                message.set_text(exact)
-                message.set_visible(True)
-                curve.set_visible(False)
-                mark.set_visible(False)
-                note.set_text("")
-            else:
-                for s, i in zip(cells, grid, strict=True):  # TD value, and v_pi in brackets
-                    view.texts[s].set_text(f"{row[i] + 0.0:+.2f}\n({exact[i] + 0.0:+.2f})")
-                message.set_visible(False)
-                curve.set_visible(True)
-                mark.set_visible(True)
-                curve.set_ydata(rms)
-                mark.set_data([episodes], [rms[episodes]])
-                note.set_text(f"after {episodes} episodes: {rms[episodes]:.3f}")
-            return [*changed, *arrows, below, curve, mark, note, message]
+            why = exact if rms is None else ""
+            return [*grid(values[episodes], exact, gamma, episodes), *errors(rms, why, episodes)]
 
         return update
 
@@ -354,15 +316,68 @@ def random_walk_td(alpha: float, n_episodes: int = 100, rng: int = 0) -> np.ndar
 
 
 SNAPSHOTS = (0, 1, 10, 100)
+#: The RMS axis of the random walk: a fixed scale (as the book's 0.25), never redrawn on a move.
+RMS_TOP = 0.3
+
+
+def _walk_values_panel(ax, snaps: list[int]):
+    """One TD(0) run's values after 0, 1, 10, 100 episodes against the true values 1/6 .. 5/6;
+    returns ``update(values)``."""
+    xs = np.arange(1, 6)
+    colors = [GREY, ORANGE, plots.OKABE_ITO["bluish green"], BLUE]
+    lines = [ax.plot(xs, np.full(5, 0.5), "o-", color=c, lw=2, ms=6, label=f"{e}")[0]
+             for e, c in zip(snaps, colors, strict=False)]  # fmt: skip
+    ax.plot(xs, xs / 6, "s--", color="black", lw=1.5, ms=5, label="true vπ")
+    ax.set_xticks(xs, ["A", "B", "C", "D", "E"])
+    ax.set_ylim(0, 1)
+    style(ax, "state", "estimated value (max)")
+    size = plots.FONT_SIZE - 2
+    ax.legend(title="after episodes", fontsize=size, title_fontsize=size, frameon=False,
+              loc="lower right")  # fmt: skip
+    ax.set_title("one TD(0) run (α of TD, V0 = 0.5)", fontsize=plots.TITLE_SIZE)
+
+    def update(values: np.ndarray) -> list:
+        for e, line in zip(snaps, lines, strict=True):
+            line.set_ydata(values[e])
+        return lines  # the legend (lower right) is static
+
+    return update
+
+
+def _walk_rms_panel(ax, x: np.ndarray, runs: int, episodes: int):
+    """The RMS error of TD(0) and MC over the episodes, their last values in the legend and a
+    note on what runs above the plot; returns ``update``."""
+    curves = plots.learning_curves(ax, {"TD(0)": np.zeros(x.size), "MC": np.zeros(x.size)},
+                                   x=x, xlabel="episodes", ylabel="RMS error",
+                                   ylim=(0.0, RMS_TOP), legend=False)  # fmt: skip
+    size = plots.FONT_SIZE - 1
+    title = f"RMS after {episodes} episodes"
+    legend = ax.legend(title=title, fontsize=size, title_fontsize=size, frameon=True,
+                       framealpha=0.85, edgecolor="none", loc="upper right")  # fmt: skip
+    ax.set_title(f"RMS error over A..E, mean of {runs} runs", fontsize=plots.TITLE_SIZE)
+    # lower left: the curves start high and fall later; a box: readable over a curve
+    box = {"facecolor": "white", "edgecolor": "none", "alpha": 0.8}
+    off = note(ax, 0.03, 0.04, ha="left", va="bottom", color=RED, bbox=box)
+
+    def update(td, mc, td_alpha: float, mc_alpha: float) -> list:
+        changed = curves.update({"TD(0)": td, "MC": mc})
+        high = [
+            f"{n} up to {float(c.max()):.2f}"
+            for n, c in (("TD", td), ("MC", mc))
+            if c.max() > RMS_TOP
+        ]
+        off.set_text("above the plot:\n" + ", ".join(high) if high else "")
+        legend.get_texts()[0].set_text(f"TD(0), α = {td_alpha:.2f}: {td[-1]:.3f}")
+        legend.get_texts()[1].set_text(f"MC, α = {mc_alpha:.2f}: {mc[-1]:.3f}")
+        return list(dict.fromkeys([*changed, legend, off]))
+
+    return update
 
 
 def mc_vs_td_demo(
-    td_alpha: float = 0.1,
-    mc_alpha: float = 0.02,
-    runs: int = 100,
-    episodes: int = 100,
+    td_alpha: float = 0.1, mc_alpha: float = 0.02, runs: int = 100, episodes: int = 100,
     rng: int = 0,
-) -> widgets.LiveFigure:
+) -> widgets.LiveFigure:  # fmt: skip
     """Sutton & Barto's random walk (Example 6.2, Figure 6.2) with one α slider per method.
 
     Left: one TD(0) run with the TD α, values after 0, 1, 10, 100 episodes against the true
@@ -371,86 +386,22 @@ def mc_vs_td_demo(
     """
     episodes = check_int("episodes", episodes, max(SNAPSHOTS), 1000)
     snaps = [e for e in SNAPSHOTS if e <= episodes]
-    true = np.arange(1, 6) / 6
-    xs = np.arange(1, 6)
-    colors = [GREY, plots.OKABE_ITO["orange"], plots.OKABE_ITO["bluish green"], BLUE]
-
-    top = 0.3  # a fixed scale (as the book's 0.25): the axes are never redrawn on a move
 
     def draw(axes, td_alpha, mc_alpha):
-        ax_v, ax_e = axes
-        vals = random_walk_td(td_alpha, episodes, rng)
-        lines = []
-        for e, c in zip(snaps, colors, strict=False):
-            (ln,) = ax_v.plot(xs, vals[e], "o-", color=c, lw=2, ms=6, label=f"{e}")
-            lines.append(ln)
-        ax_v.plot(xs, true, "s--", color="black", lw=1.5, ms=5, label="true vπ")
-        ax_v.set_xticks(xs, ["A", "B", "C", "D", "E"])
-        ax_v.set_ylim(0, 1)
-        _style(ax_v, "state", "estimated value (max)")
-        ax_v.legend(
-            title="after episodes",
-            fontsize=plots.FONT_SIZE - 2,
-            title_fontsize=plots.FONT_SIZE - 2,
-            frameon=False,
-            loc="lower right",
-        )
-
-        x, td = random_walk_rms("TD", td_alpha, runs, episodes, rng)
-        _, mc = random_walk_rms("MC", mc_alpha, runs, episodes, rng)
-        curves = plots.learning_curves(
-            ax_e,
-            {"TD(0)": td, "MC": mc},
-            x=x,
-            xlabel="episodes",
-            ylabel="RMS error",
-            ylim=(0.0, top),
-            legend=False,
-        )
-        legend = ax_e.legend(
-            title=f"RMS after {episodes} episodes",
-            fontsize=plots.FONT_SIZE - 1,
-            title_fontsize=plots.FONT_SIZE - 1,
-            frameon=True,  # readable over a curve that stays high
-            framealpha=0.85,
-            edgecolor="none",
-            loc="upper right",
-        )
-        ax_v.set_title("one TD(0) run (α of TD, V0 = 0.5)", fontsize=plots.TITLE_SIZE)
-        ax_e.set_title(f"RMS error over A..E, mean of {runs} runs", fontsize=plots.TITLE_SIZE)
-        off = ax_e.text(  # lower left: the curves start high and fall later
-            0.03,
-            0.04,
-            "",
-            transform=ax_e.transAxes,
-            ha="left",
-            va="bottom",
-            fontsize=plots.FONT_SIZE - 1,
-            color=RED,
-            bbox={"facecolor": "white", "edgecolor": "none", "alpha": 0.8},
-        )
+        values = _walk_values_panel(axes[0], snaps)
+        x, _ = random_walk_rms("TD", td_alpha, runs, episodes, rng)
+        errors = _walk_rms_panel(axes[1], x, runs, episodes)
 
         def update(td_alpha, mc_alpha):
-            vals = random_walk_td(td_alpha, episodes, rng)
-            for e, ln in zip(snaps, lines, strict=True):
-                ln.set_ydata(vals[e])
             _, td = random_walk_rms("TD", td_alpha, runs, episodes, rng)
             _, mc = random_walk_rms("MC", mc_alpha, runs, episodes, rng)
-            changed = list(lines)  # the legend (lower right) is static
-            changed += curves.update({"TD(0)": td, "MC": mc})
-            high = [f"{n} up to {float(c.max()):.2f}" for n, c in (("TD", td), ("MC", mc))]
-            high = [h for h, c in zip(high, (td, mc), strict=True) if c.max() > top]
-            off.set_text("above the plot:\n" + ", ".join(high) if high else "")
-            legend.get_texts()[0].set_text(f"TD(0), α = {td_alpha:.2f}: {td[-1]:.3f}")
-            legend.get_texts()[1].set_text(f"MC, α = {mc_alpha:.2f}: {mc[-1]:.3f}")
-            return list(dict.fromkeys([*changed, legend, off]))
+            walk = random_walk_td(td_alpha, episodes, rng)
+            return [*values(walk), *errors(td, mc, td_alpha, mc_alpha)]
 
         return update
 
-    td_slider = widgets.alpha_slider(td_alpha)
-    td_slider.description = "α TD(0)"
-    mc_slider = widgets.alpha_slider(mc_alpha)
-    mc_slider.description = "α MC"
+    td_slider, mc_slider = widgets.alpha_slider(td_alpha), widgets.alpha_slider(mc_alpha)
+    td_slider.description, mc_slider.description = "α TD(0)", "α MC"
     return widgets.live(
         draw, figsize=(10.5, 4.4), subplots=(1, 2), td_alpha=td_slider, mc_alpha=mc_slider
     )

@@ -19,7 +19,6 @@ from ._style import (
     LINE_STYLES,
     OKABE_ITO,
     SMALL_SIZE,
-    TITLE_SIZE,
     _set_title,
     _style_axes,
 )
@@ -74,52 +73,51 @@ class CurvesView(Drawn):
         lo, hi = np.quantile(arr, self.quantiles, axis=0)
         return x, mean, lo, hi
 
-    def update(self, curves: Mapping[str, Any], title: str | None = None) -> list[Artist]:
+    def update(self, curves: Mapping[str, Any]) -> list[Artist]:
         """New curve data for the same labels; returns the artists (and the Axes if it rescaled)."""
         changed: list[Artist] = []
         lows, highs = [], []
         for i, (label, data) in enumerate(curves.items()):
             x, mean, lo, hi = self._stats(data)
-            if label not in self.lines:
-                color = LINE_COLORS[i % len(LINE_COLORS)]
-                (self.lines[label],) = self.ax.plot(
-                    x, mean, color=color, ls=LINE_STYLES[i % len(LINE_STYLES)], lw=2.2, label=label
-                )
-            else:
-                self.lines[label].set_data(x, mean)
-            if lo is not None:
-                if label not in self.bands:
-                    self.bands[label] = self.ax.fill_between(
-                        x, lo, hi, color=self.lines[label].get_color(), alpha=0.2, lw=0
-                    )
-                else:
-                    self.bands[label].set_data(x, lo, hi)
-                lows.append(np.nanmin(lo))
-                highs.append(np.nanmax(hi))
-            lows.append(np.nanmin(mean))
-            highs.append(np.nanmax(mean))
-            changed.append(self.lines[label])
-            if label in self.bands:
-                changed.append(self.bands[label])
-        if self.ylim is None and lows:
-            lo, hi = float(min(lows)), float(max(highs))
-            pad = 0.05 * (hi - lo) or 0.5
-            new = (lo - pad, hi + pad)
-            xs = [ln.get_xdata() for ln in self.lines.values()]
-            xlim = (min(float(np.min(v)) for v in xs), max(float(np.max(v)) for v in xs))
-            if xlim[0] == xlim[1]:
-                xlim = (xlim[0] - 0.5, xlim[1] + 0.5)
-            if new != self.ax.get_ylim() or xlim != self.ax.get_xlim():
-                self.ax.set_ylim(*new)
-                self.ax.set_xlim(*xlim)
-                changed.append(self.ax)
+            changed += self._curve(i, label, x, mean, lo, hi)
+            lows.append(np.nanmin(mean if lo is None else np.fmin(lo, mean)))
+            highs.append(np.nanmax(mean if hi is None else np.fmax(hi, mean)))
+        if self.ylim is None and lows and self._rescale(float(min(lows)), float(max(highs))):
+            changed.append(self.ax)
         legend = self.ax.get_legend()
-        if legend is not None:
-            changed.append(legend)  # drawn over the lines again
-        if title is not None:
-            self.ax.set_title(title, fontsize=TITLE_SIZE)
-            changed.append(self.ax.title)
-        return changed
+        return changed if legend is None else [*changed, legend]  # drawn over the lines again
+
+    def _curve(self, i: int, label: str, x, mean, lo, hi) -> list[Artist]:
+        """Draw (first time) or move one mean line and its band."""
+        if label not in self.lines:
+            style = {
+                "color": LINE_COLORS[i % len(LINE_COLORS)],
+                "ls": LINE_STYLES[i % len(LINE_STYLES)],
+            }
+            (self.lines[label],) = self.ax.plot(x, mean, lw=2.2, label=label, **style)
+        else:
+            self.lines[label].set_data(x, mean)
+        if lo is None:
+            return [self.lines[label]]
+        if label not in self.bands:
+            color = self.lines[label].get_color()
+            self.bands[label] = self.ax.fill_between(x, lo, hi, color=color, alpha=0.2, lw=0)
+        else:
+            self.bands[label].set_data(x, lo, hi)
+        return [self.lines[label], self.bands[label]]
+
+    def _rescale(self, lo: float, hi: float) -> bool:
+        """Fit the axes to the data (when no ``ylim`` is fixed); ``True`` if they changed."""
+        pad = 0.05 * (hi - lo) or 0.5
+        xs = [ln.get_xdata() for ln in self.lines.values()]
+        xlim = (min(float(np.min(v)) for v in xs), max(float(np.max(v)) for v in xs))
+        if xlim[0] == xlim[1]:
+            xlim = (xlim[0] - 0.5, xlim[1] + 0.5)
+        if (lo - pad, hi + pad) == self.ax.get_ylim() and xlim == self.ax.get_xlim():
+            return False
+        self.ax.set_ylim(lo - pad, hi + pad)
+        self.ax.set_xlim(*xlim)
+        return True
 
 
 def learning_curves(

@@ -44,7 +44,7 @@ Caching: the figure does not cache computations. Wrap the solver, not the drawin
 back to a setting seen before costs nothing (only if ``fn`` depends on the slider values alone).
 """
 
-from .cache import LINE_STEPS, RunCache, moved_slider, slider_key, slider_window
+from .cache import LINE_STEPS, RunCache, line_settings, moved_slider, slider_key, slider_window
 from .live import LiveFigure, live
 from .sliders import (
     SLIDER_STYLE,
@@ -72,6 +72,7 @@ __all__ = [
     "epsilon_slider",
     "gamma_slider",
     "int_slider",
+    "line_settings",
     "live",
     "moved_slider",
     "noise_slider",

@@ -4,12 +4,12 @@ precompute on a miss (what the demos' live figures share)."""
 from __future__ import annotations
 
 from collections import OrderedDict
-from collections.abc import Hashable, Mapping
+from collections.abc import Callable, Hashable, Mapping, Sequence
 from typing import Any
 
 from rlnotes._validate import check_int
 
-__all__ = ["LINE_STEPS", "RunCache", "moved_slider", "slider_key", "slider_window"]
+__all__ = ["LINE_STEPS", "RunCache", "line_settings", "moved_slider", "slider_key", "slider_window"]
 
 
 def slider_key(x: float) -> float:
@@ -22,7 +22,8 @@ class RunCache:
     """A least-recently-used cache of computed runs, one entry per slider setting.
 
     ``get(key)`` returns the entry (and marks it recent) or ``None``; ``put(key, value)`` adds
-    it and drops the oldest entries beyond ``size``. ``key in cache`` does not touch the order.
+    it and drops the oldest entries beyond ``size``; :meth:`fetch` gets many, computing the
+    missing ones in one call. ``key in cache`` does not touch the order.
     """
 
     def __init__(self, size: int) -> None:
@@ -49,6 +50,23 @@ class RunCache:
 
     def clear(self) -> None:
         self._items.clear()
+
+    def fetch(
+        self,
+        keys: Sequence[Hashable],
+        compute: Callable[[list], Sequence[Any]],
+        ahead: Sequence[Hashable] = (),
+    ) -> list[Any]:
+        """The entries of ``keys``. When one is missing, the missing ones of ``keys`` and
+        ``ahead`` are computed by ONE call ``compute(missing)`` (their values, in order) and
+        cached; ``ahead`` is what the next slider moves will want."""
+        found = {k: hit for k in keys if (hit := self.get(k)) is not None}
+        if len(found) < len(set(keys)):
+            missing = list(dict.fromkeys(k for k in [*keys, *ahead] if k not in self))
+            for k, value in zip(missing, compute(missing), strict=True):
+                self.put(k, value)
+                found[k] = value
+        return [found[k] for k in keys]
 
 
 #: A move of at most this many slider steps walks along the line (arrow keys, PageUp/Down,
@@ -86,3 +104,16 @@ def moved_slider(now: Mapping, last: Mapping | None, sliders: Mapping) -> str | 
     name = changed[0]
     steps = abs(float(now[name]) - float(last[name])) / float(sliders[name].step)
     return name if steps <= LINE_STEPS + 1e-6 else None
+
+
+def line_settings(
+    now: Mapping, last: Mapping | None, sliders: Mapping, width: int | Mapping[str, int]
+) -> list[dict]:
+    """The settings to precompute when ``now`` is a miss: :func:`slider_window` of the one
+    slider that moved along its line (``width`` values, or ``width[name]``), the other sliders
+    as ``now``; ``[]`` when no slider moved along its line (:func:`moved_slider`)."""
+    name = moved_slider(now, last, sliders)
+    if name is None:
+        return []
+    n = width[name] if isinstance(width, Mapping) else width
+    return [{**now, name: v} for v in slider_window(now[name], last[name], sliders[name], n)]

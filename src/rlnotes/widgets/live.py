@@ -237,23 +237,18 @@ class LiveFigure(StaticPicture, widgets.VBox):
         return to_png(fig, compress_level=self._compress)
 
 
-def live(
-    fn: Callable[..., Update | None],
-    *,
-    figsize: tuple[float, float] = (7, 5),
-    dpi: float = 96,
-    width: str | None = None,
-    subplots: tuple[int, int] | None = (1, 1),
-    blit: bool = True,
-    cache: int = 0,
-    alt: str | Callable[..., str] | None = None,
-    **sliders: Any,
-) -> LiveFigure:
-    """A live figure: ``fn(ax, **values)`` redrawn whenever one of the ``sliders`` moves.
+#: The keywords of :func:`live` that are options of the figure, not sliders.
+_OPTIONS = ("figsize", "dpi", "width", "subplots", "blit", "cache", "alt")
 
-    ``sliders``: ``name=widget`` (any ipywidgets value widget) or ``name=fixed_value``; ``fn``
-    gets ``name=value`` for each. ``fn`` receives one ``Axes`` (``subplots=(1, 1)``), an array
-    of Axes (``subplots=(r, c)``) or the ``Figure`` (``subplots=None``). It returns ``None``
+
+def live(fn: Callable[..., Update | None], **kwargs: Any) -> LiveFigure:
+    """A live figure: ``fn(ax, **values)`` redrawn whenever one of the sliders moves.
+
+    The options of :class:`LiveFigure` (``figsize``, ``dpi``, ``width``, ``subplots``, ``blit``,
+    ``cache``, ``alt``) by name; every other keyword is a slider: ``name=widget`` (any
+    ipywidgets value widget) or ``name=fixed_value``; ``fn`` gets ``name=value`` for each.
+    ``fn`` receives one ``Axes`` (``subplots=(1, 1)``), an array of Axes (``subplots=(r, c)``)
+    or the ``Figure`` (``subplots=None``). It returns ``None``
     (simple way) or an ``update(**values)`` that returns the changed artists (fast way, see the
     module docstring). The image is ``figsize[0] * dpi`` CSS pixels wide unless ``width`` says
     otherwise, so it does not stretch in a slideshow. ``alt``: the alt text of the picture the
@@ -268,14 +263,5 @@ def live(
     >>> fig.figure.axes[0].texts[0].get_text()
     '+0.70'
     """
-    return LiveFigure(
-        fn,
-        sliders,
-        figsize=figsize,
-        dpi=dpi,
-        width=width,
-        subplots=subplots,
-        blit=blit,
-        cache=cache,
-        alt=alt,
-    )
+    options = {k: kwargs.pop(k) for k in _OPTIONS if k in kwargs}
+    return LiveFigure(fn, kwargs, **options)
