@@ -24,8 +24,8 @@ __all__ += ["exploration_runs", "found_far_exit"]
 #: Settings kept in the run cache (least recently used dropped first).
 RUN_CACHE = 256
 #: Slider values computed together on a miss, per slider (x its runs; the ε line has two
-#: methods): k's whole line (0..20) at once, 8 values of ε (16 items).
-LINE_EXPLORATION = {"epsilon": 8, "k": 21}
+#: methods): k's whole line (0..20) at once, 10 values of ε (20 items, 8 ahead).
+LINE_EXPLORATION = {"epsilon": 10, "k": 21}
 #: Time limit of an episode in the live runs and the exploration runs (see
 #: :func:`rlnotes.demos.q_learning.agent_run`).
 MAX_STEPS = 25
@@ -50,12 +50,18 @@ def found_far_exit(res: ControlResult, world: str = "discount_grid") -> np.ndarr
 _EXPLORATION_CACHE = RunCache(RUN_CACHE)
 
 
+def _lowered(start: float, episodes: int):
+    """ε lowered linearly from ``start`` to 0 over the episodes (:func:`decaying`), evaluated
+    once per episode: the learner asks every run for every episode's ε."""
+    table = [decaying(start, 0.0, steps=episodes, kind="linear")(e) for e in range(episodes)]
+    return table.__getitem__
+
+
 def _ways(keys: list[tuple], episodes: int, runs: int) -> dict:
     """The learner's keywords for the ``(method, value, ...)`` keys of one kind, per run."""
     if keys[0][0] == "exploration":
         return {"epsilon": None, "exploration": np.repeat([v for _, v, *_ in keys], runs)}
-    eps = [decaying(v, 0.0, steps=episodes, kind="linear") if m == "decaying" and v > 0 else v
-           for m, v, *_ in keys]  # fmt: skip
+    eps = [_lowered(v, episodes) if m == "decaying" and v > 0 else v for m, v, *_ in keys]
     return {"epsilon": [e for e in eps for _ in range(runs)]}
 
 

@@ -157,6 +157,17 @@ def _q_tables(env: GridWorld, steps: Sequence[Any]) -> list[dict]:
     return out
 
 
+def _q_triangle(env: GridWorld, step: Any) -> np.ndarray:
+    """The corners of the triangle of ``Q(s, a)`` of an update (the square of an exit)."""
+    cell = env.cell_of(step.s)
+    if step.a == "exit":
+        return _square(cell)
+    (dx, dy), (x, y) = plots.ACTION_DIRECTIONS[step.a], cell
+    a = (x + 0.5 * dx - 0.5 * dy, y + 0.5 * dy - 0.5 * dx)
+    b = (x + 0.5 * dx + 0.5 * dy, y + 0.5 * dy + 0.5 * dx)
+    return np.array([a, b, (x, y)])
+
+
 def q_step_demo(
     env: GridWorld | None = None,
     steps: Sequence[Any] | None = None,
@@ -176,21 +187,9 @@ def q_step_demo(
     steps = list(q_episode_trace(env, alpha, gamma, epsilon, rng) if steps is None else steps)
     if not steps:
         raise ValueError("steps must hold at least one update, got none")
-    mdp = env.mdp
-    terminal = {s for s, t in zip(mdp.states, mdp.terminal, strict=True) if t}
+    terminal = {s for s, t in zip(env.mdp.states, env.mdp.terminal, strict=True) if t}
     tables = _q_tables(env, steps)
-    lim = max(1.0, float(np.abs(mdp.R).max()))
-
-    def corners(step) -> np.ndarray:
-        cell = env.cell_of(step.s)
-        if step.a == "exit":
-            return _square(cell)
-        dx, dy = plots.ACTION_DIRECTIONS[step.a]
-        x, y = cell
-        tip = (x, y)
-        a = (x + 0.5 * dx - 0.5 * dy, y + 0.5 * dy - 0.5 * dx)
-        b = (x + 0.5 * dx + 0.5 * dy, y + 0.5 * dy + 0.5 * dx)
-        return np.array([a, b, tip])
+    lim = max(1.0, float(np.abs(env.mdp.R).max()))
 
     def headline(k: int) -> str:
         if k == 0:
@@ -201,14 +200,14 @@ def q_step_demo(
     def draw(ax, k):
         view = plots.grid_q_values(ax, tables[k], env.walls, vmin=-lim, vmax=lim, fmt="{:.2f}",
                                    colorbar=False)  # fmt: skip
-        mark = _mark(ax, corners(steps[0]))
+        mark = _mark(ax, _q_triangle(env, steps[0]))
         ax.set_xticks([])
         ax.set_yticks([])
         ax.set_title(headline(k), fontsize=plots.TITLE_SIZE)
 
         def update(k):
             if k:
-                mark.set_xy(corners(steps[k - 1]))
+                mark.set_xy(_q_triangle(env, steps[k - 1]))
             mark.set_visible(k > 0)
             return [*view.update(tables[k], title=headline(k)), mark]
 

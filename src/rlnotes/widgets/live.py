@@ -165,7 +165,7 @@ class LiveFigure(StaticPicture, widgets.VBox):
             result = self.fn(self._main_axes, **values)
             self._freeze_layout()
             if not callable(result):  # the simple way (None, or a view): draw again next time
-                return to_png(self.figure, compress_level=self._compress, draw=False)
+                return to_png(self.figure, compress_level=self._compress)
             self._update = result
             artists = self._update(**values)
         else:
@@ -203,11 +203,12 @@ class LiveFigure(StaticPicture, widgets.VBox):
             return to_png(self.figure, compress_level=self._compress)
         self.figure.set_layout_engine("constrained")
         self._freeze_layout()
-        return to_png(self.figure, compress_level=self._compress, draw=False)
+        return to_png(self.figure, compress_level=self._compress)
 
     def _freeze_layout(self) -> None:
-        """Lay out once (constrained), then keep the positions: later draws skip the solver."""
-        self.canvas.draw()
+        """Lay out once (constrained, without drawing), then keep the positions: later draws
+        skip the solver."""
+        self.figure.get_layout_engine().execute(self.figure)
         self._positions = [ax.get_position() for ax in self.figure.axes]
         self.figure.set_layout_engine("none")
 
