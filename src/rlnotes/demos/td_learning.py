@@ -26,6 +26,7 @@ import numpy as np
 from .. import plots, widgets
 from .._validate import check_alpha, check_gamma, check_int
 from ..envs import aima_4x3, random_walk
+from ..experience import END_STATE
 from ..mdp import policy_evaluation, value_iteration
 from ..rollouts import rollouts
 from ..td import ema, ema_weights, mc_vs_td_random_walk, td0_episode_values
@@ -139,10 +140,42 @@ def gridworld_setup(n_episodes: int = 500, rng: int = 0):
     return env, policy, rollouts(env.mdp, policy, n_episodes, rng=rng)
 
 
+#: The γ values whose TD(0) runs are computed together (the gamma slider's grid).
+GAMMA_GRID = np.round(np.arange(0, 101) / 100, 2)
+
+
+@functools.lru_cache(maxsize=4)
+def _td_gamma_line(alpha: float, n_episodes: int, rng: int) -> np.ndarray:
+    """:func:`~rlnotes.td.td0_episode_values` for every γ of :data:`GAMMA_GRID` in one pass
+    (``V`` a row per γ; the same float operations in the same order, so bit for bit each run
+    alone): ``(len(GAMMA_GRID), n_episodes + 1, S)``, off the slider's redraw path."""
+    env, _, episodes = gridworld_setup(n_episodes, rng)
+    states = env.mdp.states
+    index = {s: i for i, s in enumerate(states)}
+    terminal = {END_STATE} | {t.s_next for ep in episodes for t in ep if t.done}
+    seen = {t.s for ep in episodes for t in ep} | {t.s_next for ep in episodes for t in ep}
+    V = np.array(
+        [[0.0 if s in terminal or s in seen else np.nan for s in states]] * GAMMA_GRID.size
+    )
+    out = np.empty((len(episodes) + 1, *V.shape))
+    out[0] = V
+    gammas = GAMMA_GRID.astype(float)
+    for e, episode in enumerate(episodes, start=1):
+        for t in episode:
+            i, done = index[t.s], t.s_next in terminal
+            sample = t.r if done else t.r + gammas * V[:, index[t.s_next]]
+            V[:, i] = V[:, i] + alpha * (sample - V[:, i])
+        out[e] = V
+    return out.transpose(1, 0, 2)
+
+
 @functools.lru_cache(maxsize=512)
 def _gridworld_td(gamma: float, alpha: float, n_episodes: int, rng: int):
     env, policy, episodes = gridworld_setup(n_episodes, rng)
-    _, values = td0_episode_values(episodes, alpha, gamma, env.mdp.states)
+    if gamma in GAMMA_GRID:  # the slider's values: one pass for all of them
+        values = _td_gamma_line(alpha, n_episodes, rng)[int(round(gamma * 100))]
+    else:
+        values = td0_episode_values(episodes, alpha, gamma, env.mdp.states)[1]
     try:
         exact = policy_evaluation(env.mdp, policy, gamma, method="exact").V
     except ValueError as err:  # gamma = 1 with a policy that need not end (not this one)

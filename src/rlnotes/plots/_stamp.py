@@ -21,7 +21,7 @@ from matplotlib.figure import Figure
 from matplotlib.text import Text
 from matplotlib.transforms import IdentityTransform
 
-__all__ = ["StampText", "stamp_text"]
+__all__ = ["StampText", "cache_glyphs", "stamp_text"]
 
 _STAMPS: dict[tuple, tuple[np.ndarray, int, int] | None] = {}
 _MAX_STAMPS = 4096
@@ -133,3 +133,51 @@ def stamp_text(ax: Any, x: float, y: float, s: str, **kwargs: Any) -> StampText:
     text.set_clip_path(ax.patch)
     ax.add_artist(text)
     return text
+
+
+# ----------------------------------------------------------------------------- glyph bitmaps
+_GLYPHS: dict[tuple, tuple[np.ndarray, int, int]] = {}
+
+
+def cache_glyphs(renderer: Any) -> None:
+    """Let ``renderer`` (Agg) keep every glyph bitmap it rasterises: text drawn again (a title,
+    a legend, numbers that change on every slider move) then only composites the bitmaps.
+
+    Bit for bit what Agg draws: a bitmap is kept per font, size, glyph and the position's
+    fraction of a pixel (in FreeType's 1/64 units); the whole pixels only move it. A
+    matplotlib without Agg's per-glyph path (``_draw_text_glyphs_and_boxes``) is left as is.
+    """
+    if getattr(renderer, "_rlnotes_glyphs", False):
+        return
+    draw = getattr(type(renderer), "_draw_text_glyphs_and_boxes", None)
+    if not isinstance(renderer, RendererAgg) or draw is None:
+        return
+    from matplotlib.backends.backend_agg import get_hinting_flag
+    from matplotlib.ft2font import RenderMode
+
+    def cached(gc, x, y, angle, glyphs, boxes):
+        if angle or boxes:
+            return draw(renderer, gc, x, y, angle, glyphs, boxes)
+        flags, anti = get_hinting_flag(), gc.get_antialiased()
+        height = renderer.height
+        for font, size, index, slant, extend, dx, dy in glyphs:
+            tx, ty = round(0x40 * (x + dx)), round(0x40 * (height - y + dy))
+            key = (font.fname, size, renderer.dpi, index, slant, extend, tx & 63, ty & 63, anti)
+            if key not in _GLYPHS:
+                if len(_GLYPHS) >= 8 * _MAX_STAMPS:
+                    _GLYPHS.clear()
+                font.set_size(size, renderer.dpi)
+                matrix = 0x10000 * np.array([[extend, extend * slant], [0, 1]])
+                font._set_transform(matrix.round().astype(int), [tx & 63, ty & 63])
+                mode = RenderMode.NORMAL if anti else RenderMode.MONO
+                bitmap = font._render_glyph(index, flags, mode)
+                buffer = np.array(bitmap.buffer) * (1 if anti else 0xFF)
+                _GLYPHS[key] = buffer.astype(np.uint8), bitmap.left, bitmap.top
+            buffer, left, top = _GLYPHS[key]
+            left, top = left + (tx >> 6), top + (ty >> 6)
+            renderer._renderer.draw_text_image(
+                buffer, left, int(height) - top + buffer.shape[0], 0, gc
+            )
+
+    renderer._draw_text_glyphs_and_boxes = cached
+    renderer._rlnotes_glyphs = True

@@ -17,6 +17,7 @@ from matplotlib.figure import Figure
 
 from rlnotes._validate import check_int
 from rlnotes.plots import to_png
+from rlnotes.plots._stamp import cache_glyphs
 
 from .static import StaticPicture
 
@@ -157,6 +158,7 @@ class LiveFigure(StaticPicture, widgets.VBox):
         return self.figure.subplots(*self._subplots, squeeze=True)
 
     def _render(self, values: Mapping[str, Any]) -> bytes:
+        cache_glyphs(self.canvas.get_renderer())  # text drawn again only composites bitmaps
         if self._update is not None:
             artists = self._update(**values)
         elif self._main_axes is None:  # the first drawing
