@@ -115,13 +115,14 @@ def run_streams(rng: int | None, settings: int, runs: int) -> list[np.random.Gen
     return [g for _ in range(settings) for g in np.random.default_rng(rng).spawn(runs)]
 
 
-def style(ax, xlabel: str, ylabel: str, ticks: float = plots.FONT_SIZE) -> None:
-    """Axis labels and tick labels in the notebooks' sizes, a light grid under the data."""
+def style(ax, xlabel: str, ylabel: str, ticks: float = plots.FONT_SIZE, below: bool = True):
+    """Axis labels and tick labels in the notebooks' sizes, a light grid (under the data and
+    the patches with ``below``, else under the lines only)."""
     ax.set_xlabel(xlabel, fontsize=plots.LABEL_SIZE)
     ax.set_ylabel(ylabel, fontsize=plots.LABEL_SIZE)
     ax.tick_params(labelsize=ticks)
     ax.grid(True, alpha=0.3)
-    ax.set_axisbelow(True)
+    ax.set_axisbelow(True if below else "line")
 
 
 def note(ax, x: float, y: float, ha: str = "right", va: str = "top", **kw: Any):

@@ -313,7 +313,7 @@ def _tvr_factor_panel(ax, gamma: float) -> Any:
     star = ax.text(0.02, 0.95, "", va="top", fontsize=plots.FONT_SIZE - 1)
     ax.set_xlim(0, 1)
     ax.set_ylim(0, 1.3)
-    style(ax, "γ", "factor (6 − 4ε)/5 · γ", ticks=plots.FONT_SIZE - 1)
+    style(ax, "γ", "factor (6 − 4ε)/5 · γ", ticks=plots.FONT_SIZE - 1, below=False)
 
     def update(res: approx.TvRResult, gamma: float, epsilon: float) -> list:
         curve.set_ydata((6 - 4 * epsilon) / 5 * gammas)
