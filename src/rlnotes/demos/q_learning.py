@@ -100,7 +100,7 @@ def _agent_batch(world: str, keys: list[tuple]) -> list[tuple[ControlResult, np.
     """Q-learning for the ``(alpha, gamma, epsilon)`` of every cache key in ONE batched call
     (``runs`` runs each, per-run parameters), split into one result per key."""
     env = named_world(world)
-    _, *_, episodes, runs, rng, max_steps = keys[0]
+    episodes, runs, rng, max_steps = keys[0][4:]  # the same for every key of one demo
     per = np.repeat(np.array([k[1:4] for k in keys], dtype=float), runs, axis=0)
     res = q_learning(env, episodes, *per.T, per.shape[0], run_streams(rng, len(keys), runs),
                      record_Q_every=1, max_steps=max_steps)  # fmt: skip
@@ -119,6 +119,7 @@ def _agent_batch(world: str, keys: list[tuple]) -> list[tuple[ControlResult, np.
 
 
 def _agent_key(setting: Sequence[float], world: str, episodes: int, runs: int) -> tuple:
+    """``(world, alpha, gamma, epsilon, episodes, runs, rng, max_steps)``, checked."""
     a, g, e = setting
     abc = slider_key(check_alpha(a)), slider_key(check_gamma(g)), slider_key(check_epsilon(e))
     return (world, *abc, check_int("episodes", episodes, 1), check_int("runs", runs, 1), 0,
