@@ -14,22 +14,33 @@ from typing import Any
 
 import numpy as np
 
+from .. import plots
 from ..envs import GridWorld, book_grid, cross_grid, discount_grid
 from ..envs.gridworld import ARROWS as GRID_ARROWS
 from ..plots import FONT_SIZE, LABEL_SIZE, SMALL_SIZE, TITLE_SIZE
 
 __all__ = [
     "ARROWS",
+    "BLUE",
+    "GREY",
+    "ORANGE",
+    "RED",
     "CELL_NAMES",
     "cell_labels",
     "grid_cells",
     "label_axes",
     "lookup",
     "named_world",
+    "note",
     "num",
     "run_streams",
+    "style",
     "values_text",
 ]
+
+#: The figures' colours (Okabe & Ito, readable for colour-blind eyes).
+BLUE, RED, ORANGE = (plots.OKABE_ITO[c] for c in ("blue", "vermillion", "orange"))
+GREY = "#8c8c8c"
 
 #: One character per action: the grid's ``^ v > <`` and ``*`` (exit), and Gymnasium's names.
 ARROWS = {**GRID_ARROWS, "up": "^", "down": "v", "right": ">", "left": "<"}
@@ -130,3 +141,18 @@ def label_axes(
         ax.legend(fontsize=SMALL_SIZE, frameon=False, loc=legend, **legend_kw)
     if title is not None:
         ax.set_title(title, fontsize=TITLE_SIZE)
+
+
+def style(ax, xlabel: str, ylabel: str, ticks: float = plots.FONT_SIZE, below: bool = True):
+    """Axis labels and tick labels in the notebooks' sizes, a light grid (under the data and
+    the patches with ``below``, else under the lines only)."""
+    label_axes(ax, xlabel=xlabel, ylabel=ylabel, grid=True)
+    ax.tick_params(labelsize=ticks)
+    ax.set_axisbelow(True if below else "line")
+
+
+def note(ax, x: float, y: float, ha: str = "right", va: str = "top", **kw: Any):
+    """An empty text at ``(x, y)`` in Axes coordinates (``FONT_SIZE - 1`` unless ``fontsize``
+    says otherwise), set on every slider move."""
+    kw.setdefault("fontsize", plots.FONT_SIZE - 1)
+    return ax.text(x, y, "", transform=ax.transAxes, ha=ha, va=va, **kw)

@@ -17,6 +17,7 @@ from matplotlib.figure import Figure
 
 from rlnotes._validate import check_int
 from rlnotes.plots import to_png
+from rlnotes.plots._stamp import cache_glyphs
 
 from .static import StaticPicture
 
@@ -157,6 +158,7 @@ class LiveFigure(StaticPicture, widgets.VBox):
         return self.figure.subplots(*self._subplots, squeeze=True)
 
     def _render(self, values: Mapping[str, Any]) -> bytes:
+        cache_glyphs(self.canvas.get_renderer())  # text drawn again only composites bitmaps
         if self._update is not None:
             artists = self._update(**values)
         elif self._main_axes is None:  # the first drawing
@@ -238,23 +240,18 @@ class LiveFigure(StaticPicture, widgets.VBox):
         return to_png(fig, compress_level=self._compress)
 
 
-def live(
-    fn: Callable[..., Update | None],
-    *,
-    figsize: tuple[float, float] = (7, 5),
-    dpi: float = 96,
-    width: str | None = None,
-    subplots: tuple[int, int] | None = (1, 1),
-    blit: bool = True,
-    cache: int = 0,
-    alt: str | Callable[..., str] | None = None,
-    **sliders: Any,
-) -> LiveFigure:
-    """A live figure: ``fn(ax, **values)`` redrawn whenever one of the ``sliders`` moves.
+#: The keywords of :func:`live` that are options of the figure, not sliders.
+_OPTIONS = ("figsize", "dpi", "width", "subplots", "blit", "cache", "alt")
 
-    ``sliders``: ``name=widget`` (any ipywidgets value widget) or ``name=fixed_value``; ``fn``
-    gets ``name=value`` for each. ``fn`` receives one ``Axes`` (``subplots=(1, 1)``), an array
-    of Axes (``subplots=(r, c)``) or the ``Figure`` (``subplots=None``). It returns ``None``
+
+def live(fn: Callable[..., Update | None], **kwargs: Any) -> LiveFigure:
+    """A live figure: ``fn(ax, **values)`` redrawn whenever one of the sliders moves.
+
+    The options of :class:`LiveFigure` (``figsize``, ``dpi``, ``width``, ``subplots``, ``blit``,
+    ``cache``, ``alt``) by name; every other keyword is a slider: ``name=widget`` (any
+    ipywidgets value widget) or ``name=fixed_value``; ``fn`` gets ``name=value`` for each.
+    ``fn`` receives one ``Axes`` (``subplots=(1, 1)``), an array of Axes (``subplots=(r, c)``)
+    or the ``Figure`` (``subplots=None``). It returns ``None``
     (simple way) or an ``update(**values)`` that returns the changed artists (fast way, see the
     module docstring). The image is ``figsize[0] * dpi`` CSS pixels wide unless ``width`` says
     otherwise, so it does not stretch in a slideshow. ``alt``: the alt text of the picture the
@@ -269,14 +266,5 @@ def live(
     >>> fig.figure.axes[0].texts[0].get_text()
     '+0.70'
     """
-    return LiveFigure(
-        fn,
-        sliders,
-        figsize=figsize,
-        dpi=dpi,
-        width=width,
-        subplots=subplots,
-        blit=blit,
-        cache=cache,
-        alt=alt,
-    )
+    options = {k: kwargs.pop(k) for k in _OPTIONS if k in kwargs}
+    return LiveFigure(fn, kwargs, **options)
