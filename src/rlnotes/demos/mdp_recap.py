@@ -235,36 +235,18 @@ def q_value_iteration_demo(
 
 
 # ----------------------------------------------------------------------------- swamp
-def _swamp_marks(ax, env: GridWorld) -> dict:
-    """Corner names "start", "goal", "swamp" on the swamp's special cells (redrawn over the
-    cells, in the colour of the cell's number)."""
-    marks = {}
-    for state, (x, y) in env.positions.items():
-        token = env.layout_cells[(x, y)]
-        if token in CELL_NAMES:
-            marks[state] = ax.text(x - 0.45, y + 0.45, CELL_NAMES[token], ha="left", va="top",
-                                   fontsize=plots.SMALL_SIZE, zorder=3)  # fmt: skip
-    return marks
-
-
-def _update_marks(marks: dict, values: plots.CellTable, visible: bool = True) -> list:
-    """Show or hide the corner names, in the colour of their cell's number (white on dark)."""
-    for state, mark in marks.items():
-        mark.set_visible(visible)
-        mark.set_color(values.texts[state].get_color())
-    return list(marks.values())
-
-
 def _moves_only(env: GridWorld, policy: Mapping[Any, Any]) -> dict:
     """The policy without the swamp cells (every action there stays: no arrow to draw)."""
     return {s: a for s, a in policy.items() if env.layout_cells.get(env.positions.get(s)) != "W"}
 
 
 def _swamp_views(ax, env: GridWorld, costs: dict, pi: dict, vmax: float, cells=None):
-    """The swamp's costs (min, colours fixed to [0, vmax]), the policy's arrows, corner names."""
+    """The swamp's costs (min, colours fixed to [0, vmax]) with the names "start", "goal",
+    "swamp" in the corners of their cells, and the policy's arrows."""
+    names = {c: CELL_NAMES[t] for c, t in env.layout_cells.items() if t in CELL_NAMES}
     values = plots.grid_values(ax, costs, walls=env.walls, cells=cells, cost=True, fmt="{:.1f}",
-                               vmin=0.0, vmax=float(vmax))  # fmt: skip
-    return values, plots.grid_policy(ax, pi), _swamp_marks(ax, env)
+                               vmin=0.0, vmax=float(vmax), labels=names)  # fmt: skip
+    return values, plots.grid_policy(ax, pi)
 
 
 def _policy_iteration_state(env: GridWorld, iteration: int, gamma: float, noise: float):
@@ -305,7 +287,7 @@ def policy_iteration_demo(
 
     def draw(ax, iteration, gamma, noise):
         costs, pi, text = _policy_iteration_state(env, iteration, gamma, noise)
-        values, policy, marks = _swamp_views(ax, env, costs or {}, pi or {}, 30.0, cells)
+        values, policy = _swamp_views(ax, env, costs or {}, pi or {}, 30.0, cells)
         message = plots.no_answer(ax, GAMMA_ONE_SWAMP)
         line = _headline(ax, "Policy iteration: πᵢ and its cost Vπ(s) (min)", text)
 
@@ -317,9 +299,9 @@ def policy_iteration_demo(
             if ok:
                 values.set_visible(True)
                 changed = [*values.update(costs), *policy.update(pi)]
-            else:
+            else:  # the numbers and corner names hidden: only the message
                 changed = [*values.set_visible(False), *policy.set_visible(False)]
-            return [*changed, *_update_marks(marks, values, ok), message, line]
+            return [*changed, message, line]
 
         return update
 
@@ -353,14 +335,13 @@ def finite_horizon_demo(
 
     def draw(ax, t, gamma, noise):
         costs, pi, text = state(t, gamma, noise)
-        values, policy, marks = _swamp_views(ax, env, costs, pi, horizon)
+        values, policy = _swamp_views(ax, env, costs, pi, horizon)
         line = _headline(ax, f"Horizon T = {horizon}: Vₜ, cost (min) with t steps to go", text)
 
         def update(t, gamma, noise):
             costs, pi, text = state(t, gamma, noise)
             line.set_text(text)
-            changed = [*values.update(costs), *policy.update(pi)]
-            return [*changed, *_update_marks(marks, values), line]
+            return [*values.update(costs), *policy.update(pi), line]
 
         return update
 

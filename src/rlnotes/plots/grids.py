@@ -120,6 +120,7 @@ def grid_values(
     vmax: float | None = None,
     colorbar: bool = True,
     missing: str = "–",
+    labels: Mapping[Cell, str] | None = None,
 ) -> CellTable:
     """State values ``V(s)`` of a grid world as a coloured table with the numbers written in.
 
@@ -127,6 +128,7 @@ def grid_values(
     skipped; ``NaN``/``None``/absent cells listed in ``cells`` show ``missing``). Walls are dark
     grey. The colour map is centred at 0; pass ``vmin``/``vmax`` to keep it fixed across slider
     moves. ``cost=True`` labels the colour bar ``cost (min)`` (else ``value (max)``).
+    ``labels``: ``{(x, y): name}`` written in the cells' top-left corners (``start``, ``goal``).
 
     >>> view = grid_values(None, {(1, 1): 0.5, (2, 1): -1.0})
     >>> [t.get_text() for t in view.ax.texts]
@@ -138,7 +140,7 @@ def grid_values(
     cmap, label = _value_style(cost, colorbar)
     return CellTable(ax, values, {s: s for s in grid}, walls=walls, fmt=fmt, cmap=cmap,
                      diverging=True, fixed_limits=(vmin, vmax), colorbar_label=label,
-                     missing=missing, title=title, owns_figure=owns)  # fmt: skip
+                     missing=missing, title=title, labels=labels, owns_figure=owns)  # fmt: skip
 
 
 def grid_counts(
