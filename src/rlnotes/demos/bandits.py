@@ -36,6 +36,7 @@ from rlnotes.bandits import (
     TestbedResult,
     run_testbed,
 )
+from rlnotes.plots._stamp import stamp_line
 from rlnotes.widgets import slider_key
 
 from .doors import DoorsGame, doors_game, doors_player_demo
@@ -264,8 +265,8 @@ def epsilon_alpha_demo(
     def draw(axes, epsilon, alpha):
         got = curves(epsilon, alpha)
         reward, optimal = _curves_panels(axes, names, got, steps)
-        head = axes[0].get_figure(root=True).suptitle(headline(epsilon, alpha, got),
-                                                     fontsize=plots.TITLE_SIZE)  # fmt: skip
+        fig = axes[0].get_figure(root=True)
+        head = stamp_line(fig.suptitle(headline(epsilon, alpha, got), fontsize=plots.TITLE_SIZE))
         first = (epsilon, alpha)
 
         def update(epsilon, alpha):

@@ -31,7 +31,7 @@ from rlnotes.envs.gridworld import GridWorld
 from rlnotes.experience import Episode
 from rlnotes.mc import EpisodeArrays, MCCurves, episode_arrays, mc_curves
 from rlnotes.mdp import policy_evaluation
-from rlnotes.plots._stamp import stamp_text
+from rlnotes.plots._stamp import stamp_line, stamp_text
 from rlnotes.rollouts import rollouts
 from rlnotes.widgets import slider_key
 
@@ -156,6 +156,7 @@ def mc_convergence_demo(
 
     def draw(axes: Any, gamma: float, episodes: int, visits: str) -> Any:
         grid, exact_texts, count_texts = _cells_panel(axes[0], env, cells)
+        stamp_line(axes[0].title)  # "first-visit MC after M = 20": only M's word redrawn
         mc0 = _curves(slider_key(gamma), VARIANTS[visits], None, n, seed)
         ylim = estimate_ylim(TRACKED, n, seed)
         exact = exact_values(slider_key(gamma))

@@ -13,6 +13,7 @@ import numpy as np
 from rlnotes import plots, widgets
 from rlnotes._validate import check_epsilon, check_int
 from rlnotes.doors import Doors, DoorsPlay, play_epsilon_greedy
+from rlnotes.plots._stamp import stamp_line
 from rlnotes.widgets import slider_key
 
 from ._common import label_axes
@@ -104,8 +105,8 @@ def doors_player_demo(epsilon: float = 0.1, run: int = 0, steps: int = 300, seed
         fig = axes[0].get_figure(root=True)
         fig.legend(handles=[*lines, *regrets], loc="outside lower center", ncols=6,
                    fontsize=plots.SMALL_SIZE, frameon=False)  # fmt: skip
-        head = fig.suptitle(headline(epsilon, run, plays(epsilon, run)[0]),
-                            fontsize=plots.TITLE_SIZE)  # fmt: skip
+        head = stamp_line(fig.suptitle(headline(epsilon, run, plays(epsilon, run)[0]),
+                                       fontsize=plots.TITLE_SIZE))  # fmt: skip
 
         first_run = run
 

@@ -41,6 +41,7 @@ from rlnotes.mdp import (
     q_value_iteration,
     value_iteration,
 )
+from rlnotes.plots._stamp import stamp_line
 from rlnotes.widgets import slider_key
 
 from ._common import CELL_NAMES, grid_cells
@@ -138,7 +139,7 @@ def _headline(ax, static: str, dynamic: str):
     """
     ax.get_figure(root=True).suptitle(static, fontsize=plots.TITLE_SIZE)
     ax.set_title(dynamic, fontsize=plots.FONT_SIZE - 1)
-    return ax.title
+    return stamp_line(ax.title)
 
 
 def _settings(gamma: float, noise: float) -> str:

@@ -25,6 +25,7 @@ from rlnotes import plots, widgets
 from rlnotes.envs import CROSS_POLICY, cross_grid
 from rlnotes.mdp import policy_evaluation
 from rlnotes.model_based import age_distribution, expected_age_curve, model_curve, sample_ages
+from rlnotes.plots._stamp import stamp_line
 from rlnotes.rollouts import rollouts
 
 from ._common import label_axes
@@ -73,7 +74,7 @@ def _v_table(curve, k: int) -> dict:
 
 def _suptitle(axes, text: str):
     """The figure's headline (written at once, so that the layout leaves room for it)."""
-    return axes[0].get_figure(root=True).suptitle(text, fontsize=plots.TITLE_SIZE)
+    return stamp_line(axes[0].get_figure(root=True).suptitle(text, fontsize=plots.TITLE_SIZE))
 
 
 def _model_panel(ax, curve, mdp) -> tuple:

@@ -12,6 +12,7 @@ most half a pixel.
 
 from __future__ import annotations
 
+import re
 from typing import Any
 
 import numpy as np
@@ -21,7 +22,7 @@ from matplotlib.figure import Figure
 from matplotlib.text import Text
 from matplotlib.transforms import IdentityTransform
 
-__all__ = ["StampText", "stamp_text"]
+__all__ = ["StampLine", "StampText", "stamp_line", "stamp_text"]
 
 _STAMPS: dict[tuple, tuple[np.ndarray, int, int] | None] = {}
 _MAX_STAMPS = 4096
@@ -59,14 +60,18 @@ def _scratch(dpi: float) -> tuple[Figure, Text, Any]:
     return _SCRATCH[dpi]
 
 
-def _render(text: Text, dpi: float) -> tuple[np.ndarray, int, int] | None:
+def _render(text: Text, dpi: float, piece: str | None = None) -> tuple[np.ndarray, int, int] | None:
     """The text alone on a transparent canvas: (RGBA rows top first, dx, dy) where (dx, dy)
-    is the bitmap's lower-left corner relative to the anchor, in pixels (y up)."""
+    is the bitmap's lower-left corner relative to the anchor, in pixels (y up). A ``piece`` of
+    a :class:`StampLine` is drawn instead, from its baseline's left end."""
     _fig, scratch, renderer = _scratch(dpi)
     width, height = _SCRATCH_PX
     cx, cy = width // 2, height // 2
     scratch.update_from(text)
-    scratch.set_text(text.get_text())
+    scratch.set_text(text.get_text() if piece is None else piece)
+    if piece is not None:
+        scratch.set_horizontalalignment("left")
+        scratch.set_verticalalignment("baseline")
     scratch.set_position((cx, cy))
     scratch.set_transform(IdentityTransform())
     scratch.set_clip_on(False)
@@ -132,4 +137,70 @@ def stamp_text(ax: Any, x: float, y: float, s: str, **kwargs: Any) -> StampText:
     text = StampText(x, y, s, **kwargs)
     text.set_clip_path(ax.patch)
     ax.add_artist(text)
+    return text
+
+
+_PIECE = re.compile(r"\S+\s*|\s+")
+_WIDTHS: dict[tuple, float] = {}
+
+
+class StampLine(StampText):
+    """A one-line title drawn word by word, each word (with the spaces after it) from its own
+    cached bitmap: a headline whose numbers change on a slider move rasterises only the words
+    that changed. The words sit on one baseline, advanced by their widths; the line is placed
+    as matplotlib places it (alignment from the font's ``lp`` metrics). Several lines or
+    mathtext draw as a :class:`StampText`."""
+
+    def draw(self, renderer: Any) -> None:
+        s = self.get_text()
+        if not self.get_visible() or "\n" in s or "$" in s or not self._stampable(renderer):
+            super().draw(renderer)
+            return
+        fp, dpi = self.get_fontproperties(), renderer.dpi
+        pieces = _PIECE.findall(s)
+        stamps = [self._stamp(p.rstrip(), dpi) for p in pieces]
+        if any(stamp is None for p, stamp in zip(pieces, stamps) if p.strip()):
+            super().draw(renderer)  # a word larger than the scratch canvas
+            return
+        self._renderer = renderer
+        widths = [self._width(renderer, p, fp) for p in pieces]
+        _, h, d = renderer.get_text_width_height_descent("lp", fp, ismath=False)
+        x, y = self.get_transform().transform(self.get_unitless_position())
+        ha, va = self.get_horizontalalignment(), self.get_verticalalignment()
+        x -= {"left": 0.0, "center": sum(widths) / 2, "right": sum(widths)}[ha]
+        y -= {"top": h - d, "center": h / 2 - d, "bottom": -d}.get(va, 0.0)
+        gc = renderer.new_gc()
+        self._set_gc_clip(gc)
+        for stamp, w in zip(stamps, widths):
+            if stamp is not None and stamp[0].size:
+                img, dx, dy = stamp
+                renderer.draw_image(gc, round(x) + dx, round(y) + dy, img[::-1])
+            x += w
+        gc.restore()
+        self.stale = False
+
+    def _width(self, renderer: Any, piece: str, fp: Any) -> float:
+        key = (piece, *_key(self, renderer.dpi)[2:6], float(renderer.dpi))
+        if key not in _WIDTHS:
+            if len(_WIDTHS) >= _MAX_STAMPS:
+                _WIDTHS.clear()
+            _WIDTHS[key] = renderer.get_text_width_height_descent(piece, fp, ismath=False)[0]
+        return _WIDTHS[key]
+
+    def _stamp(self, piece: str, dpi: float) -> tuple[np.ndarray, int, int] | None:
+        if not piece:
+            return None
+        key = ("piece", piece, *_key(self, dpi)[1:6], float(dpi))
+        if key not in _STAMPS:
+            if len(_STAMPS) >= _MAX_STAMPS:
+                _STAMPS.clear()
+            _STAMPS[key] = _render(self, dpi, piece)
+        return _STAMPS[key]
+
+
+def stamp_line(text: Text) -> Text:
+    """Draw an existing one-line ``Text`` (an Axes title, a suptitle) as a :class:`StampLine`
+    from now on; returns it."""
+    if type(text) in (Text, StampText):
+        text.__class__ = StampLine
     return text
