@@ -87,6 +87,11 @@ ALPHA_STEP = 0.03
 
 _Y_REWARD = (-0.1, 1.7)
 _Y_OPTIMAL = (0.0, 100.0)
+#: ``which`` of :func:`testbed_figure`: its y label, y range and scale (a fraction in %).
+_PANELS = {
+    "mean_reward": ("average reward (max)", _Y_REWARD, 1.0),
+    "optimal_action": ("% optimal action", _Y_OPTIMAL, 100.0),
+}
 
 
 # ----------------------------------------------------------------------------- the testbed
@@ -119,15 +124,10 @@ def testbed_figure(
     fig, axes = plots.new_figure((6.5 * len(which), 4.8), ncols=len(which))
     axes = np.atleast_1d(axes)
     for ax, what in zip(axes, which, strict=True):
-        data = getattr(result, what)
-        scale = 100.0 if what == "optimal_action" else 1.0
-        curves = {result.labels[i]: scale * data[i] for i in rows}
-        if what == "mean_reward":
-            ylabel, ylim = "average reward (max)", _Y_REWARD
-        elif what == "optimal_action":
-            ylabel, ylim = "% optimal action", _Y_OPTIMAL
-        else:
+        if what not in _PANELS:
             raise ValueError(f"which must hold 'mean_reward' or 'optimal_action', got {what!r}")
+        ylabel, ylim, scale = _PANELS[what]
+        curves = {result.labels[i]: scale * getattr(result, what)[i] for i in rows}
         plots.learning_curves(ax, curves, xlabel="steps", ylabel=ylabel, ylim=ylim)
         if what == "mean_reward":
             ax.axhline(result.best_mean, color="grey", ls=":", lw=1.5)

@@ -206,6 +206,10 @@ def named_values(
 
 
 # ----------------------------------------------------------------------------- policies
+#: Arrow geometry per placement: start (from the centre), length, width, head width and length.
+_ARROWS = {"center": (0.0, 0.38, 0.05, 0.17, 0.13), "edge": (0.28, 0.18, 0.04, 0.13, 0.08)}
+
+
 class PolicyView(Drawn):
     """Arrows for every tied action of a policy; a circle for ``exit``."""
 
@@ -234,18 +238,10 @@ class PolicyView(Drawn):
                     mark = Circle((x, y), 0.33, fill=False, edgecolor=self.color, lw=2.5, zorder=4)
             else:
                 dx, dy = ACTION_DIRECTIONS[action]
-                start, length = (0.0, 0.38) if self.placement == "center" else (0.28, 0.18)
-                mark = FancyArrow(
-                    x + start * dx,
-                    y + start * dy,
-                    length * dx,
-                    length * dy,
-                    width=0.05 if self.placement == "center" else 0.04,
-                    head_width=0.17 if self.placement == "center" else 0.13,
-                    head_length=0.13 if self.placement == "center" else 0.08,
-                    length_includes_head=True,
-                    **style,
-                )
+                start, length, width, head_width, head_length = _ARROWS[self.placement]
+                mark = FancyArrow(x + start * dx, y + start * dy, length * dx, length * dy,
+                                  width=width, head_width=head_width, head_length=head_length,
+                                  length_includes_head=True, **style)  # fmt: skip
             mark.set_visible(False)
             self.ax.add_patch(mark)
             self.marks[key] = mark
