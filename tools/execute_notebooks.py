@@ -9,10 +9,12 @@ figure), so a re-run changes nothing but outputs that really changed; nbval chec
 from __future__ import annotations
 
 import sys
+import tempfile
 import time
 from pathlib import Path
 
 import nbformat
+from jupyter_client.manager import KernelManager
 from nbclient import NotebookClient
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -22,17 +24,24 @@ def execute(path: Path, timeout: int = 600) -> float:
     """Execute ``path`` in place in its own folder; return the seconds it took."""
     nb = nbformat.read(path, as_version=4)
     nb.metadata.pop("widgets", None)  # the state of an earlier run's widgets
-    client = NotebookClient(
-        nb,
-        timeout=timeout,
-        kernel_name="python3",
-        record_timing=False,
-        store_widget_state=False,  # static viewers then show the PNG stored beside each widget
-        resources={"metadata": {"path": str(path.parent)}},
-    )
-    start = time.perf_counter()
-    client.execute()
-    seconds = time.perf_counter() - start
+    with tempfile.TemporaryDirectory(prefix="rlnotes-kernel-") as tmp:
+        # local IPC sockets, not TCP: nothing to encrypt, so no kernel warning about it
+        km = KernelManager(kernel_name="python3", transport="ipc", ip=f"{tmp}/kernel")
+        client = NotebookClient(
+            nb,
+            km=km,
+            timeout=timeout,
+            record_timing=False,
+            store_widget_state=False,  # static viewers then show the PNG stored beside each widget
+            resources={"metadata": {"path": str(path.parent)}},
+        )
+        start = time.perf_counter()
+        try:
+            client.execute()
+        finally:
+            seconds = time.perf_counter() - start
+            if km.has_kernel:  # nbclient shuts down only the kernels it started itself
+                km.shutdown_kernel(now=True)
     nbformat.write(nb, path)
     return seconds
 
