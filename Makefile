@@ -13,7 +13,10 @@ STAMP  := $(VENV)/.installed
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e '.[test,handout]'
+	$(BIN)/python -m pip install --quiet --no-compile -e '.[test,handout]'
+	@# byte-compile on every core (pip compiles one file at a time: ~15 s of a clean install);
+	@# like pip, skip the few files of old Python syntax some packages ship
+	$(BIN)/python -m compileall -q -j 0 $(VENV)/lib >/dev/null || true
 	touch $(STAMP)
 
 install: $(STAMP)
