@@ -15,7 +15,7 @@ copy of each notebook's own figure: it compares the fixture's way of redrawing (
 ``Figure`` into an ``ipywidgets.Image``) with the naive one, and gives a scale for the
 lecture notebooks' numbers.
 
-    python benchmarks/widgets.py [--moves 15] [--json artifacts/bench-widgets.json]
+    python benchmarks/widgets.py [--moves 15] [--json artifacts/bench-widgets.json] [--only 04_]
 
 The JSON (written by default) holds ``meta`` (CPUs, load average), ``baseline`` (the naive
 notebook's rows of this run) and ``results`` (every row, the baseline included).
@@ -206,6 +206,9 @@ def main(argv: list[str] | None = None) -> int:
         "--json", type=Path, default=REPO / "artifacts" / "bench-widgets.json", help="results"
     )
     parser.add_argument("--no-baseline", action="store_true", help="skip the naive baseline")
+    parser.add_argument(
+        "--only", metavar="PATTERN", help="only the notebooks whose file name contains PATTERN"
+    )
     args = parser.parse_args(argv)
     if args.moves < 10:
         parser.error("--moves must be >= 10")
@@ -220,6 +223,7 @@ def main(argv: list[str] | None = None) -> int:
         targets += [
             (f"notebooks/{p.name}", "notebook")
             for p in sorted((REPO / "notebooks").glob("*.ipynb"))
+            if args.only is None or args.only in p.name
         ]
         rows: list[dict] = []
         server = LabServer(root, expose_app=True, settings_overrides=BROWSER_SETTINGS)

@@ -56,7 +56,9 @@ def _scratch(dpi: float) -> tuple[Figure, Text, Any]:
         canvas = FigureCanvasAgg(fig)
         text = Text(width // 2, height // 2, "", transform=IdentityTransform(), clip_on=False)
         text.set_figure(fig)
-        _SCRATCH[dpi] = (fig, text, canvas.get_renderer())
+        renderer = canvas.get_renderer()
+        cache_glyphs(renderer)  # a number's glyphs are rasterised once, not once per number
+        _SCRATCH[dpi] = (fig, text, renderer)
     return _SCRATCH[dpi]
 
 
