@@ -225,6 +225,8 @@ def fvi_demo(n: int = 11, gamma: float = 1.0, sweeps: int = 200, k: int = 16) ->
         dots, off = _draw_fit(axes[1][0], exact, vmax, colors)
         marks, vline = _draw_errors(axes[1][1], runs, sweeps, colors)
         title = f"value iteration with features on the {n}x{n} cost grid (γ = {gamma:g}, w_0 = 0)"
+        for ax in panels.values():  # the style once: a move only sets the text (7 ms less)
+            ax.set_title("", fontsize=plots.FONT_SIZE - 1)
         axes[1][1].get_figure(root=True).suptitle(title, fontsize=plots.TITLE_SIZE)
 
         def update(k: int) -> list:
@@ -233,7 +235,7 @@ def fvi_demo(n: int = 11, gamma: float = 1.0, sweeps: int = 200, k: int = 16) ->
                 res = runs[name]
                 shown, title = _run_text(name, res, k, nt)
                 heat[name].set_array(imgs[name][shown])
-                ax.set_title(title, fontsize=plots.FONT_SIZE - 1)
+                ax.title.set_text(title)
                 fitted = mdp.to_display(res.values[shown])[nt]
                 dots[name].set_ydata(np.clip(fitted, *_fit_ylim(vmax)))
                 off[name].set_text(_off_scale(name, fitted, vmax))
@@ -280,6 +282,7 @@ def _tvr_weights_panel(ax) -> Any:
     ax.yaxis.set_minor_locator(NullLocator())
     ax.set_xlim(0, TVR_SWEEPS)
     style(ax, "sweep k", "|w_k|   (w_0 = 1)", ticks=plots.FONT_SIZE - 1)
+    ax.set_title("", fontsize=plots.FONT_SIZE)  # a move sets only the text
 
     def update(res: approx.TvRResult, gamma: float, epsilon: float) -> list:
         w = np.abs(res.weights)
@@ -293,8 +296,7 @@ def _tvr_weights_panel(ax) -> Any:
             fate.set_text("γ = 0: every target is 0, so w_1 = w_2 = … = 0\n(0 is off a log scale)")
         else:
             fate.set_text(f"w_{TVR_SWEEPS} = {res.weights[-1]:.3g}")
-        title = f"w_(k+1) = {res.factor:.4g} · w_k  (γ = {gamma:.2f}, ε = {epsilon:.2f})"
-        ax.set_title(title, fontsize=plots.FONT_SIZE)
+        ax.title.set_text(f"w_(k+1) = {res.factor:.4g} · w_k  (γ = {gamma:.2f}, ε = {epsilon:.2f})")
         return [line, end, fate, ax.title]
 
     return update
@@ -314,6 +316,7 @@ def _tvr_factor_panel(ax, gamma: float) -> Any:
     ax.set_xlim(0, 1)
     ax.set_ylim(0, 1.3)
     style(ax, "γ", "factor (6 − 4ε)/5 · γ", ticks=plots.FONT_SIZE - 1, below=False)
+    ax.set_title("", fontsize=plots.FONT_SIZE)  # a move sets only the text
 
     def update(res: approx.TvRResult, gamma: float, epsilon: float) -> list:
         curve.set_ydata((6 - 4 * epsilon) / 5 * gammas)
@@ -323,7 +326,7 @@ def _tvr_factor_panel(ax, gamma: float) -> Any:
         none = "" if res.threshold <= 1 else " > 1:\nno γ in [0, 1] diverges"
         star.set_text(f"γ* = 5/(6 − 4ε) = {res.threshold:.3f}{none}")
         verdict = "diverges" if res.unstable else "converges to 0"
-        ax.set_title(f"factor {res.factor:.3f}: {verdict}", fontsize=plots.FONT_SIZE)
+        ax.title.set_text(f"factor {res.factor:.3f}: {verdict}")
         return [curve, point, thresh, star, ax.title]
 
     return update
@@ -421,6 +424,7 @@ def baird_demo(alpha: float = 0.01) -> Any:
 
     def draw(ax: Any, alpha: float) -> Any:
         lines, ends, labels = _draw_baird(ax, colors, styles)
+        ax.set_title("", fontsize=plots.FONT_SIZE)  # a move sets only the text
 
         def update(alpha: float) -> list:
             runs = baird_runs(round(alpha, 6))
@@ -438,7 +442,7 @@ def baird_demo(alpha: float = 0.01) -> Any:
                     )
             rho = runs["off-policy DP, expected"].spectral_radius
             title = f"α = {alpha:.2f}: spectral radius of off-policy DP's w ← M w: {rho:.4f}"
-            ax.set_title(title, fontsize=plots.FONT_SIZE)
+            ax.title.set_text(title)
             return [*(a for n in runs for a in (lines[n], ends[n], labels[n])), ax.title]
 
         update(alpha)
