@@ -70,11 +70,12 @@ def title(ax) -> str:
     return ax.get_title()
 
 
-def test_fvi_panels_follow_the_sweep(built):
+def test_fvi_panels_follow_the_sweep():
     """Sweep 16: the quadratic's closest approach (13.9, measured in test_approx), tabular not
     yet done (states 17..20 moves away still at 16, 4 off); from sweep 194 on the quadratic
-    panel says it diverged and keeps showing its last finite sweep."""
-    lf = built["fitted_value_iteration"]
+    panel says it diverged and keeps showing its last finite sweep. (A fresh figure: one whose
+    PNG cache holds a setting shows it without drawing, so its artists may show another.)"""
+    lf = bootstrapping.fvi_demo()
     ax_tab, ax_quad, ax_sc, ax_err = lf.figure.axes[:4]
     lf.sliders["k"].value = 16
     assert title(ax_quad).startswith("quadratic, sweep 16: max|V_k − V*| = 13.9\n")
@@ -93,9 +94,10 @@ def test_fvi_panels_follow_the_sweep(built):
     assert (x[0], y[0]) == (194, quad.errors[194])
 
 
-def test_tvr_titles_give_the_factor(built):
-    """(6 - 4 eps)/5 * gamma: gamma 0.9 -> 1.08 (diverges), 0.8 -> 0.96; eps = 0.5 -> 5/4."""
-    lf = built["tsitsiklis_van_roy"]
+def test_tvr_titles_give_the_factor():
+    """(6 - 4 eps)/5 * gamma: gamma 0.9 -> 1.08 (diverges), 0.8 -> 0.96; eps = 0.5 -> 5/4.
+    (A fresh figure, as in test_fvi_panels_follow_the_sweep.)"""
+    lf = bootstrapping.tvr_demo()
     ax_w, ax_f = lf.figure.axes[:2]
     lf.sliders["epsilon"].value = 0.0
     lf.sliders["gamma"].value = 0.9

@@ -6,6 +6,7 @@ by value iteration for the slider's gamma: at gamma = 1, V(3, 3) = 0.918 -> "+0.
 
 from __future__ import annotations
 
+import asyncio
 import functools
 import gc
 import io
@@ -222,6 +223,33 @@ def test_png_cache_and_fixed_values():
     lf.sliders["gamma"].value = 0.6
     assert lf.image.value == png
     assert calls == [0.5, 0.6, 0.7]  # 0.6 again came from the cache
+
+
+def test_next_setting_is_drawn_ahead_while_the_kernel_waits():
+    """ahead=True in a running event loop (as in a kernel): after a move from 0.50 to 0.51 the
+    figure draws 0.52 once idle; pressing on to 0.52 then draws nothing and shows the same
+    pixels as a figure drawn at 0.52 directly. Without a loop nothing is drawn ahead."""
+    calls = []
+
+    def draw(ax, gamma):
+        update = draw_fast(ax, gamma)
+        return lambda gamma: calls.append(gamma) or update(gamma)
+
+    lf = widgets.live(draw, cache=8, ahead=True, gamma=widgets.gamma_slider(0.5))
+
+    async def press(value):
+        lf.sliders["gamma"].value = value
+        await asyncio.sleep(0.2)  # the kernel idle: the next setting is drawn ahead
+
+    asyncio.run(press(0.51))
+    assert calls == [0.5, 0.51, 0.52]
+    assert len(lf.redraw_ms) == 1  # a draw ahead is not a redraw
+    lf.sliders["gamma"].value = 0.52  # outside the loop: a cache hit, nothing drawn ahead
+    assert calls == [0.5, 0.51, 0.52]
+    direct = widgets.live(draw_fast, gamma=widgets.gamma_slider(0.52))
+    assert np.array_equal(pixels(lf.image.value), pixels(direct.image.value))
+    asyncio.run(press(0.51))  # moving back: 0.50 is drawn ahead (0.51 is in the cache)
+    assert calls == [0.5, 0.51, 0.52, 0.5]
 
 
 def test_figure_argument_and_several_axes():

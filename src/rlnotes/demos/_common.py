@@ -20,6 +20,7 @@ from ..envs.gridworld import ARROWS as GRID_ARROWS
 from ..plots import FONT_SIZE, LABEL_SIZE, SMALL_SIZE, TITLE_SIZE
 
 __all__ = [
+    "AHEAD",
     "ARROWS",
     "BLUE",
     "GREY",
@@ -37,6 +38,11 @@ __all__ = [
     "style",
     "values_text",
 ]
+
+#: The live figures' options (:func:`rlnotes.widgets.live`): the PNGs of the last 128 settings
+#: kept (moving back costs no drawing), and the next setting in the direction of a move drawn
+#: ahead while the kernel waits (the next key press only sends a PNG).
+AHEAD: dict[str, Any] = {"cache": 128, "ahead": True}
 
 #: The figures' colours (Okabe & Ito, readable for colour-blind eyes).
 BLUE, RED, ORANGE = (plots.OKABE_ITO[c] for c in ("blue", "vermillion", "orange"))

@@ -39,6 +39,7 @@ from rlnotes.bandits import (
 from rlnotes.plots._stamp import stamp_line
 from rlnotes.widgets import slider_key
 
+from ._common import AHEAD
 from .doors import DoorsGame, doors_game, doors_player_demo
 
 __all__ = [
@@ -280,8 +281,7 @@ def epsilon_alpha_demo(
 
         return update
 
-    # the PNGs of the last 128 settings: moving back to one costs ~1 ms
-    return widgets.live(draw, figsize=(13, 5), subplots=(1, 2), cache=128, epsilon=eps_slider,
+    return widgets.live(draw, figsize=(13, 5), subplots=(1, 2), **AHEAD, epsilon=eps_slider,
                         alpha=alpha_slider)  # fmt: skip
 
 

@@ -30,7 +30,7 @@ from rlnotes import approx, baird, envs, plots, widgets
 from rlnotes.fast.baird import baird_fast
 from rlnotes.mdp import TabularMDP
 
-from ._common import note, style
+from ._common import AHEAD, note, style
 
 __all__ = ["DEMOS", "baird_demo", "baird_runs", "fvi_demo", "fvi_outcome", "fvi_runs"]
 __all__ += ["tvr_demo", "tvr_run"]
@@ -250,7 +250,7 @@ def fvi_demo(n: int = 11, gamma: float = 1.0, sweeps: int = 200, k: int = 16) ->
         return update
 
     k_slider = widgets.int_slider("k", 0, sweeps, value=k, description="sweep k")
-    return widgets.live(draw, figsize=(10.0, 8.0), subplots=(2, 2), k=k_slider)
+    return widgets.live(draw, figsize=(10.0, 8.0), subplots=(2, 2), **AHEAD, k=k_slider)
 
 
 # ============================================================================================
@@ -355,6 +355,7 @@ def tvr_demo(gamma: float = 0.9, epsilon: float = 0.0) -> Any:
         draw,
         figsize=(11.5, 4.8),
         subplots=(1, 2),
+        **AHEAD,
         gamma=widgets.gamma_slider(gamma),
         epsilon=_termination_slider(epsilon),
     )
@@ -448,7 +449,7 @@ def baird_demo(alpha: float = 0.01) -> Any:
         update(alpha)
         return update
 
-    return widgets.live(draw, figsize=(10, 5.4), alpha=widgets.alpha_slider(alpha))
+    return widgets.live(draw, figsize=(10, 5.4), **AHEAD, alpha=widgets.alpha_slider(alpha))
 
 
 DEMOS = {"fitted_value_iteration": fvi_demo, "tsitsiklis_van_roy": tvr_demo, "baird": baird_demo}

@@ -35,6 +35,8 @@ from rlnotes.plots._stamp import stamp_line, stamp_text
 from rlnotes.rollouts import rollouts
 from rlnotes.widgets import slider_key
 
+from ._common import AHEAD
+
 __all__ = [
     "DEMOS",
     "N_EPISODES",
@@ -189,7 +191,7 @@ def mc_convergence_demo(
         draw,
         figsize=(12.5, 4.6),
         subplots=(1, 2),
-        cache=128,  # a setting seen before (a key pressed back) costs no drawing
+        **AHEAD,
         gamma=widgets.gamma_slider(gamma),
         episodes=widgets.int_slider("episodes", 1, n, episodes, description="M episodes"),
         visits=ipw.ToggleButtons(options=list(VARIANTS), value="first-visit", description="visits"),
@@ -250,7 +252,7 @@ def constant_alpha_demo(
 
         return update
 
-    return widgets.live(draw, figsize=(11, 4.6), cache=128, alpha=widgets.alpha_slider(alpha))
+    return widgets.live(draw, figsize=(11, 4.6), **AHEAD, alpha=widgets.alpha_slider(alpha))
 
 
 # ----------------------------------------------------------------------------- static figures

@@ -16,7 +16,7 @@ from rlnotes.doors import Doors, DoorsPlay, play_epsilon_greedy
 from rlnotes.plots._stamp import stamp_line
 from rlnotes.widgets import slider_key
 
-from ._common import label_axes
+from ._common import AHEAD, label_axes
 
 __all__ = ["DOOR_COLORS", "DoorsGame", "doors_game", "doors_player_demo"]
 
@@ -125,8 +125,7 @@ def doors_player_demo(epsilon: float = 0.1, run: int = 0, steps: int = 300, seed
         return update
 
     run_slider = widgets.int_slider("run", 0, RUNS - 1, run, description="run (seed)")
-    # the PNGs of the last 128 settings: moving back to one costs ~1 ms
-    return widgets.live(draw, figsize=(13, 5.2), subplots=(1, 2), cache=128,
+    return widgets.live(draw, figsize=(13, 5.2), subplots=(1, 2), **AHEAD,
                         epsilon=widgets.epsilon_slider(epsilon), run=run_slider)  # fmt: skip
 
 

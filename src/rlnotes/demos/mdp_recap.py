@@ -15,7 +15,8 @@ Four live figures, each one call in the notebook:
 The solvers run once per (world, gamma, noise) -- every sweep kept in ``history`` -- and are
 cached (``functools.lru_cache``); the iteration slider only selects a row. Redraws use the fast
 update protocol of :func:`rlnotes.widgets.live` (only the numbers, arrows and one title line are
-redrawn), and each figure keeps the PNGs of its last ``PNG_CACHE`` settings.
+redrawn); each figure keeps the PNGs of its last settings and draws the next one ahead
+(:data:`rlnotes.demos._common.AHEAD`).
 
 Also :func:`value_grid_text`, :func:`policy_grid_text` and :func:`layout_grid_text`, the printed
 tables of the notebook.
@@ -44,7 +45,7 @@ from rlnotes.mdp import (
 from rlnotes.plots._stamp import stamp_line
 from rlnotes.widgets import slider_key
 
-from ._common import CELL_NAMES, grid_cells
+from ._common import AHEAD, CELL_NAMES, grid_cells
 
 __all__ = [
     "DEMOS",
@@ -65,8 +66,6 @@ WORLDS: dict[str, tuple[Callable[..., GridWorld], float]] = {
 }
 INITIALS = {"north": "N", "south": "S", "east": "E", "west": "W", "exit": "X"}
 
-#: PNGs kept per live figure: moving back to a setting seen before costs nothing.
-PNG_CACHE = 128
 #: The last sweep of the k sliders; the last iteration of the policy-iteration slider.
 K_MAX, MAX_SHOWN = 50, 6
 
@@ -148,11 +147,9 @@ def _settings(gamma: float, noise: float) -> str:
 
 def _live(draw, figsize, step: tuple[str, Any], gamma: float, noise: float) -> widgets.LiveFigure:
     """The live figure of a demo: its step slider (``(name, slider)``: k, Iter or t), then
-    ``gamma`` and ``noise``; the PNGs of the last :data:`PNG_CACHE` settings kept."""
+    ``gamma`` and ``noise``; the PNGs of the last settings kept, the next drawn ahead."""
     gamma, noise = widgets.gamma_slider(gamma), widgets.noise_slider(noise)
-    return widgets.live(
-        draw, figsize=figsize, cache=PNG_CACHE, **dict([step]), gamma=gamma, noise=noise
-    )
+    return widgets.live(draw, figsize=figsize, **AHEAD, **dict([step]), gamma=gamma, noise=noise)
 
 
 def _sweeps_live(draw, world, k, gamma, noise, figsize) -> widgets.LiveFigure:

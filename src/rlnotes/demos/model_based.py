@@ -28,7 +28,7 @@ from rlnotes.model_based import age_distribution, expected_age_curve, model_curv
 from rlnotes.plots._stamp import stamp_line
 from rlnotes.rollouts import rollouts
 
-from ._common import label_axes
+from ._common import AHEAD, label_axes
 
 __all__ = [
     "DEMOS",
@@ -172,7 +172,7 @@ def model_convergence_demo(episodes: int = 1000, seed: int = 0, n: int = 4):
         return update
 
     slider = widgets.int_slider("n", 1, episodes, value=n, description="episodes n")
-    return widgets.live(draw, figsize=(12.5, 4.6), subplots=(1, 3), n=slider)
+    return widgets.live(draw, figsize=(12.5, 4.6), subplots=(1, 3), **AHEAD, n=slider)
 
 
 def _age_panel(ax, ages, p, true_mean, edges, n_ages: int) -> tuple:
@@ -248,7 +248,7 @@ def expected_age_demo(samples: int = 5000, seed: int = 0, n: int = 20):
         return update
 
     slider = widgets.int_slider("N", 1, samples, value=n, description="samples N")
-    return widgets.live(draw, figsize=(13, 4.8), subplots=(1, 2), N=slider)
+    return widgets.live(draw, figsize=(13, 4.8), subplots=(1, 2), **AHEAD, N=slider)
 
 
 @functools.lru_cache(maxsize=4)

@@ -31,7 +31,7 @@ from ..mdp import policy_evaluation, value_iteration
 from ..rollouts import rollouts
 from ..td import ema, ema_weights, mc_vs_td_random_walk, td0_episode_values
 from ..widgets import slider_key
-from ._common import BLUE, GREY, ORANGE, RED, lookup, note, style, values_text
+from ._common import AHEAD, BLUE, GREY, ORANGE, RED, lookup, note, style, values_text
 from .steps import td_step_demo
 
 __all__ = ["ALPHA_GRID", "DEMOS", "GRID_START", "ema_demo", "ema_signal", "gridworld_setup"]
@@ -122,7 +122,7 @@ def ema_demo(alpha: float = 0.3, n_weights: int = 20, rng: int = 0) -> widgets.L
         return update
 
     return widgets.live(
-        draw, figsize=(10.5, 4.2), subplots=(1, 2), alpha=widgets.alpha_slider(alpha)
+        draw, figsize=(10.5, 4.2), subplots=(1, 2), **AHEAD, alpha=widgets.alpha_slider(alpha)
     )
 
 
@@ -291,6 +291,7 @@ def td_gridworld_demo(
         draw,
         figsize=(10.5, 4.4),
         subplots=None,
+        **AHEAD,
         gamma=widgets.gamma_slider(gamma),
         episodes=widgets.int_slider("episodes", 0, n_episodes, episodes),
     )
@@ -436,7 +437,7 @@ def mc_vs_td_demo(
     td_slider, mc_slider = widgets.alpha_slider(td_alpha), widgets.alpha_slider(mc_alpha)
     td_slider.description, mc_slider.description = "α TD(0)", "α MC"
     return widgets.live(
-        draw, figsize=(10.5, 4.4), subplots=(1, 2), td_alpha=td_slider, mc_alpha=mc_slider
+        draw, figsize=(10.5, 4.4), subplots=(1, 2), **AHEAD, td_alpha=td_slider, mc_alpha=mc_slider
     )
 
 

@@ -3,6 +3,7 @@ redrawn in place (blitting only the artists that change) whenever a slider moves
 
 from __future__ import annotations
 
+import asyncio
 import time
 from collections import OrderedDict
 from collections.abc import Callable, Iterable, Mapping
@@ -39,6 +40,12 @@ class LiveFigure(StaticPicture, widgets.VBox):
     without a kernel. ``alt`` is a string, a function of the slider values, or ``None`` (the
     figure's titles and the slider values).
 
+    With a PNG ``cache`` and ``ahead=True``, a figure in a running kernel draws the next
+    setting ahead: right after a move, once the new image has gone out, the slider's next
+    value in the same direction (one ``step`` on) is drawn into the cache while the kernel
+    waits, so the next key press only sends a PNG. Only for a figure whose drawing depends on
+    the slider values alone (the figure's artists may then show the setting drawn ahead).
+
     Attributes: ``figure`` (the matplotlib Figure), ``image`` (the ``ipywidgets.Image``),
     ``sliders`` (``{name: widget}``), ``redraw_ms`` (measured time of every redraw: drawing,
     PNG encoding and setting the image), ``last_error`` (the exception of the last failed
@@ -61,6 +68,7 @@ class LiveFigure(StaticPicture, widgets.VBox):
         cache: int = 0,
         compress_level: int = 1,
         alt: str | Callable[..., str] | None = None,
+        ahead: bool = False,
     ) -> None:
         self.fn = fn
         self.alt = alt
@@ -74,6 +82,7 @@ class LiveFigure(StaticPicture, widgets.VBox):
         self._blit = blit
         self._cache: OrderedDict[tuple, bytes] = OrderedDict()
         self._cache_size = check_int("cache", cache, minimum=0)
+        self._ahead = bool(ahead) and self._cache_size > 0
         self._compress = check_int("compress_level", compress_level, minimum=0, maximum=9)
         self._update: Update | None = None
         self._animated: list[Artist] = []
@@ -100,7 +109,7 @@ class LiveFigure(StaticPicture, widgets.VBox):
         """Draw for the current slider values and put the PNG into the image."""
         start = time.perf_counter()
         values = self.values
-        key = tuple(s.value for s in self.sliders.values()) if self._cache_size else None
+        key = self._key(values) if self._cache_size else None
         png = self._cache.get(key) if key is not None else None
         if png is None:
             try:
@@ -149,8 +158,46 @@ class LiveFigure(StaticPicture, widgets.VBox):
         return f"LiveFigure({args})"
 
     # -- drawing ------------------------------------------------------------------------------
-    def _on_change(self, _change: Mapping[str, Any]) -> None:
+    def _key(self, values: Mapping[str, Any]) -> tuple:
+        """The cache key of a setting: the slider values (floats to 9 decimals, so that the
+        front end's 0.11000000000000001 is 0.11)."""
+        return tuple(round(v, 9) if isinstance(v, float) else v
+                     for v in (values[k] for k in self.sliders))  # fmt: skip
+
+    def _on_change(self, change: Mapping[str, Any]) -> None:
         self.redraw()
+        if self._ahead and self.last_error is None:
+            self._schedule_ahead(change)
+
+    def _schedule_ahead(self, change: Mapping[str, Any]) -> None:
+        """Draw the next setting in the direction of this move once the kernel is idle."""
+        try:
+            loop = asyncio.get_running_loop()
+        except RuntimeError:  # no event loop (a script, the tests): nothing is drawn ahead
+            return
+        slider = change["owner"]
+        nxt = change["new"] + (slider.step if change["new"] > change["old"] else -slider.step)
+        if isinstance(nxt, float):
+            nxt = round(nxt, 9)
+        if slider.min <= nxt <= slider.max:
+            name = next(k for k, s in self.sliders.items() if s is slider)
+            # 10 ms later: the image message has left through the IOPub thread first
+            loop.call_later(0.01, self._draw_ahead, self.values, name, nxt)
+
+    def _draw_ahead(self, now: Mapping[str, Any], name: str, value: Any) -> None:
+        if self.values != now:  # the slider moved again meanwhile: that move drew already
+            return
+        values = {**now, name: value}
+        key = self._key(values)
+        if key in self._cache:
+            return
+        try:
+            png = self._render(values)
+        except Exception:  # the move itself will show the error
+            return
+        self._cache[key] = png
+        if len(self._cache) > self._cache_size:
+            self._cache.popitem(last=False)
 
     def _axes_argument(self) -> Any:
         if self._subplots is None:
@@ -241,14 +288,14 @@ class LiveFigure(StaticPicture, widgets.VBox):
 
 
 #: The keywords of :func:`live` that are options of the figure, not sliders.
-_OPTIONS = ("figsize", "dpi", "width", "subplots", "blit", "cache", "alt")
+_OPTIONS = ("figsize", "dpi", "width", "subplots", "blit", "cache", "alt", "ahead")
 
 
 def live(fn: Callable[..., Update | None], **kwargs: Any) -> LiveFigure:
     """A live figure: ``fn(ax, **values)`` redrawn whenever one of the sliders moves.
 
     The options of :class:`LiveFigure` (``figsize``, ``dpi``, ``width``, ``subplots``, ``blit``,
-    ``cache``, ``alt``) by name; every other keyword is a slider: ``name=widget`` (any
+    ``cache``, ``alt``, ``ahead``) by name; every other keyword is a slider: ``name=widget`` (any
     ipywidgets value widget) or ``name=fixed_value``; ``fn`` gets ``name=value`` for each.
     ``fn`` receives one ``Axes`` (``subplots=(1, 1)``), an array of Axes (``subplots=(r, c)``)
     or the ``Figure`` (``subplots=None``). It returns ``None``
