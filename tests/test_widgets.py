@@ -250,6 +250,15 @@ def test_next_setting_is_drawn_ahead_while_the_kernel_waits():
     assert np.array_equal(pixels(lf.image.value), pixels(direct.image.value))
     asyncio.run(press(0.51))  # moving back: 0.50 is drawn ahead (0.51 is in the cache)
     assert calls == [0.5, 0.51, 0.52, 0.5]
+    shown = ipywidgets.ToggleButtons(options=["a", "b"])  # no next value: nothing drawn ahead
+    lf = widgets.live(lambda ax, shown: None, cache=8, ahead=True, shown=shown)
+
+    async def toggle():
+        shown.value = "b"
+        await asyncio.sleep(0.05)
+
+    asyncio.run(toggle())
+    assert lf.last_error is None and len(lf.redraw_ms) == 1
 
 
 def test_figure_argument_and_several_axes():

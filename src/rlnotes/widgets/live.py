@@ -175,8 +175,10 @@ class LiveFigure(StaticPicture, widgets.VBox):
             loop = asyncio.get_running_loop()
         except RuntimeError:  # no event loop (a script, the tests): nothing is drawn ahead
             return
-        slider = change["owner"]
-        nxt = change["new"] + (slider.step if change["new"] > change["old"] else -slider.step)
+        slider, step = change["owner"], getattr(change["owner"], "step", None)
+        if not step or not isinstance(change["new"], int | float):  # e.g. ToggleButtons
+            return
+        nxt = change["new"] + (step if change["new"] > change["old"] else -step)
         if isinstance(nxt, float):
             nxt = round(nxt, 9)
         if slider.min <= nxt <= slider.max:
