@@ -120,9 +120,7 @@ class LiveFigure(StaticPicture, widgets.VBox):
                 png = self._message_png(f"{type(exc).__name__}: {exc}")
             else:
                 if key is not None:
-                    self._cache[key] = png
-                    if len(self._cache) > self._cache_size:
-                        self._cache.popitem(last=False)
+                    self._store(key, png)
         else:
             self._cache.move_to_end(key)
         self.image.value = png
@@ -187,6 +185,7 @@ class LiveFigure(StaticPicture, widgets.VBox):
             loop.call_later(0.01, self._draw_ahead, self.values, name, nxt)
 
     def _draw_ahead(self, now: Mapping[str, Any], name: str, value: Any) -> None:
+        """Draw ``now`` with slider ``name`` at ``value`` into the cache, unless moved since."""
         if self.values != now:  # the slider moved again meanwhile: that move drew already
             return
         values = {**now, name: value}
@@ -197,6 +196,10 @@ class LiveFigure(StaticPicture, widgets.VBox):
             png = self._render(values)
         except Exception:  # the move itself will show the error
             return
+        self._store(key, png)
+
+    def _store(self, key: tuple, png: bytes) -> None:
+        """Keep ``png`` for the setting ``key``; the least recently shown goes beyond the size."""
         self._cache[key] = png
         if len(self._cache) > self._cache_size:
             self._cache.popitem(last=False)
