@@ -351,14 +351,8 @@ def tvr_demo(gamma: float = 0.9, epsilon: float = 0.0) -> Any:
         update(gamma, epsilon)
         return update
 
-    return widgets.live(
-        draw,
-        figsize=(11.5, 4.8),
-        subplots=(1, 2),
-        **AHEAD,
-        gamma=widgets.gamma_slider(gamma),
-        epsilon=_termination_slider(epsilon),
-    )
+    sliders = {"gamma": widgets.gamma_slider(gamma), "epsilon": _termination_slider(epsilon)}
+    return widgets.live(draw, figsize=(11.5, 4.8), subplots=(1, 2), **AHEAD, **sliders)
 
 
 def _termination_slider(epsilon: float) -> Any:
