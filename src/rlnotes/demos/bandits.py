@@ -219,7 +219,8 @@ def _curves_panels(axes, names, got, steps: int) -> tuple:
                                     ylim=_Y_OPTIMAL, **style)  # fmt: skip
     best = got[0][2]
     ax_r.axhline(best, color="grey", ls=":", lw=1.5)
-    ax_r.text(steps, best, "best possible", ha="right", va="bottom",
+    # at the left, where the curves are still low (the live curves are drawn over the text)
+    ax_r.text(0.02 * steps, best, "best possible", ha="left", va="top",
               fontsize=plots.SMALL_SIZE, color="grey")  # fmt: skip
     fig = ax_r.get_figure(root=True)
     fig.legend(handles=list(reward.lines.values()), loc="outside lower center", ncols=3,
