@@ -6,6 +6,7 @@ terminal transitions target ``r`` alone.
 
 from __future__ import annotations
 
+from collections import Counter
 from collections.abc import Callable, Hashable, Iterable, Sequence
 from dataclasses import dataclass
 from numbers import Real
@@ -156,16 +157,19 @@ def _legal(rows: list, available, terminal: np.ndarray, states: list, actions: l
 
 
 def _batch_sweeps(Q, N, legal, rows, alpha_of, gamma, sweeps) -> None:
-    """The updates of the slide, one per transition and sweep (on Python lists, for speed)."""
+    """The updates of the slide, one per transition and sweep (on Python lists, for speed).
+
+    ``max_a' Q(s', a')`` is the max of the row: ``Q = -inf`` off the legal actions. ``alpha(N)``
+    is looked up in a table of ``alpha(1) .. alpha(most)``, the schedule at every visit count a
+    pair reaches (each computed once)."""
     q, n = Q.tolist(), N.tolist()
-    legal_idx = [[int(b) for b in np.flatnonzero(row)] for row in legal]
+    ends = [not row.any() for row in legal]  # no legal action: sample = r
+    most = sweeps * max(Counter((s, a) for s, a, *_ in rows).values())
+    alpha_at = [0.0] + [alpha_of(k) for k in range(1, most + 1)]
     for _ in range(sweeps):
         for s, a, s2, r, done in rows:
-            if done or not legal_idx[s2]:
-                sample = r
-            else:
-                sample = r + gamma * max(q[s2][b] for b in legal_idx[s2])
+            sample = r if done or ends[s2] else r + gamma * max(q[s2])
             n[s][a] += 1
-            q[s][a] += alpha_of(n[s][a]) * (sample - q[s][a])
+            q[s][a] += alpha_at[n[s][a]] * (sample - q[s][a])
     Q[...] = q
     N[...] = n

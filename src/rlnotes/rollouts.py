@@ -9,6 +9,7 @@ observations, and returns an :class:`~rlnotes.experience.Episode` of
 
 from __future__ import annotations
 
+import weakref
 from collections.abc import Callable, Hashable, Mapping
 from typing import Any
 
@@ -103,22 +104,38 @@ class _Chooser:
         return self._index(a)
 
 
+#: Per model: the running sums of ``P[s, a, .]`` (what each step searches) and the states,
+#: actions, terminal flags and rewards as Python objects.
+_TABLES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def _tables(mdp: Any) -> tuple:
+    try:
+        return _TABLES[mdp]
+    except (KeyError, TypeError):  # TypeError: a model that cannot be weakly referenced
+        got = (np.cumsum(mdp.P, axis=-1), mdp.terminal.tolist(), mdp.R)
+        try:
+            _TABLES[mdp] = got
+        except TypeError:
+            pass
+        return got
+
+
 def _rollout_mdp(mdp: Any, choose: _Chooser, rng: np.random.Generator, max_steps: int) -> Episode:
-    S = len(mdp.states)
+    """Start from ``mdp.start``, then ``s' ~ P[s, a]`` by inverse CDF, until a terminal state."""
+    S, states, actions = len(mdp.states), mdp.states, mdp.actions
+    cdfs, terminal, R = _tables(mdp)
     s = int(min(np.searchsorted(np.cumsum(mdp.start), rng.random(), "right"), S - 1))
     ep = Episode()
     for _ in range(max_steps):
-        if mdp.terminal[s]:
+        if terminal[s]:
             return ep
-        a = choose(mdp.states[s], s)
-        cdf = np.cumsum(mdp.P[s, a])
-        s2 = int(min(np.searchsorted(cdf, rng.random() * cdf[-1], "right"), S - 1))
-        done = bool(mdp.terminal[s2])
-        ep.append(
-            Transition(mdp.states[s], mdp.actions[a], mdp.states[s2], float(mdp.R[s, a, s2]), done)
-        )
+        a = choose(states[s], s)
+        cdf = cdfs[s, a]
+        s2 = int(min(cdf.searchsorted(rng.random() * cdf[-1], "right"), S - 1))
+        ep.append(Transition(states[s], actions[a], states[s2], float(R[s, a, s2]), terminal[s2]))
         s = s2
-    ep.truncated = not mdp.terminal[s]
+    ep.truncated = not terminal[s]
     return ep
 
 

@@ -8,6 +8,7 @@ first access. A notebook that only plans and learns never loads it.
 from __future__ import annotations
 
 import sys
+import weakref
 from collections.abc import Hashable
 from functools import cache, cached_property
 
@@ -29,10 +30,30 @@ def sample_step(
     return s_next, r
 
 
+#: Per model: the CDFs of its successor rows ``(S, A, K)`` and of its start distribution.
+_CDFS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def _cdfs(mdp: TabularMDP) -> tuple[np.ndarray, np.ndarray]:
+    """The running sums of ``prob`` and of ``start`` divided by their totals, exactly as
+    ``Generator.choice(n, p=row)`` computes them on every call: made once per model."""
+    got = _CDFS.get(mdp)
+    if got is None:
+        c, c0 = np.cumsum(mdp.successors[1], axis=-1), np.cumsum(mdp.start)
+        got = _CDFS[mdp] = (c / c[..., -1:], c0 / c0[-1])
+    return got
+
+
+def _choice(cdf: np.ndarray, rng: np.random.Generator) -> int:
+    """``rng.choice(len(cdf), p=...)`` of the distribution with this CDF: one uniform, inverse
+    CDF (the same draw and the same index)."""
+    return int(cdf.searchsorted(rng.random(), side="right"))
+
+
 def _draw(mdp: TabularMDP, s: int, a: int, rng: np.random.Generator) -> tuple[int, float, float]:
     """``(s', r, p(s'|s, a))``, one outcome of ``(s, a)`` drawn by ``rng``."""
     nxt, prob, reward = (x[s, a] for x in mdp.successors)
-    k = int(rng.choice(prob.size, p=prob))
+    k = _choice(_cdfs(mdp)[0][s, a], rng)
     s_next = int(nxt[k])
     return s_next, float(reward[k]), float(prob[nxt == s_next].sum())
 
@@ -125,7 +146,7 @@ class TabularEnv:
         """
         if seed is not None:
             self._np_random = np.random.default_rng(check_int("seed", seed, 0))
-        self.s = int(self.np_random.choice(self.mdp.n_states, p=self.mdp.start))
+        self.s = _choice(_cdfs(self.mdp)[1], self.np_random)
         self.t = 0
         self.last_action = None
         return self.s, {"state": self.mdp.states[self.s]}
