@@ -158,6 +158,12 @@ def max_q_error(mdp: TabularMDP, Q: np.ndarray, Q_star: np.ndarray) -> tuple[flo
     return float(diff[i, j]), (mdp.states[i], mdp.actions[j])
 
 
+#: The cliff figure's margins and gaps (fractions of the figure; gaps of the mean panel).
+_CLIFF_PLACES = {"left": 0.071, "right": 0.976, "bottom": 0.111, "top": 0.945, "wspace": 0.071,
+                 "hspace": 0.15}  # fmt: skip
+#: Where the swamp's Q-triangles and their colour bar sit (left, bottom, width, height).
+_COST_PLACES = ((0.023, 0.127, 0.858, 0.815), (0.907, 0.145, 0.025, 0.78))
+
 #: A light box behind a label drawn over lines or coloured cells.
 _LABEL_BOX = {"boxstyle": "round,pad=0.15", "facecolor": "white", "alpha": 0.85, "lw": 0}
 
@@ -167,9 +173,9 @@ def cliff_figure(env: GridWorld, results: Mapping[str, ControlResult], smooth: i
     mean over runs ± standard error, smoothed over ``smooth`` episodes) and, for each method,
     the path of the greedy policy of ``Q`` averaged over the runs (with its return). Returns
     the Figure."""
-    fig = Figure(figsize=(13, 5.4), layout="constrained")
+    fig = Figure(figsize=(13, 5.4))  # laid out by hand: as the constrained layout put it
     FigureCanvasAgg(fig)
-    grid = fig.add_gridspec(len(results), 2, width_ratios=[1.0, 1.35])
+    grid = fig.add_gridspec(len(results), 2, width_ratios=[0.39, 0.484], **_CLIFF_PLACES)
     ax_c = fig.add_subplot(grid[:, 0])
     runs = next(iter(results.values())).runs
     plots.learning_curves(
@@ -243,7 +249,8 @@ def cost_q_figure(env: GridWorld, Q: np.ndarray, title: str, vmax: float | None 
     cell, the smallest cost of each cell bold (min); the start, goal and swamp cells named in
     a corner. Returns the view (``plots.show(view)`` displays it)."""
     mdp = env.mdp
-    _, ax = plots.new_figure((9.5, 6.0))  # numbers stay >= 12 pt when a notebook shrinks it
+    # numbers stay >= 12 pt when a notebook shrinks it; laid out by hand (_COST_PLACES)
+    _, ax = plots.new_figure((9.5, 6.0), layout=None)
     view = plots.grid_q_values(
         ax,
         plots.q_dict(mdp, Q),
@@ -256,4 +263,6 @@ def cost_q_figure(env: GridWorld, Q: np.ndarray, title: str, vmax: float | None 
         title=title,
     )
     _mark_cells(view.ax, env)
+    for axes, place in zip(view.figure.axes, _COST_PLACES):  # the Q-triangles, the colour bar
+        axes.set_position(place)
     return view
