@@ -196,7 +196,8 @@ def test_a_slider_line_is_one_batched_call_with_the_same_numbers():
     assert key not in demos._AGENT_CACHE
     lf.sliders["alpha"].value = 0.51
     assert lf.last_error is None
-    ahead = [round(0.51 + 0.01 * j, 6) for j in range(demos.LINE_AGENT - 1)]
+    n_ahead = demos.LINE_AGENT - 1 - demos.LINE_AGENT // 8  # slider_window's split
+    ahead = [round(0.51 + 0.01 * j, 6) for j in range(n_ahead)]
     for a in ahead:
         assert ("book_grid", a, 0.83, 0.27, *key[4:]) in demos._AGENT_CACHE
     res, v_start = demos.agent_run(ahead[-1], 0.83, 0.27)

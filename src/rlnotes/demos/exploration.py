@@ -14,6 +14,7 @@ from .. import plots, widgets
 from .._validate import check_epsilon, check_int, check_real
 from ..control import ControlResult, q_learning
 from ..exploration import decaying
+from ..plots._stamp import stamp_line
 from ..widgets import RunCache, line_settings, slider_key
 from ._common import named_world, run_streams
 from .q_tables import greedy_path
@@ -129,6 +130,8 @@ def _draw_curves(ax, data: dict, runs: int, smooth: int):
         ax.axhline(y, color="black", ls=":", lw=1)
         ax.text(1.5, y - 0.8 if y > 5 else y + 0.6, text, fontsize=plots.FONT_SIZE - 2)
     legend = ax.legend(fontsize=plots.FONT_SIZE - 2, frameon=False, loc="lower right")
+    for text in legend.get_texts():  # a move redraws only the words that changed
+        stamp_line(text)
     ax.set_title("DiscountGrid: how to explore?", fontsize=plots.TITLE_SIZE)
     return view, legend
 

@@ -40,6 +40,7 @@ from .._validate import check_alpha, check_epsilon, check_gamma, check_int
 from ..control import ControlResult, q_learning
 from ..envs import DISCOUNT_GRID, discount_grid
 from ..mdp import PlanResult, q_value_iteration
+from ..plots._stamp import stamp_line
 from ..widgets import RunCache, line_settings, slider_key
 from ._common import RED, named_world, note, run_streams
 from .exploration import (
@@ -76,8 +77,8 @@ __all__ += ["value_text"]
 LIVE_RUNS = 8
 LIVE_EPISODES = 80
 #: Slider values of the agent demo computed together when a move lands on an uncached value
-#: (x LIVE_RUNS runs): 13 ahead, one miss per 14 key presses, in one call (~100 ms of CPU).
-LINE_AGENT = 15
+#: (x LIVE_RUNS runs): 18 ahead, one miss per 19 key presses, in one call (~130 ms of CPU).
+LINE_AGENT = 21
 _NAMES = {"book_grid": "BookGrid", "cross_grid": "A–E grid", "discount_grid": "DiscountGrid"}
 
 
@@ -178,7 +179,7 @@ def _q_panel(ax, env, Q: np.ndarray, lim: float, title: str):
     ax.set_xticks([])
     ax.set_yticks([])
     ax.get_figure(root=True).suptitle(title, fontsize=plots.TITLE_SIZE)
-    ax.set_title(" ", fontsize=plots.FONT_SIZE)
+    stamp_line(ax.set_title(" ", fontsize=plots.FONT_SIZE))  # only the changed words redrawn
 
     def update(Q: np.ndarray, episodes, alpha, gamma, epsilon) -> list:
         q = _shown(env, Q)

@@ -23,6 +23,7 @@ from .. import plots, widgets
 from .._validate import check_alpha, check_gamma
 from ..control import q_learning
 from ..envs import GridWorld, aima_4x3
+from ..plots._stamp import stamp_line
 from ..td import TDResult, td0_evaluate
 from ._common import num
 
@@ -203,7 +204,7 @@ def q_step_demo(
         mark = _mark(ax, _q_triangle(env, steps[0]))
         ax.set_xticks([])
         ax.set_yticks([])
-        ax.set_title(headline(k), fontsize=plots.TITLE_SIZE)
+        stamp_line(ax.set_title(headline(k), fontsize=plots.TITLE_SIZE))  # changed words only
 
         def update(k):
             if k:
