@@ -9,7 +9,6 @@ observations, and returns an :class:`~rlnotes.experience.Episode` of
 
 from __future__ import annotations
 
-import weakref
 from collections.abc import Callable, Hashable, Mapping
 from typing import Any
 
@@ -104,27 +103,10 @@ class _Chooser:
         return self._index(a)
 
 
-#: Per model: the running sums of ``P[s, a, .]`` (what each step searches) and the states,
-#: actions, terminal flags and rewards as Python objects.
-_TABLES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
-
-
-def _tables(mdp: Any) -> tuple:
-    try:
-        return _TABLES[mdp]
-    except (KeyError, TypeError):  # TypeError: a model that cannot be weakly referenced
-        got = (np.cumsum(mdp.P, axis=-1), mdp.terminal.tolist(), mdp.R)
-        try:
-            _TABLES[mdp] = got
-        except TypeError:
-            pass
-        return got
-
-
 def _rollout_mdp(mdp: Any, choose: _Chooser, rng: np.random.Generator, max_steps: int) -> Episode:
     """Start from ``mdp.start``, then ``s' ~ P[s, a]`` by inverse CDF, until a terminal state."""
     S, states, actions = len(mdp.states), mdp.states, mdp.actions
-    cdfs, terminal, R = _tables(mdp)
+    cdfs, terminal, R = np.cumsum(mdp.P, axis=-1), mdp.terminal.tolist(), mdp.R  # once an episode
     s = int(min(np.searchsorted(np.cumsum(mdp.start), rng.random(), "right"), S - 1))
     ep = Episode()
     for _ in range(max_steps):
