@@ -30,17 +30,22 @@ def sample_step(
     return s_next, r
 
 
-#: Per model: the CDFs of its successor rows ``(S, A, K)`` and of its start distribution.
-_CDFS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+#: Per model: its successor rows' CDFs and ``p(s'|s, a)`` of each outcome ``(S, A, K)``, and the
+#: CDF of its start distribution.
+_TABLES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
-def _cdfs(mdp: TabularMDP) -> tuple[np.ndarray, np.ndarray]:
+def _tables(mdp: TabularMDP) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The running sums of ``prob`` and of ``start`` divided by their totals, exactly as
-    ``Generator.choice(n, p=row)`` computes them on every call: made once per model."""
-    got = _CDFS.get(mdp)
+    ``Generator.choice(n, p=row)`` computes them on every call, and for each outcome the
+    probability of its ``s'`` (outcomes with the same ``s'`` summed): made once per model."""
+    got = _TABLES.get(mdp)
     if got is None:
-        c, c0 = np.cumsum(mdp.successors[1], axis=-1), np.cumsum(mdp.start)
-        got = _CDFS[mdp] = (c / c[..., -1:], c0 / c0[-1])
+        nxt, prob, _ = mdp.successors
+        c, c0 = np.cumsum(prob, axis=-1), np.cumsum(mdp.start)
+        same = nxt[..., :, None] == nxt[..., None, :]  # (S, A, K, K): the same s'
+        p_next = np.where(same, prob[..., None, :], 0.0).sum(axis=-1)
+        got = _TABLES[mdp] = (c / c[..., -1:], p_next, c0 / c0[-1])
     return got
 
 
@@ -52,10 +57,10 @@ def _choice(cdf: np.ndarray, rng: np.random.Generator) -> int:
 
 def _draw(mdp: TabularMDP, s: int, a: int, rng: np.random.Generator) -> tuple[int, float, float]:
     """``(s', r, p(s'|s, a))``, one outcome of ``(s, a)`` drawn by ``rng``."""
-    nxt, prob, reward = (x[s, a] for x in mdp.successors)
-    k = _choice(_cdfs(mdp)[0][s, a], rng)
-    s_next = int(nxt[k])
-    return s_next, float(reward[k]), float(prob[nxt == s_next].sum())
+    cdf, p_next, _ = _tables(mdp)
+    k = _choice(cdf[s, a], rng)
+    nxt, _, reward = mdp.successors
+    return int(nxt[s, a, k]), float(reward[s, a, k]), float(p_next[s, a, k])
 
 
 class TabularEnv:
@@ -146,7 +151,7 @@ class TabularEnv:
         """
         if seed is not None:
             self._np_random = np.random.default_rng(check_int("seed", seed, 0))
-        self.s = _choice(_cdfs(self.mdp)[1], self.np_random)
+        self.s = _choice(_tables(self.mdp)[2], self.np_random)
         self.t = 0
         self.last_action = None
         return self.s, {"state": self.mdp.states[self.s]}
