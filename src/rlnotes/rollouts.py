@@ -104,9 +104,10 @@ class _Chooser:
 
 
 def _rollout_mdp(mdp: Any, choose: _Chooser, rng: np.random.Generator, max_steps: int) -> Episode:
-    """Start from ``mdp.start``, then ``s' ~ P[s, a]`` by inverse CDF, until a terminal state."""
+    """Start from ``mdp.start``, then ``s' ~ P[s, a]`` by inverse CDF (P's running sums made once an
+    episode), until a terminal state."""
     S, states, actions = len(mdp.states), mdp.states, mdp.actions
-    cdfs, terminal, R = np.cumsum(mdp.P, axis=-1), mdp.terminal.tolist(), mdp.R  # once an episode
+    cdfs, terminal, R = np.cumsum(mdp.P, axis=-1), np.asarray(mdp.terminal).tolist(), mdp.R
     s = int(min(np.searchsorted(np.cumsum(mdp.start), rng.random(), "right"), S - 1))
     ep = Episode()
     for _ in range(max_steps):
