@@ -104,21 +104,21 @@ class _Chooser:
 
 
 def _rollout_mdp(mdp: Any, choose: _Chooser, rng: np.random.Generator, max_steps: int) -> Episode:
-    S = len(mdp.states)
+    """Start from ``mdp.start``, then ``s' ~ P[s, a]`` by inverse CDF (P's running sums made once an
+    episode), until a terminal state."""
+    S, states, actions = len(mdp.states), mdp.states, mdp.actions
+    cdfs, terminal, R = np.cumsum(mdp.P, axis=-1), np.asarray(mdp.terminal).tolist(), mdp.R
     s = int(min(np.searchsorted(np.cumsum(mdp.start), rng.random(), "right"), S - 1))
     ep = Episode()
     for _ in range(max_steps):
-        if mdp.terminal[s]:
+        if terminal[s]:
             return ep
-        a = choose(mdp.states[s], s)
-        cdf = np.cumsum(mdp.P[s, a])
-        s2 = int(min(np.searchsorted(cdf, rng.random() * cdf[-1], "right"), S - 1))
-        done = bool(mdp.terminal[s2])
-        ep.append(
-            Transition(mdp.states[s], mdp.actions[a], mdp.states[s2], float(mdp.R[s, a, s2]), done)
-        )
+        a = choose(states[s], s)
+        cdf = cdfs[s, a]
+        s2 = int(min(cdf.searchsorted(rng.random() * cdf[-1], "right"), S - 1))
+        ep.append(Transition(states[s], actions[a], states[s2], float(R[s, a, s2]), terminal[s2]))
         s = s2
-    ep.truncated = not mdp.terminal[s]
+    ep.truncated = not terminal[s]
     return ep
 
 
