@@ -172,4 +172,4 @@ def exploration_demo(
 
         return update
 
-    return widgets.live(draw, figsize=(10, 5.2), cache=PNG_CACHE, **sliders)
+    return widgets.live(draw, figsize=(10, 5.2), cache=PNG_CACHE, ahead=True, **sliders)

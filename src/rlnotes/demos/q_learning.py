@@ -18,7 +18,8 @@ sliders fixed) in ONE batched call of the learner with per-run parameters
 (:func:`agent_runs`, :func:`exploration_batch`); the next key presses along the slider are
 cache hits that only redraw. Each setting's runs use their own fresh streams
 ``default_rng(rng).spawn(runs)``, so every result is bit for bit the one computed alone. Moving
-back costs nothing (the PNG of each setting is kept, ``PNG_CACHE``).
+back costs nothing (the PNG of each setting is kept, ``PNG_CACHE``), and the next setting
+along a move is drawn while the kernel waits (``ahead=True`` of :func:`rlnotes.widgets.live`).
 
 Also the text and figure helpers of the notebook (:mod:`rlnotes.demos.q_tables`):
 :func:`q_update_lines` (one Q-learning update written out with its numbers), :func:`value_text`
@@ -265,6 +266,7 @@ def q_agent_demo(
         figsize=(12, 4.8),
         subplots=(1, 2),
         cache=PNG_CACHE,
+        ahead=True,  # the next setting along a move drawn while the kernel waits
         episodes=widgets.int_slider("episodes", 0, LIVE_EPISODES, episodes, "episodes"),
         **sliders,
     )
