@@ -164,6 +164,8 @@ PAGE_HELPERS = r"""
                : handle && handle.getAttribute('aria-valuetext'),
       imgs: rl.srcs(area), text: rest.textContent,
       description: (s.querySelector('.widget-label') || {}).textContent || '',
+      atMax: !!handle && handle.getAttribute('aria-valuenow') !== null
+             && handle.getAttribute('aria-valuenow') === handle.getAttribute('aria-valuemax'),
       cell: [...panel.content.widgets].findIndex((w) => w.node.contains(s)),
       disabled: !handle || s.querySelector('.noUi-target[disabled]') !== null,
       visible: rect.width > 0 && rect.height > 0 && s.offsetParent !== null
@@ -357,7 +359,9 @@ class LabPage:
         ``img`` srcs in the slider's cell output area) or, without images, the output text
         to change. Returns before/after state and ``plot_changed``."""
         before = self.slider_state(i)
-        moved = self.press(i, "ArrowRight") or self.press(i, "ArrowLeft")
+        # at its right end ArrowRight changes nothing: go left first (no 2 s wait for nothing)
+        keys = ("ArrowLeft", "ArrowRight") if before.get("atMax") else ("ArrowRight", "ArrowLeft")
+        moved = self.press(i, keys[0]) or self.press(i, keys[1])
         changed = False
         if moved:
             try:
