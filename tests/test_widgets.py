@@ -10,6 +10,7 @@ import asyncio
 import functools
 import gc
 import io
+import threading
 import tracemalloc
 
 import ipywidgets
@@ -225,6 +226,25 @@ def test_png_cache_and_fixed_values():
     assert calls == [0.5, 0.6, 0.7]  # 0.6 again came from the cache
 
 
+def run_in_own_loop(coro) -> None:
+    """``asyncio.run(coro)`` in a thread of its own, as a kernel's event loop: a loop that
+    another test left in this worker's thread (IPython, nbclient) cannot get in the way."""
+    failed: list[BaseException] = []
+
+    def target() -> None:
+        try:
+            asyncio.run(coro)
+        except BaseException as err:  # re-raised in the test's thread
+            failed.append(err)
+
+    thread = threading.Thread(target=target)
+    thread.start()
+    thread.join(60)
+    assert not thread.is_alive(), "the event loop did not finish in 60 s"
+    if failed:
+        raise failed[0]
+
+
 def test_next_setting_is_drawn_ahead_while_the_kernel_waits():
     """ahead=True in a running event loop (as in a kernel): after a move from 0.50 to 0.51 the
     figure draws 0.52 once idle; pressing on to 0.52 then draws nothing and shows the same
@@ -241,14 +261,14 @@ def test_next_setting_is_drawn_ahead_while_the_kernel_waits():
         lf.sliders["gamma"].value = value
         await asyncio.sleep(0.2)  # the kernel idle: the next setting is drawn ahead
 
-    asyncio.run(press(0.51))
+    run_in_own_loop(press(0.51))
     assert calls == [0.5, 0.51, 0.52]
     assert len(lf.redraw_ms) == 1  # a draw ahead is not a redraw
     lf.sliders["gamma"].value = 0.52  # outside the loop: a cache hit, nothing drawn ahead
     assert calls == [0.5, 0.51, 0.52]
     direct = widgets.live(draw_fast, gamma=widgets.gamma_slider(0.52))
     assert np.array_equal(pixels(lf.image.value), pixels(direct.image.value))
-    asyncio.run(press(0.51))  # moving back: 0.50 is drawn ahead (0.51 is in the cache)
+    run_in_own_loop(press(0.51))  # moving back: 0.50 is drawn ahead (0.51 is in the cache)
     assert calls == [0.5, 0.51, 0.52, 0.5]
     shown = ipywidgets.ToggleButtons(options=["a", "b"])  # no next value: nothing drawn ahead
     lf = widgets.live(lambda ax, shown: None, cache=8, ahead=True, shown=shown)
@@ -257,7 +277,7 @@ def test_next_setting_is_drawn_ahead_while_the_kernel_waits():
         shown.value = "b"
         await asyncio.sleep(0.05)
 
-    asyncio.run(toggle())
+    run_in_own_loop(toggle())
     assert lf.last_error is None and len(lf.redraw_ms) == 1
 
 
