@@ -20,7 +20,6 @@ import os
 import platform
 import subprocess
 import sys
-import tempfile
 import time
 from pathlib import Path
 
@@ -103,8 +102,9 @@ def bench_value_iteration(n: int = 50, sweeps: int = 100, loop_sweeps: int = 3) 
 
 def bench_notebooks() -> list[dict]:
     import nbformat
-    from jupyter_client.manager import KernelManager
-    from nbclient import NotebookClient
+
+    sys.path.insert(0, str(ROOT))
+    from tools.execute_notebooks import run_in_fresh_kernel
 
     out = []
     for path in sorted((ROOT / "notebooks").glob("*.ipynb")):
@@ -116,19 +116,7 @@ def bench_notebooks() -> list[dict]:
                 " if ln.startswith('VmHWM')))"
             )
         )
-        with tempfile.TemporaryDirectory(prefix="rlnotes-bench-kernel-") as tmp:
-            # local IPC sockets, not TCP: nothing to encrypt, so no kernel warning about it
-            km = KernelManager(kernel_name="python3", transport="ipc", ip=f"{tmp}/kernel")
-            client = NotebookClient(
-                nb, km=km, timeout=300, resources={"metadata": {"path": str(path.parent)}}
-            )
-            t = time.perf_counter()
-            try:
-                client.execute()
-            finally:
-                total = time.perf_counter() - t
-                if km.has_kernel:  # nbclient shuts down only the kernels it started itself
-                    km.shutdown_kernel(now=True)
+        total = run_in_fresh_kernel(nb, path.parent, timeout=300)
         rss_kb = int(nb.cells[-1].outputs[0]["text"].strip())
         out.append({"notebook": path.name, "run_all_s": total, "peak_rss_mb": rss_kb / 1024})
     return out

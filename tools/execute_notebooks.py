@@ -20,21 +20,16 @@ from nbclient import NotebookClient
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def execute(path: Path, timeout: int = 600) -> float:
-    """Execute ``path`` in place in its own folder; return the seconds it took."""
-    nb = nbformat.read(path, as_version=4)
-    nb.metadata.pop("widgets", None)  # the state of an earlier run's widgets
+def run_in_fresh_kernel(nb, folder: Path, timeout: int = 600, **client_options) -> float:
+    """Execute ``nb`` in place in a fresh python3 kernel working in ``folder``; the seconds it
+    took (kernel start included). The kernel talks over local IPC sockets, not TCP: nothing to
+    encrypt, so no kernel warning about it; it is shut down also when a cell fails."""
     with tempfile.TemporaryDirectory(prefix="rlnotes-kernel-") as tmp:
-        # local IPC sockets, not TCP: nothing to encrypt, so no kernel warning about it
         km = KernelManager(kernel_name="python3", transport="ipc", ip=f"{tmp}/kernel")
         client = NotebookClient(
-            nb,
-            km=km,
-            timeout=timeout,
-            record_timing=False,
-            store_widget_state=False,  # static viewers then show the PNG stored beside each widget
-            resources={"metadata": {"path": str(path.parent)}},
-        )
+            nb, km=km, timeout=timeout, resources={"metadata": {"path": str(folder)}},
+            **client_options,
+        )  # fmt: skip
         start = time.perf_counter()
         try:
             client.execute()
@@ -42,6 +37,20 @@ def execute(path: Path, timeout: int = 600) -> float:
             seconds = time.perf_counter() - start
             if km.has_kernel:  # nbclient shuts down only the kernels it started itself
                 km.shutdown_kernel(now=True)
+    return seconds
+
+
+def execute(path: Path, timeout: int = 600) -> float:
+    """Execute ``path`` in place in its own folder; return the seconds it took."""
+    nb = nbformat.read(path, as_version=4)
+    nb.metadata.pop("widgets", None)  # the state of an earlier run's widgets
+    seconds = run_in_fresh_kernel(
+        nb,
+        path.parent,
+        timeout,
+        record_timing=False,
+        store_widget_state=False,  # static viewers then show the PNG stored beside each widget
+    )
     nbformat.write(nb, path)
     return seconds
 
