@@ -315,17 +315,8 @@ class LabPage:
     # -- sliders
     def find_sliders(self, expected: int | None = None, timeout: float = 15.0) -> int:
         """Number of rendered sliders; waits (bounded) until at least ``expected`` are there."""
-        if expected:
-            try:
-                self.page.wait_for_function(
-                    "(n) => window.__rlnotes.findSliders() >= n",
-                    arg=expected,
-                    polling=100,
-                    timeout=timeout * 1000,
-                )
-            except Exception as err:  # playwright TimeoutError; the caller asserts the count
-                if "Timeout" not in type(err).__name__:
-                    raise
+        if expected:  # a timeout is fine: the caller asserts the count
+            self.wait_until("(n) => window.__rlnotes.findSliders() >= n", expected, timeout)
         return self.page.evaluate("() => window.__rlnotes.findSliders()")
 
     def slider_state(self, i: int) -> dict[str, Any]:
@@ -341,13 +332,15 @@ class LabPage:
         handle.scroll_into_view_if_needed()
         handle.focus()
         self.page.keyboard.press(key)
+        return self.wait_until(
+            "([i, r]) => window.__rlnotes.state(i).readout !== r", [i, before], timeout
+        )
+
+    def wait_until(self, predicate: str, arg: Any, timeout: float) -> bool:
+        """Poll the page function ``predicate(arg)`` every 50 ms; False if it is still false
+        after ``timeout`` seconds (any other error is raised)."""
         try:
-            self.page.wait_for_function(
-                "([i, r]) => window.__rlnotes.state(i).readout !== r",
-                arg=[i, before],
-                polling=50,
-                timeout=timeout * 1000,
-            )
+            self.page.wait_for_function(predicate, arg=arg, polling=50, timeout=timeout * 1000)
             return True
         except Exception as err:
             if "Timeout" not in type(err).__name__:
@@ -362,19 +355,9 @@ class LabPage:
         # at its right end ArrowRight changes nothing: go left first (no 2 s wait for nothing)
         keys = ("ArrowLeft", "ArrowRight") if before.get("atMax") else ("ArrowRight", "ArrowLeft")
         moved = self.press(i, keys[0]) or self.press(i, keys[1])
-        changed = False
-        if moved:
-            try:
-                self.page.wait_for_function(
-                    "([i, b]) => window.__rlnotes.changed(i, b)",
-                    arg=[i, before],
-                    polling=50,
-                    timeout=timeout * 1000,
-                )
-                changed = True
-            except Exception as err:
-                if "Timeout" not in type(err).__name__:
-                    raise
+        changed = moved and self.wait_until(
+            "([i, b]) => window.__rlnotes.changed(i, b)", [i, before], timeout
+        )
         after = self.slider_state(i)
         return {"before": before, "after": after, "moved": moved, "plot_changed": changed}
 
