@@ -1,7 +1,8 @@
 """Browser suite: a real JupyterLab (rlnotes.cli.labserver.LabServer) in headless Chromium.
 
 One server (on the repo root, so ``notebooks/`` and ``tests/browser/fixtures/`` are reachable)
-and one Chromium (fresh profile) per session; a fresh page per test, its kernels shut down after.
+and one Chromium (fresh profile) per session; one JupyterLab page for the tests (a new one after
+a failure), every kernel shut down after each test.
 Without ``/usr/bin/chromium`` or the ``playwright`` package the tests skip locally, and fail
 under ``CI=true``. A failing test leaves a screenshot and its browser console under
 ``artifacts/browser/``.
@@ -114,11 +115,23 @@ def pytest_runtest_makereport(item, call):
     return report
 
 
+@pytest.fixture(scope="session")
+def _lab_pages():
+    """The page the ``lab`` tests share (JupyterLab loads once, ``LabPage.open`` switches
+    documents in it); a test that fails drops it, so the next one starts on a fresh page."""
+    pages: list[LabPage] = []
+    yield pages
+    for lab_page in pages:
+        lab_page.page.close()
+
+
 @pytest.fixture
-def lab(request, browser_context, lab_server):
-    """A LabPage on a new page; on failure: screenshot + console log into artifacts/browser/."""
-    page = browser_context.new_page()
-    lab_page = LabPage(page, lab_server)
+def lab(request, browser_context, lab_server, _lab_pages):
+    """A LabPage (the shared page); on failure: screenshot + console log into
+    artifacts/browser/, and the page is closed. Every kernel is shut down after each test."""
+    if not _lab_pages:
+        _lab_pages.append(LabPage(browser_context.new_page(), lab_server))
+    lab_page = _lab_pages[0]
     yield lab_page
     failed = any(
         getattr(request.node, f"rep_{when}", None) is not None
@@ -127,7 +140,7 @@ def lab(request, browser_context, lab_server):
     )
     if failed:
         save_artifacts(lab_page, request.node.nodeid, lab_server)
-    page.close()
+        _lab_pages.pop().page.close()
     lab_server.shutdown_kernels()
 
 

@@ -207,12 +207,28 @@ PAGE_HELPERS = r"""
 """
 
 PANEL_READY = r"""
-() => {
+(path) => {
   const app = window.jupyterapp;
   const w = app && app.shell.currentWidget;
   if (!w || !w.content || !w.content.model || !w.sessionContext) return false;
+  if (!w.context || w.context.path !== path) return false;
   const k = w.sessionContext.session && w.sessionContext.session.kernel;
   return !!k && k.status === 'idle' && k.connectionStatus === 'connected';
+}
+"""
+
+#: In a page that already shows JupyterLab: leave the deck, discard every open document (no
+#: "save changes?" dialog: the tests never save), open ``path``. A page load of JupyterLab
+#: costs some 2.5 s on these machines; the suite opens ten notebooks.
+SWITCH_DOCUMENT = r"""
+async (path) => {
+  const app = window.jupyterapp;
+  if (document.body.dataset.jpDeckMode === 'presenting') await app.commands.execute('deck:stop');
+  for (const w of [...app.shell.widgets('main')]) {
+    if (w.context && w.context.model) w.context.model.dirty = false;
+    w.dispose();
+  }
+  await app.commands.execute('docmanager:open', {path});
 }
 """
 
@@ -234,11 +250,20 @@ class LabPage:
 
     # -- opening and running
     def open(self, path: str | os.PathLike[str]) -> None:
-        """Open ``path`` alone (``?reset``), deck off, wait for an idle kernel, install hooks."""
-        self.server.api(f"lab/api/settings/{DECK_PLUGIN}", "PUT", {"raw": "{}"})
-        self.page.goto(self.server.notebook_url(path))
+        """Open ``path`` alone, deck off, wait for an idle kernel, install hooks. The first
+        call loads JupyterLab (``?reset``: no other document open); later ones, in the same
+        page, close what is open and open ``path`` (``SWITCH_DOCUMENT``)."""
+        relpath = self.server.relative(path)
+        if self.page.evaluate("() => !!(window.jupyterapp && window.jupyterapp.shell)"):
+            self.page.evaluate(SWITCH_DOCUMENT, relpath)
+        else:
+            self.server.api(f"lab/api/settings/{DECK_PLUGIN}", "PUT", {"raw": "{}"})
+            self.page.goto(self.server.notebook_url(relpath))
+        self.console.clear()  # this notebook's messages only
         try:
-            self.page.wait_for_function(PANEL_READY, polling=100, timeout=self.timeout_ms)
+            self.page.wait_for_function(
+                PANEL_READY, arg=relpath, polling=100, timeout=self.timeout_ms
+            )
         except Exception as err:
             if "Timeout" not in type(err).__name__:
                 raise

@@ -119,15 +119,19 @@ class LabServer:
         """``/lab`` with the token, what a user pastes into a browser."""
         return f"{self.url}lab?token={self.token}"
 
+    def relative(self, path: str | os.PathLike[str]) -> str:
+        """``path`` (relative to ``root_dir``, or absolute inside it) as Lab names it."""
+        p = Path(path)
+        if p.is_absolute():
+            p = p.resolve().relative_to(self.root_dir)
+        return p.as_posix()
+
     def notebook_url(self, path: str | os.PathLike[str], *, reset: bool = True) -> str:
         """URL that opens ``path`` (relative to ``root_dir``, or absolute inside it) in Lab.
 
         ``reset`` adds ``?reset`` so that only this document is open, whatever was open before.
         """
-        p = Path(path)
-        if p.is_absolute():
-            p = p.resolve().relative_to(self.root_dir)
-        quoted = urllib.parse.quote(p.as_posix())
+        quoted = urllib.parse.quote(self.relative(path))
         query = f"token={self.token}" + ("&reset" if reset else "")
         return f"{self.url}lab/tree/{quoted}?{query}"
 
