@@ -4,11 +4,14 @@ The fixture notebook (tests/fixtures/handout_fixture.ipynb) has one cell of ever
 handouts treat differently: a stub with a stored output, a solution, an answer, a live demo
 with an ``image/png`` beside its widget view (with alt text), one without, a plain figure
 without alt text, and a ``launch`` cell. The tests marked ``handout`` build the student edition
-of the real notebooks once per session and run every student notebook in a fresh kernel.
+of the real notebooks once per session and run every student notebook in a fresh kernel (where
+the browser suite, which runs them in JupyterLab, does not run).
 """
 
 from __future__ import annotations
 
+import importlib.util
+import os
 import re
 from pathlib import Path
 
@@ -16,11 +19,12 @@ import nbformat
 import pytest
 from nbclient import NotebookClient
 
+from tests.browser.driver import CHROMIUM
+from tests.student_edition import left_in, unchecked_stubs
 from tools import handout
 
 ROOT = Path(__file__).resolve().parents[1]
 FIXTURE = ROOT / "tests" / "fixtures" / "handout_fixture.ipynb"
-NOT_ATTEMPTED = "not attempted yet"
 LECTURES = handout.lecture_notebooks()
 
 
@@ -155,24 +159,34 @@ def student_edition(tmp_path_factory) -> Path:
     return out
 
 
+def browser_suite_runs_it(config) -> bool:
+    """The browser suite opens every lecture notebook in its student edition and runs it in
+    JupyterLab, with the same checks (tests/browser/test_notebooks_browser.py): it runs under
+    ``CI=true`` (where a missing Chromium fails it) or where Chromium and Playwright are here,
+    unless ``-m`` leaves it out."""
+    if "not browser" in (config.getoption("markexpr") or ""):
+        return False
+    if os.environ.get("CI", "").lower() == "true":
+        return True
+    return os.access(CHROMIUM, os.X_OK) and importlib.util.find_spec("playwright") is not None
+
+
 @pytest.mark.handout
 @pytest.mark.parametrize("name", [p.name for p in LECTURES])
-def test_student_notebook_runs_top_to_bottom(student_edition, name):
+def test_student_notebook_runs_top_to_bottom(request, student_edition, name):
+    """In a kernel, where the browser suite does not run the student edition in JupyterLab."""
+    if browser_suite_runs_it(request.config):
+        pytest.skip("the browser suite runs the student edition in JupyterLab")
     path = student_edition / name
     nb = nbformat.read(path, as_version=4)
-    assert not [
-        c.id for c in nb.cells if handout.STUDENT_REMOVED_TAGS & set(c.metadata.get("tags", []))
-    ]
+    assert not left_in(nb)
     NotebookClient(
         nb, timeout=300, kernel_name="python3", resources={"metadata": {"path": str(path.parent)}}
     ).execute()
     errors = [o for c in nb.cells for o in c.get("outputs", []) if o.output_type == "error"]
     assert not errors, f"{name}: {errors[0].ename}: {errors[0].evalue}"
-    # every stub is followed, before the next stub, by a check that says "not attempted yet"
-    stubs = [i for i, c in enumerate(nb.cells) if handout.is_exercise_stub(c)]
-    for here, nxt in zip(stubs, [*stubs[1:], len(nb.cells)]):
-        said = [text_of(c.get("outputs", [])) for c in nb.cells[here:nxt]]
-        assert any(NOT_ATTEMPTED in s for s in said), f"{name}: stub at cell {here} not checked"
+    said = [text_of(c.get("outputs", [])) for c in nb.cells]
+    assert not unchecked_stubs(nb.cells, said), f"{name}: stubs not followed by a check"
 
 
 @pytest.mark.handout

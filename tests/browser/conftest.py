@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import os
 import re
+import shutil
 from pathlib import Path
 
 import pytest
@@ -46,6 +47,19 @@ def pytest_generate_tests(metafunc):
     """A test asking for ``notebook`` runs once per notebook (the fixture first)."""
     if "notebook" in metafunc.fixturenames:
         metafunc.parametrize("notebook", all_notebooks(), ids=lambda p: p.stem)
+
+
+@pytest.fixture(scope="session")
+def student_edition() -> dict[str, Path]:
+    """The student edition of every lecture notebook (``tools.handout``), written under the
+    served root (``build/browser-student/``, removed afterwards): name -> path."""
+    from tools import handout
+
+    out = REPO / "build" / "browser-student"
+    shutil.rmtree(out, ignore_errors=True)
+    written = handout.build_student(out, lecture_notebooks())
+    yield {p.name: p for p in written}
+    shutil.rmtree(out, ignore_errors=True)
 
 
 @pytest.fixture(scope="session")

@@ -150,6 +150,16 @@ PAGE_HELPERS = r"""
     }
     return out;
   };
+  rl.streamTexts = () => {
+    const cells = panel.content.model.cells; const out = [];
+    for (let i = 0; i < cells.length; i++) {
+      const c = cells.get(i);
+      const outs = c.type === 'code' ? c.outputs.toJSON() : [];
+      out.push(outs.filter((o) => o.output_type === 'stream')
+        .map((o) => Array.isArray(o.text) ? o.text.join('') : o.text).join(''));
+    }
+    return out;
+  };
   rl.findSliders = () => (rl.sliders = [...document.querySelectorAll(sliderSelector)]).length;
   rl.area = (s) => s.closest('.jp-Cell-outputArea') || s.closest('.jp-OutputArea');
   rl.srcs = (area) => [...area.querySelectorAll('img')].map((e) => e.src);
@@ -296,6 +306,10 @@ class LabPage:
     def cell_errors(self) -> list[dict[str, Any]]:
         """Error outputs in the notebook model (``output_type == 'error'``), cell by cell."""
         return self.page.evaluate("() => window.__rlnotes.errorOutputs()")
+
+    def stream_texts(self) -> list[str]:
+        """The stream output (stdout, stderr) of each cell of the notebook model, as text."""
+        return self.page.evaluate("() => window.__rlnotes.streamTexts()")
 
     def kernel_report(self) -> dict[str, Any]:
         """``{"errors": [...tracebacks shown or logged in the kernel...], "sliders": n}``."""

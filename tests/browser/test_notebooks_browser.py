@@ -1,8 +1,10 @@
 """Every notebook, opened in a real JupyterLab, runs cleanly and its sliders redraw its plots.
 
 For each of ``notebooks/*.ipynb`` and the fixture ``fixtures/slider_fixture.ipynb`` (so the
-suite is never empty; parametrised in conftest.py): open it, Run > Run All Cells through the
-menu, wait until every code cell has an ``execute_reply`` and the kernel is idle, then
+suite is never empty; parametrised in conftest.py): open it (a lecture notebook in its student
+edition, what a student opens: solutions and answers left out, stubs cleared; nbval runs the
+lecture edition itself), Run > Run All Cells through the menu, wait until every code cell has an
+``execute_reply`` and the kernel is idle, then
 
 - no error: no ``output_type == "error"`` in the notebook model (read through
   ``window.jupyterapp``; the DOM cannot tell a traceback from a warning, both are rendered as
@@ -10,6 +12,9 @@ menu, wait until every code cell has an ``execute_reply`` and the kernel is idle
   honoured by JupyterLab), and no traceback the kernel showed elsewhere (inside an Output widget,
   ``interact``) or logged (an exception in a widget callback): a hook wraps IPython's
   ``_showtraceback`` and the comm loggers before Run All;
+- in a student edition, every exercise stub followed by a check that says "not attempted yet"
+  (``tests/student_edition.py``; test_handout runs the same in a kernel where this suite does
+  not run);
 - no browser console error (``console.error`` or an uncaught page error);
 - every slider rendered: the ``.widget-slider`` views in the page equal the slider models alive
   in the kernel (``ipywidgets`` ``_instances`` whose ``_view_name`` ends in ``SliderView``);
@@ -26,23 +31,33 @@ import time
 import urllib.error
 import urllib.request
 
+import nbformat
 import pytest
 
 from rlnotes.cli.labserver import LabServer, LabServerError
 from tests.browser.presenting import check_presenting, check_stepping
+from tests.student_edition import left_in, unchecked_stubs
 
 pytestmark = pytest.mark.browser
 
 
-def test_notebook_runs_and_sliders_redraw(lab, notebook, repo, benign_console, artifacts):
+def test_notebook_runs_and_sliders_redraw(
+    lab, notebook, student_edition, repo, benign_console, artifacts
+):
     start = time.monotonic()
-    lab.open(notebook.relative_to(repo))
+    path = student_edition.get(notebook.name, notebook)  # the fixture has no student edition
+    lab.open(path.relative_to(repo))
     lab.run_all(timeout=120)
 
     errors = lab.unexplained_errors()
     if errors and lab.cell_errors():
         lab.scroll_to_cell(lab.cell_errors()[0]["cell"])  # for the failure screenshot
     assert not errors, f"{notebook.name}: errors after Run All:\n" + "\n".join(errors)
+    if path != notebook:
+        edition = nbformat.read(path, as_version=4)
+        assert not left_in(edition), f"{path.name}: solutions or answers left in"
+        unchecked = unchecked_stubs(edition.cells, lab.stream_texts())
+        assert not unchecked, f"{path.name}: stubs at cells {unchecked} not followed by a check"
 
     expected = lab.kernel_report()["sliders"]
     rendered = lab.find_sliders(expected)
