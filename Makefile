@@ -12,7 +12,6 @@ STAMP  := $(VENV)/.installed
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet --no-compile -e '.[test,handout]'
 	@# byte-compile on every core (pip compiles one file at a time: ~15 s of a clean install);
 	@# like pip, skip the few files of old Python syntax some packages ship

@@ -1,12 +1,8 @@
-"""The live plots of notebook 03 (rlnotes.demos.direct_evaluation): every slider to its
-extremes and some interior values, no error, no warning, each redraw under 200 ms; the numbers
-drawn are the learners' numbers."""
+"""The live plots of notebook 03 (rlnotes.demos.direct_evaluation): the numbers drawn are the
+learners' numbers (every slider of every demo is swept in test_slider_sweep.py)."""
 
 from __future__ import annotations
 
-import warnings
-
-import ipywidgets as ipw
 import numpy as np
 import pytest
 
@@ -15,33 +11,11 @@ from rlnotes.demos import direct_evaluation as demos
 from rlnotes.envs import aima_4x3
 from rlnotes.mc import mc_curves, mc_evaluate
 from rlnotes.mdp import value_iteration
-from tests.sweep import BUDGET_MS, move
-
-
-def _values(w) -> list:
-    if isinstance(w, ipw.ToggleButtons):
-        return [*w.options, w.options[0]]
-    if isinstance(w, ipw.IntSlider):
-        return [w.min, w.max, w.min + 1, (w.min + w.max) // 2, 7, w.value]
-    return [w.min, w.max, 0.5, 0.9, 0.37, 1.0]
 
 
 def test_registry():
     assert set(demos.DEMOS) == {"mc_convergence_demo", "constant_alpha_demo"}
     assert "direct_evaluation.mc_convergence_demo" in all_demos()
-
-
-@pytest.mark.parametrize("factory", list(demos.DEMOS))
-def test_every_slider_sweeps_cleanly(factory):
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
-        lf = demos.DEMOS[factory]()
-        assert lf.last_error is None and lf.image.value[:4] == b"\x89PNG"
-        for name, w in lf.sliders.items():
-            for v in _values(w):
-                ms = move(lf, name, v)
-                assert lf.last_error is None, f"{name}={v}: {lf.last_error!r}"
-                assert ms < BUDGET_MS, f"{name}={v}: {ms:.0f} ms of CPU"
 
 
 def test_slides_policy_is_russell_norvig_optimal():

@@ -1,38 +1,18 @@
-"""The live plots of notebook 02 (rlnotes.demos.model_based): every slider to its extremes and
-some interior values; no error, no warning, each redraw under 200 ms; the numbers drawn."""
+"""The live plots of notebook 02 (rlnotes.demos.model_based): the numbers drawn (every slider of
+every demo is swept in test_slider_sweep.py)."""
 
 from __future__ import annotations
-
-import warnings
 
 import numpy as np
 import pytest
 
 from rlnotes.demos import all_demos
 from rlnotes.demos import model_based as demos
-from tests.sweep import sweep
-
-
-def _sweep(lf, name):
-    slider = lf.sliders[name]
-    values = [slider.min, slider.max, slider.min + 1, (slider.min + slider.max) // 2, 7, 4]
-    return sweep(lf, name, values)
 
 
 def test_registry():
     assert set(demos.DEMOS) == {"model_convergence_demo", "expected_age_demo"}
     assert "model_based.model_convergence_demo" in all_demos()
-
-
-@pytest.mark.parametrize("factory", list(demos.DEMOS))
-def test_every_slider_sweeps_cleanly(factory):
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
-        lf = demos.DEMOS[factory]()
-    assert lf.last_error is None and len(lf.sliders) == 1
-    (name,) = lf.sliders
-    _sweep(lf, name)
-    assert lf.image.value[:4] == b"\x89PNG"
 
 
 def test_model_convergence_demo_shows_the_counts():

@@ -1,10 +1,7 @@
-"""The live plots and helpers of notebook 05 (rlnotes.demos.q_learning): every slider to its
-extremes and some interior values (no error, no warning, each redraw under 200 ms), and the
-numbers they show."""
+"""The live plots and helpers of notebook 05 (rlnotes.demos.q_learning): the numbers they show
+(every slider of every demo is swept in test_slider_sweep.py)."""
 
 from __future__ import annotations
-
-import warnings
 
 import numpy as np
 import pytest
@@ -16,7 +13,6 @@ from rlnotes.demos import all_demos
 from rlnotes.demos import q_learning as demos
 from rlnotes.exploration import decaying
 from rlnotes.mdp import q_value_iteration
-from tests.sweep import sweep
 
 
 def _texts(ax):
@@ -26,17 +22,6 @@ def _texts(ax):
 def test_registry():
     assert set(demos.DEMOS) == {"q_agent", "exploration"}
     assert {"q_learning.q_agent", "q_learning.exploration"} <= set(all_demos())
-
-
-@pytest.mark.parametrize("factory", list(demos.DEMOS))
-def test_every_slider_sweeps_cleanly(factory):
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
-        lf = demos.DEMOS[factory]()
-    assert lf.last_error is None
-    for name in lf.sliders:
-        sweep(lf, name)
-    assert lf.image.value[:4] == b"\x89PNG"
 
 
 def test_agent_run_records_every_episode():

@@ -1,39 +1,18 @@
-"""The live plots of notebook 04 (rlnotes.demos.td_learning): every slider to its extremes and
-some interior values; no error, no warning, each redraw under 200 ms; the numbers drawn."""
+"""The live plots of notebook 04 (rlnotes.demos.td_learning): the numbers drawn (every slider of
+every demo is swept in test_slider_sweep.py)."""
 
 from __future__ import annotations
-
-import warnings
 
 import numpy as np
 import pytest
 
 from rlnotes.demos import all_demos
 from rlnotes.demos import td_learning as demos
-from tests.sweep import BUDGET_MS, move, sweep
 
 
 def test_registry():
     assert set(demos.DEMOS) == {"ema", "td_gridworld", "mc_vs_td"}
     assert "td_learning.mc_vs_td" in all_demos()
-
-
-@pytest.mark.parametrize("factory", list(demos.DEMOS))
-def test_every_slider_sweeps_cleanly(factory):
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
-        lf = demos.DEMOS[factory]()
-    assert lf.last_error is None
-    for name in lf.sliders:
-        sweep(lf, name)
-    # the other slider at its extremes too
-    names = list(lf.sliders)
-    if len(names) == 2:
-        a, b = (lf.sliders[n] for n in names)
-        for va, vb in [(a.min, b.max), (a.max, b.min), (a.max, b.max)]:
-            ms = move(lf, names[0], va) + move(lf, names[1], vb)
-            assert lf.last_error is None and ms < 2 * BUDGET_MS
-    assert lf.image.value[:4] == b"\x89PNG"
 
 
 def test_ema_demo_weights_sum_to_one():

@@ -104,6 +104,7 @@ def test_extremes_of_every_slider(built, name):
     """Every combination of slider extremes (all sliders at min/max), then each slider alone
     swept over min, max and back. Warnings are errors."""
     lf = get(built, name)
+    assert lf.last_error is None and lf.image.value[:4] == b"\x89PNG", f"{name} as built"
     names = list(lf.sliders)
     assert names, f"{name} has no slider"
     with warnings.catch_warnings():
