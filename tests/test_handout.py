@@ -20,7 +20,7 @@ import pytest
 from nbclient import NotebookClient
 
 from tests.browser.driver import CHROMIUM
-from tests.student_edition import left_in, unchecked_stubs
+from tests.handout_checks import external_fetches, left_in, unchecked_stubs
 from tools import handout
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -114,14 +114,6 @@ def test_site_page_is_the_student_edition_without_launch_cells(fixture_page):
     assert 'href="https://example.invalid/binder"' in fixture_page
 
 
-def external_fetches(page: str) -> list[str]:
-    """URLs the page would load by itself (scripts, styles, images, CSS imports)."""
-    found = re.findall(r"<(?:script|img|iframe|source)\b[^>]*\bsrc=\"(https?:[^\"]*)", page)
-    found += re.findall(r"<link\b[^>]*\bhref=\"(https?:[^\"]*)", page)
-    found += re.findall(r"(?:@import|url\()\s*[\"']?(https?:[^\"')]*)", page)
-    return found
-
-
 def test_site_page_fetches_nothing_from_outside(fixture_page):
     assert external_fetches(fixture_page) == []
     assert f'<script src="{handout.MATHJAX_URL}"></script>' in fixture_page
@@ -187,19 +179,6 @@ def test_student_notebook_runs_top_to_bottom(request, student_edition, name):
     assert not errors, f"{name}: {errors[0].ename}: {errors[0].evalue}"
     said = [text_of(c.get("outputs", [])) for c in nb.cells]
     assert not unchecked_stubs(nb.cells, said), f"{name}: stubs not followed by a check"
-
-
-@pytest.mark.handout
-def test_make_site_writes_a_small_self_contained_site(tmp_path):
-    written = handout.build_site(tmp_path / "site")
-    index = (tmp_path / "site" / "index.html").read_text()
-    assert [p.name for p in written] == ["index.html", *(f"{p.stem}.html" for p in LECTURES)]
-    assert re.findall(r'href="([^"]+\.html)"', index) == [p.name for p in written[1:]]
-    for page in written:
-        assert external_fetches(page.read_text()) == [], page.name
-    assert (tmp_path / "site" / handout.MATHJAX_URL).is_file()
-    size = handout.folder_size(tmp_path / "site")
-    assert size < 20e6, f"the site is {size / 1e6:.1f} MB"
 
 
 def test_the_index_intro_is_the_readme_prose_not_its_badges():

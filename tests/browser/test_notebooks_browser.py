@@ -13,7 +13,7 @@ lecture edition itself), Run > Run All Cells through the menu, wait until every 
   ``interact``) or logged (an exception in a widget callback): a hook wraps IPython's
   ``_showtraceback`` and the comm loggers before Run All;
 - in a student edition, every exercise stub followed by a check that says "not attempted yet"
-  (``tests/student_edition.py``; test_handout runs the same in a kernel where this suite does
+  (``tests/handout_checks.py``; test_handout runs the same in a kernel where this suite does
   not run);
 - no browser console error (``console.error`` or an uncaught page error);
 - every slider rendered: the ``.widget-slider`` views in the page equal the slider models alive
@@ -36,7 +36,7 @@ import pytest
 
 from rlnotes.cli.labserver import LabServer, LabServerError
 from tests.browser.presenting import check_presenting, check_stepping
-from tests.student_edition import left_in, unchecked_stubs
+from tests.handout_checks import left_in, unchecked_stubs
 
 pytestmark = pytest.mark.browser
 

@@ -11,19 +11,20 @@ has is followed. Each page must
   request is aborted and reported).
 
 A failing page leaves a screenshot and its log under ``artifacts/browser/site_<page>.*``. No
-Jupyter server is needed; the Chromium comes from the session's Playwright (conftest.py).
+Jupyter server is needed; the Chromium comes from the session's Playwright (conftest.py). The
+site's own checks without a browser (its files, links, size) use the same build.
 """
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import pytest
 
 from tests.browser.driver import launch_chromium
+from tests.handout_checks import external_fetches
 from tools import handout
-
-pytestmark = pytest.mark.browser
 
 PAGES = [Path(nb).stem for nb, _ in handout.course_table()]
 
@@ -48,6 +49,22 @@ def site(tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("site")
     handout.build_site(out)
     return out
+
+
+@pytest.mark.handout
+def test_make_site_writes_a_small_self_contained_site(site):
+    """``make site`` writes an index and one page per lecture notebook, in the course's order
+    and linked from the index, that load nothing from outside (MathJax is copied in), under
+    20 MB in all. No browser needed: it is here to build the site once for both."""
+    names = ["index.html", *(f"{p.stem}.html" for p in handout.lecture_notebooks())]
+    assert sorted(p.name for p in site.glob("*.html")) == sorted(names)
+    index = (site / "index.html").read_text()
+    assert re.findall(r'href="([^"]+\.html)"', index) == names[1:]
+    for name in names:
+        assert external_fetches((site / name).read_text()) == [], name
+    assert (site / handout.MATHJAX_URL).is_file()
+    size = handout.folder_size(site)
+    assert size < 20e6, f"the site is {size / 1e6:.1f} MB"
 
 
 @pytest.fixture(scope="module")
@@ -119,6 +136,7 @@ def expected_images(name: str) -> int:
     )
 
 
+@pytest.mark.browser
 def test_index_links_every_notebook_page(site, open_page, site_browser):
     index = open_page((site / "index.html").as_uri())
     hrefs = index.page.eval_on_selector_all("a[href]", "as => as.map(a => a.href)")
@@ -127,6 +145,7 @@ def test_index_links_every_notebook_page(site, open_page, site_browser):
     assert index.log == [] and site_browser.outside == []
 
 
+@pytest.mark.browser
 @pytest.mark.parametrize("name", PAGES)
 def test_page_shows_its_images_and_math(site, open_page, site_browser, name):
     index = open_page((site / "index.html").as_uri())
