@@ -12,9 +12,12 @@ STAMP  := $(VENV)/.installed
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --no-compile -e '.[test,handout]'
-	@# byte-compile on every core (pip compiles one file at a time: ~15 s of a clean install);
-	@# like pip, skip the few files of old Python syntax some packages ship
+	@# uv (from PyPI, into the venv) resolves and installs the ~120 packages in about 5 s;
+	@# pip takes 20-45 s here, most of it asking the index one package at a time
+	$(BIN)/python -m pip install --quiet uv
+	$(BIN)/uv pip install --quiet --python $(BIN)/python -e '.[test,handout]'
+	@# byte-compile on every core, once (where PYTHONDONTWRITEBYTECODE is set, no process
+	@# would ever write a .pyc); skip the few files of old Python syntax some packages ship
 	$(BIN)/python -m compileall -q -j 0 $(VENV)/lib >/dev/null || true
 	touch $(STAMP)
 
