@@ -227,18 +227,17 @@ PANEL_READY = r"""
 }
 """
 
-#: In a page that already shows JupyterLab: leave the deck, discard every open document (no
-#: "save changes?" dialog: the tests never save), open ``path``. A page load of JupyterLab
-#: costs some 2.5 s on these machines; the suite opens ten notebooks.
-SWITCH_DOCUMENT = r"""
-async (path) => {
+#: In a page that already shows JupyterLab (a page load costs some 2.5 s on these machines;
+#: the suite opens ten notebooks): leave the deck, discard every open document (no "save
+#: changes?" dialog: the tests never save).
+CLOSE_DOCUMENTS = r"""
+async () => {
   const app = window.jupyterapp;
   if (document.body.dataset.jpDeckMode === 'presenting') await app.commands.execute('deck:stop');
   for (const w of [...app.shell.widgets('main')]) {
     if (w.context && w.context.model) w.context.model.dirty = false;
     w.dispose();
   }
-  await app.commands.execute('docmanager:open', {path});
 }
 """
 
@@ -262,14 +261,20 @@ class LabPage:
     def open(self, path: str | os.PathLike[str]) -> None:
         """Open ``path`` alone, deck off, wait for an idle kernel, install hooks. The first
         call loads JupyterLab (``?reset``: no other document open); later ones, in the same
-        page, close what is open and open ``path`` (``SWITCH_DOCUMENT``)."""
+        page, close what is open (``CLOSE_DOCUMENTS``) and open ``path``."""
         relpath = self.server.relative(path)
         if self.page.evaluate("() => !!(window.jupyterapp && window.jupyterapp.shell)"):
-            self.page.evaluate(SWITCH_DOCUMENT, relpath)
+            self.page.evaluate(CLOSE_DOCUMENTS)
+            self.console.clear()  # from here on, this notebook's messages only
+            self.page.evaluate(
+                "async (path) => { await window.jupyterapp.commands.execute("
+                "'docmanager:open', {path}); }",
+                relpath,
+            )
         else:
+            self.console.clear()
             self.server.api(f"lab/api/settings/{DECK_PLUGIN}", "PUT", {"raw": "{}"})
             self.page.goto(self.server.notebook_url(relpath))
-        self.console.clear()  # this notebook's messages only
         try:
             self.page.wait_for_function(
                 PANEL_READY, arg=relpath, polling=100, timeout=self.timeout_ms
