@@ -18,10 +18,17 @@ import ipaddress
 import os
 import socket
 import subprocess
+import sys
 import tempfile
 from pathlib import Path
 
 import pytest
+
+# jsonschema (under nbformat, nbval, nbclient) imports rfc3987_syntax for the "iri" formats,
+# which builds some 35 Earley parsers at import: 1.5 s in every test process, for a format no
+# notebook schema uses (python-jsonschema/jsonschema#1428). Without it jsonschema leaves
+# "iri" strings unchecked, as it does wherever rfc3987_syntax is not installed.
+sys.modules.setdefault("rfc3987_syntax", None)
 
 ROOT = Path(__file__).resolve().parents[1]
 GUARD = '''

@@ -63,11 +63,6 @@ def student_edition() -> dict[str, Path]:
 
 
 @pytest.fixture(scope="session")
-def fixture_notebook() -> Path:
-    return FIXTURE
-
-
-@pytest.fixture(scope="session")
 def repo() -> Path:
     return REPO
 
