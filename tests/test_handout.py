@@ -165,11 +165,11 @@ def browser_suite_runs_it(config) -> bool:
 
 @pytest.mark.handout
 @pytest.mark.parametrize("name", [p.name for p in LECTURES])
-def test_student_notebook_runs_top_to_bottom(request, student_edition, name):
+def test_student_notebook_runs_top_to_bottom(request, name):
     """In a kernel, where the browser suite does not run the student edition in JupyterLab."""
     if browser_suite_runs_it(request.config):
         pytest.skip("the browser suite runs the student edition in JupyterLab")
-    path = student_edition / name
+    path = request.getfixturevalue("student_edition") / name  # built only when it is run
     nb = nbformat.read(path, as_version=4)
     assert not left_in(nb)
     NotebookClient(
