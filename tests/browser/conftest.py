@@ -13,6 +13,7 @@ from __future__ import annotations
 import os
 import re
 import shutil
+import tempfile
 from pathlib import Path
 
 import pytest
@@ -52,11 +53,11 @@ def pytest_generate_tests(metafunc):
 @pytest.fixture(scope="session")
 def student_edition() -> dict[str, Path]:
     """The student edition of every lecture notebook (``tools.handout``), written under the
-    served root (``build/browser-student/``, removed afterwards): name -> path."""
+    served root (a fresh ``build/browser-student-*/``, removed afterwards): name -> path."""
     from tools import handout
 
-    out = REPO / "build" / "browser-student"
-    shutil.rmtree(out, ignore_errors=True)
+    (REPO / "build").mkdir(exist_ok=True)
+    out = Path(tempfile.mkdtemp(prefix="browser-student-", dir=REPO / "build"))
     written = handout.build_student(out, lecture_notebooks())
     yield {p.name: p for p in written}
     shutil.rmtree(out, ignore_errors=True)
