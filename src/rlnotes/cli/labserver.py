@@ -123,6 +123,8 @@ class LabServer:
         """``path`` (relative to ``root_dir``, or absolute inside it) as Lab names it."""
         p = Path(path)
         if p.is_absolute():
+            if not p.resolve().is_relative_to(self.root_dir):
+                raise ValueError(f"path {str(p)!r} is not inside root_dir {str(self.root_dir)!r}")
             p = p.resolve().relative_to(self.root_dir)
         return p.as_posix()
 
