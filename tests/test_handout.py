@@ -144,13 +144,6 @@ def test_course_table_needs_the_section(tmp_path):
 # --- the real notebooks (slow: built once, every student notebook run) ---------------------
 
 
-@pytest.fixture(scope="session")
-def student_edition(tmp_path_factory) -> Path:
-    out = tmp_path_factory.mktemp("student")
-    handout.build_student(out)
-    return out
-
-
 def browser_suite_runs_it(config) -> bool:
     """The browser suite opens every lecture notebook in its student edition and runs it in
     JupyterLab, with the same checks (tests/browser/test_notebooks_browser.py): it runs under
@@ -169,7 +162,7 @@ def test_student_notebook_runs_top_to_bottom(request, name):
     """In a kernel, where the browser suite does not run the student edition in JupyterLab."""
     if browser_suite_runs_it(request.config):
         pytest.skip("the browser suite runs the student edition in JupyterLab")
-    path = request.getfixturevalue("student_edition") / name  # built only when it is run
+    path = request.getfixturevalue("student_edition")[name]  # built only when it is run
     nb = nbformat.read(path, as_version=4)
     assert not left_in(nb)
     NotebookClient(

@@ -12,8 +12,6 @@ from __future__ import annotations
 
 import os
 import re
-import shutil
-import tempfile
 from pathlib import Path
 
 import pytest
@@ -48,19 +46,6 @@ def pytest_generate_tests(metafunc):
     """A test asking for ``notebook`` runs once per notebook (the fixture first)."""
     if "notebook" in metafunc.fixturenames:
         metafunc.parametrize("notebook", all_notebooks(), ids=lambda p: p.stem)
-
-
-@pytest.fixture(scope="session")
-def student_edition() -> dict[str, Path]:
-    """The student edition of every lecture notebook (``tools.handout``), written under the
-    served root (a fresh ``build/browser-student-*/``, removed afterwards): name -> path."""
-    from tools import handout
-
-    (REPO / "build").mkdir(exist_ok=True)
-    out = Path(tempfile.mkdtemp(prefix="browser-student-", dir=REPO / "build"))
-    written = handout.build_student(out, lecture_notebooks())
-    yield {p.name: p for p in written}
-    shutil.rmtree(out, ignore_errors=True)
 
 
 @pytest.fixture(scope="session")
