@@ -13,10 +13,11 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from . import tabular_mdp
 from ._validate import as_streams, check_alpha, check_epsilon, check_gamma, check_int, check_real
 from .exploration import VisitCountAlpha
 from .mdp import TabularMDP
-from .qtable import initial_q, max_q, policy_of, values_of
+from .qtable import QViews, initial_q, max_q
 
 DEFAULT_MAX_STEPS = 10_000
 """Episode step bound when neither ``max_steps`` nor the env gives one (never hangs)."""
@@ -46,11 +47,7 @@ def find_mdp(env: Any) -> TabularMDP | None:
             "env must be an environment with reset() and step(), got a TabularMDP: pass the"
             " world itself (e.g. aima_4x3()), or rlnotes.envs.TabularEnv(mdp)"
         )
-    for obj in (env, getattr(env, "unwrapped", None)):
-        mdp = getattr(obj, "mdp", None)
-        if isinstance(mdp, TabularMDP):
-            return mdp
-    return None
+    return tabular_mdp.find_mdp(env)
 
 
 def time_limit(env: Any) -> int | None:
@@ -244,7 +241,7 @@ def params(p: ControlParams, runs: int) -> dict:
 
 
 @dataclass(repr=False)
-class ControlResult:
+class ControlResult(QViews):
     """What :func:`~rlnotes.control.q_learning` and :func:`~rlnotes.control.sarsa` return.
 
     One run: ``Q`` and ``visits`` (the counts ``N(s, a)``) are ``(S, A)`` (``-inf`` where an
@@ -300,31 +297,12 @@ class ControlResult:
         return -self.returns if self.convention == "cost" else None
 
     @property
-    def policy(self) -> dict:
-        return policy_of(self.Q_mean, self.available, self.states, self.actions)[0]
-
-    @property
-    def ties(self) -> dict:
-        return policy_of(self.Q_mean, self.available, self.states, self.actions)[1]
-
-    @property
-    def values(self) -> dict:
-        return values_of(self.Q_mean, self.available, self.states)
-
-    @property
     def V(self) -> np.ndarray:
         """``(S,)`` or ``(runs, S)``: ``max_a Q(s, a)`` (0 where no action is available)."""
         return max_q(self.Q, self.available)
 
-    @property
-    def q_table(self) -> dict:
-        Q = self.Q_mean
-        return {
-            (s, a): float(Q[i, j])
-            for i, s in enumerate(self.states)
-            for j, a in enumerate(self.actions)
-            if self.available[i, j]
-        }
+    def _table(self) -> np.ndarray:  # policy, ties, values, q_table (QViews) read the mean
+        return self.Q_mean
 
     def __repr__(self) -> str:
         world = self.mdp.name if self.mdp is not None and self.mdp.name else "env"
