@@ -22,88 +22,68 @@ __all__ = ["rollout", "rollouts"]
 
 
 Policy = Callable[[Hashable], Hashable] | Mapping | np.ndarray
+Chooser = Callable[[Hashable, int], int]  # (state, state index) -> action index
 
 
 def _is_mdp(obj: Any) -> bool:
     return all(hasattr(obj, n) for n in ("P", "R", "terminal", "start", "states", "actions"))
 
 
-class _Chooser:
+def _chooser(
+    policy: Policy, actions: list | None, rng: np.random.Generator, available=None
+) -> Chooser:
     """Turn a policy (callable, dict or (S, A) array) into ``choose(state, s_idx) -> a_idx``."""
+    if isinstance(policy, np.ndarray):
+        pi = np.asarray(policy, dtype=float)
+        if pi.ndim != 2 or (actions is not None and pi.shape[1] != len(actions)):
+            raise ValueError(f"policy array must have shape (S, A), got {pi.shape}")
+        if np.any(pi < 0) or not np.all(np.isfinite(pi)):
+            raise ValueError("policy probabilities must be finite and >= 0")
+        cdf = np.cumsum(pi, axis=1)
+    elif not (isinstance(policy, Mapping) or callable(policy)):
+        raise TypeError(
+            "policy must be a callable state -> action, a dict {state: action} or an "
+            f"(S, A) probability array, got {type(policy).__name__}"
+        )
+    aidx = None if actions is None else {a: i for i, a in enumerate(actions)}
 
-    def __init__(
-        self,
-        policy: Policy,
-        actions: list | None,
-        rng: np.random.Generator,
-        available: np.ndarray | None = None,
-    ) -> None:
-        self.rng = rng
-        self.actions = actions
-        self.available = available
-        self.aidx = None if actions is None else {a: i for i, a in enumerate(actions)}
-        if isinstance(policy, np.ndarray):
-            pi = np.asarray(policy, dtype=float)
-            if pi.ndim != 2 or (actions is not None and pi.shape[1] != len(actions)):
-                raise ValueError(f"policy array must have shape (S, A), got {pi.shape}")
-            if np.any(pi < 0) or not np.all(np.isfinite(pi)):
-                raise ValueError("policy probabilities must be finite and >= 0")
-            self.cdf = np.cumsum(pi, axis=1)
-            self.kind = "array"
-        elif isinstance(policy, Mapping):
-            self.kind = "dict"
-        elif callable(policy):
-            self.kind = "callable"
-        else:
-            raise TypeError(
-                "policy must be a callable state -> action, a dict {state: action} or an "
-                f"(S, A) probability array, got {type(policy).__name__}"
-            )
-        self.policy = policy
+    def sample_row(state: Hashable, s_idx: int) -> int:
+        if not 0 <= s_idx < len(cdf):
+            raise ValueError(f"state index {s_idx} outside the policy array")
+        row = cdf[s_idx]
+        if abs(row[-1] - 1.0) > 1e-9:
+            raise ValueError(f"policy row for state {state!r} must sum to 1, got {row[-1]:g}")
+        return int(min(np.searchsorted(row, rng.random() * row[-1], "right"), len(row) - 1))
 
-    def _index(self, a: Hashable) -> int:
-        if self.aidx is None:
-            return int(a)
-        try:
-            return self.aidx[a]
-        except (KeyError, TypeError):
-            raise ValueError(
-                f"policy returned unknown action {a!r}; actions: {self.actions}"
-            ) from None
-
-    def __call__(self, state: Hashable, s_idx: int) -> int:
-        j = self._choose(state, s_idx)
-        if self.available is not None and not self.available[s_idx, j]:
-            raise ValueError(
-                f"policy action {self.actions[j]!r} is not available in state {state!r}"
-            )
-        return j
-
-    def _choose(self, state: Hashable, s_idx: int) -> int:
-        if self.kind == "array":
-            if not 0 <= s_idx < len(self.cdf):
-                raise ValueError(f"state index {s_idx} outside the policy array")
-            row = self.cdf[s_idx]
-            if abs(row[-1] - 1.0) > 1e-9:
-                raise ValueError(f"policy row for state {state!r} must sum to 1, got {row[-1]:g}")
-            return int(
-                min(np.searchsorted(row, self.rng.random() * row[-1], "right"), len(row) - 1)
-            )
-        if self.kind == "dict":
+    def label_index(state: Hashable) -> int:
+        if isinstance(policy, Mapping):
             try:
-                a = self.policy[state]
+                a = policy[state]
             except (KeyError, TypeError):
                 raise ValueError(f"policy has no action for state {state!r}") from None
         else:
-            a = self.policy(state)
-        if isinstance(a, list | tuple) and (self.aidx is None or a not in self.aidx):
+            a = policy(state)
+        if isinstance(a, list | tuple) and (aidx is None or a not in aidx):
             if not a:
                 raise ValueError(f"policy gives no action for state {state!r}")
-            a = a[int(self.rng.integers(len(a)))]  # tied best actions: uniform choice
-        return self._index(a)
+            a = a[int(rng.integers(len(a)))]  # tied best actions: uniform choice
+        if aidx is None:
+            return int(a)
+        try:
+            return aidx[a]
+        except (KeyError, TypeError):
+            raise ValueError(f"policy returned unknown action {a!r}; actions: {actions}") from None
+
+    def choose(state: Hashable, s_idx: int) -> int:
+        j = sample_row(state, s_idx) if isinstance(policy, np.ndarray) else label_index(state)
+        if available is not None and not available[s_idx, j]:
+            raise ValueError(f"policy action {actions[j]!r} is not available in state {state!r}")
+        return j
+
+    return choose
 
 
-def _rollout_mdp(mdp: Any, choose: _Chooser, rng: np.random.Generator, max_steps: int) -> Episode:
+def _rollout_mdp(mdp: Any, choose: Chooser, rng: np.random.Generator, max_steps: int) -> Episode:
     """Start from ``mdp.start``, then ``s' ~ P[s, a]`` by inverse CDF (P's running sums made once an
     episode), until a terminal state."""
     S, states, actions = len(mdp.states), mdp.states, mdp.actions
@@ -122,7 +102,7 @@ def _rollout_mdp(mdp: Any, choose: _Chooser, rng: np.random.Generator, max_steps
     return ep
 
 
-def _rollout_env(env: Any, choose: _Chooser, rng: np.random.Generator, max_steps: int) -> Episode:
+def _rollout_env(env: Any, choose: Chooser, rng: np.random.Generator, max_steps: int) -> Episode:
     mdp = find_mdp(env)
     label = (lambda o: mdp.states[int(o)]) if mdp is not None else (lambda o: o)
     act = (lambda i: mdp.actions[i]) if mdp is not None else (lambda i: i)
@@ -133,10 +113,8 @@ def _rollout_env(env: Any, choose: _Chooser, rng: np.random.Generator, max_steps
         a = choose(s, int(obs) if isinstance(obs, int | np.integer) else -1)
         obs, r, terminated, truncated, _ = env.step(a)
         ep.append(Transition(s, act(a), label(obs), float(r), bool(terminated)))
-        if terminated:
-            return ep
-        if truncated:
-            ep.truncated = True
+        if terminated or truncated:
+            ep.truncated = not terminated
             return ep
     ep.truncated = True
     return ep
@@ -162,15 +140,13 @@ def rollout(env: Any, policy: Policy, rng: RngLike = None, max_steps: int = 1000
     rng = as_rng(rng)
     max_steps = check_int("max_steps", max_steps, 1)
     if _is_mdp(env) and not hasattr(env, "step"):
-        choose = _Chooser(policy, list(env.actions), rng, getattr(env, "available", None))
-        return _rollout_mdp(env, choose, rng, max_steps)
-    if not (hasattr(env, "reset") and hasattr(env, "step")):
+        mdp, run = env, _rollout_mdp
+    elif hasattr(env, "reset") and hasattr(env, "step"):
+        mdp, run = find_mdp(env), _rollout_env
+    else:
         raise TypeError(f"env must be a gymnasium.Env or a TabularMDP, got {type(env).__name__}")
-    mdp = find_mdp(env)
-    if mdp is None:
-        return _rollout_env(env, _Chooser(policy, None, rng), rng, max_steps)
-    choose = _Chooser(policy, list(mdp.actions), rng, getattr(mdp, "available", None))
-    return _rollout_env(env, choose, rng, max_steps)
+    actions = None if mdp is None else list(mdp.actions)
+    return run(env, _chooser(policy, actions, rng, getattr(mdp, "available", None)), rng, max_steps)
 
 
 def rollouts(

@@ -7,8 +7,10 @@ highlighted HTML), so a stored notebook that shows it is checked by nbval agains
 
 from __future__ import annotations
 
+import ast
 import html
 import inspect
+import textwrap
 from typing import Any
 
 __all__ = ["Source", "show"]
@@ -50,20 +52,12 @@ def show(fn: Any, docstring: bool = True) -> Source:
 
 
 def _without_docstring(fn: Any, text: str) -> str:
-    doc = inspect.getdoc(fn)
-    if not doc:
+    """``text``, the source of ``fn``, without the lines of its docstring (if it has one)."""
+    if not inspect.getdoc(fn):
         return text
+    node = ast.parse(textwrap.dedent(text)).body[0]
+    if ast.get_docstring(node, clean=False) is None:
+        return text  # an inherited docstring
     lines = text.splitlines(keepends=True)
-    out, inside, quote = [], False, None
-    for line in lines:
-        stripped = line.strip()
-        if quote is None and not inside and stripped.startswith(('"""', "'''")):
-            quote = stripped[:3]
-            inside = not (len(stripped) > 3 and stripped.endswith(quote))
-            continue
-        if inside:
-            if stripped.endswith(quote):
-                inside = False
-            continue
-        out.append(line)
-    return "".join(out)
+    del lines[node.body[0].lineno - 1 : node.body[0].end_lineno]
+    return "".join(lines)
