@@ -98,11 +98,8 @@ def _labels(ts: list, states, actions) -> tuple[list, list, dict, dict]:
 def _declared_terminal(ts: list, S_lab: list, terminal, left: np.ndarray) -> np.ndarray:
     """(S,) bool: given as terminal or entered by a ``done`` transition; such a state that the
     episodes leave (``left``) is an error."""
-    si = {s: i for i, s in enumerate(S_lab)}
-    declared = np.array([s in terminal_labels(terminal) for s in S_lab])
-    for t in ts:
-        if t.done:
-            declared[si[t.s_next]] = True
+    term = terminal_labels(terminal) | {t.s_next for t in ts if t.done}
+    declared = np.array([s in term for s in S_lab])
     bad = declared & left
     if bad.any():
         raise ValueError(
@@ -295,25 +292,9 @@ def _checkpoints(checkpoints: Sequence[int] | None, total: int) -> np.ndarray:
         ns[-1] = total
         return ns
     return np.array(
-        [
-            check_int(f"checkpoints[{i}]", c.item() if isinstance(c, np.integer) else c, 1, total)
-            for i, c in enumerate(checkpoints)
-        ],
+        [check_int(f"checkpoints[{i}]", c, 1, total) for i, c in enumerate(checkpoints)],
         dtype=np.int64,
     )
-
-
-def _solve_chains(P_pi: np.ndarray, r_pi: np.ndarray, fixed: np.ndarray, gamma: float):
-    """Solve ``V = r + gamma P V`` for a batch of chains, ``V = 0`` where ``fixed`` (K, S)."""
-    K, S = r_pi.shape
-    M = np.eye(S)[None] - gamma * P_pi
-    M[fixed] = np.eye(S)[np.nonzero(fixed)[1]]
-    r = np.where(fixed, 0.0, r_pi)
-    V = np.full((K, S), np.nan)
-    good = np.linalg.cond(M) < 1e12
-    if good.any():
-        V[good] = np.linalg.solve(M[good], r[good][..., None])[..., 0]
-    return V
 
 
 def model_curve(
@@ -376,19 +357,23 @@ def _episode_counts(eps: list, si: dict, ai: dict, shape: tuple) -> tuple[np.nda
 
 
 def _behaviour_values(N: np.ndarray, Rsum: np.ndarray, declared: np.ndarray, gamma: float):
-    """``(V_hat, fixed)``: each checkpoint's learned chain under ``pi_hat`` solved exactly,
-    ``V = 0`` where ``fixed`` (declared terminal, or never left)."""
+    """``(V_hat, fixed)``: each checkpoint's learned chain under ``pi_hat``,
+    ``V = r_pi + gamma P_pi V``, solved exactly with ``V = 0`` where ``fixed`` (declared
+    terminal, or never left); NaN where that system is singular."""
+    K, S = N.shape[:2]
     N_s = N.sum(axis=(2, 3))  # (K, S) transitions out of s
     left = N_s > 0
-    P_pi = np.divide(
-        N.sum(axis=2),
-        N_s[..., None],
-        out=np.zeros(N.shape[:2] + N.shape[1:2]),
-        where=left[..., None],
-    )
-    r_pi = np.divide(Rsum.sum(axis=(2, 3)), N_s, out=np.zeros(N_s.shape), where=left)
+    P_pi = np.divide(N.sum(axis=2), N_s[..., None], out=np.zeros((K, S, S)), where=left[..., None])
+    r_pi = np.divide(Rsum.sum(axis=(2, 3)), N_s, out=np.zeros((K, S)), where=left)
     fixed = declared[None] | ~left
-    return _solve_chains(P_pi, r_pi, fixed, gamma), fixed
+    M = np.eye(S)[None] - gamma * P_pi
+    M[fixed] = np.eye(S)[np.nonzero(fixed)[1]]
+    r = np.where(fixed, 0.0, r_pi)
+    V = np.full((K, S), np.nan)
+    good = np.linalg.cond(M) < 1e12
+    if good.any():
+        V[good] = np.linalg.solve(M[good], r[good][..., None])[..., 0]
+    return V, fixed
 
 
 # --------------------------------------------------------------------------------------------
