@@ -264,6 +264,20 @@ def _check_truncation(where: str, ended_at: int, cur: Episode) -> None:
         raise ValueError(f"{where}: '...' must follow a transition")
 
 
+def _label_order(seen: Iterable, given: Iterable | None, what: str, seen_as: str) -> list:
+    """``given`` as a list, or else the labels ``seen`` in order of first appearance; a seen
+    label missing from ``given`` is a ValueError."""
+    seen = list(dict.fromkeys(seen))
+    if given is None:
+        return seen
+    given = list(given)
+    known = set(given)
+    missing = [x for x in seen if x not in known]
+    if missing:
+        raise ValueError(f"{seen_as} {what} {missing} are not in the given {what} {given}")
+    return given
+
+
 def _fmt_label(x: Hashable) -> str:
     if isinstance(x, tuple):
         return "(" + ", ".join(str(v) for v in x) + ")"
@@ -315,16 +329,6 @@ def format_episodes(episodes: Sequence[Sequence[Transition]] | str, headers: boo
     return "\n\n".join(blocks) + "\n"
 
 
-def _as_transition(x: Any) -> Transition:
-    if isinstance(x, Transition):
-        return x
-    if isinstance(x, tuple) and len(x) in (4, 5):
-        return Transition(*x)
-    raise TypeError(
-        f"expected a Transition or a tuple (s, a, s_next, r), got {type(x).__name__} {x!r}"
-    )
-
-
 def as_episodes(
     experience: str | Sequence[Transition] | Sequence[Sequence[Transition]],
     terminal: Hashable | Iterable[Hashable] = (END_STATE,),
@@ -353,9 +357,17 @@ def as_episodes(
             raise TypeError(f"an episode must be a list of transitions, got {type(ep).__name__}")
         ts = []
         for x in ep:
-            t = _as_transition(x)
-            if not isinstance(x, Transition) and not t.done and is_one_of(t.s_next, terminal):
-                t = Transition(t.s, t.a, t.s_next, t.r, True)
+            if isinstance(x, tuple) and len(x) in (4, 5):
+                t = Transition(*x)
+                if not t.done and is_one_of(t.s_next, terminal):
+                    t = Transition(t.s, t.a, t.s_next, t.r, True)
+            elif isinstance(x, Transition):
+                t = x
+            else:
+                raise TypeError(
+                    "expected a Transition or a tuple (s, a, s_next, r), "
+                    f"got {type(x).__name__} {x!r}"
+                )
             ts.append(t)
             if t.done:  # a terminal state ends the episode: what follows starts a new one
                 out.append(Episode(ts))

@@ -20,7 +20,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from ._validate import check_alpha, check_bool, check_gamma, check_real
-from .experience import END_STATE, Episode, Transition, _fmt_label, as_episodes
+from .experience import END_STATE, Episode, Transition, _fmt_label, _label_order, as_episodes
 from .qtable import initial_values
 
 __all__ = [
@@ -306,14 +306,7 @@ def episode_arrays(
     visited state must be among them.
     """
     eps = _checked_episodes(episodes, terminal)
-    seen = list(dict.fromkeys(t.s for ep in eps for t in ep))
-    if states is None:
-        states = seen
-    else:
-        states = list(states)
-        missing = [s for s in seen if s not in set(states)]
-        if missing:
-            raise ValueError(f"visited states {missing} are not in the given states {states}")
+    states = _label_order((t.s for ep in eps for t in ep), states, "states", "visited")
     index = {s: i for i, s in enumerate(states)}
     T = max(len(ep) for ep in eps)
     S_idx = np.full((len(eps), T), -1, dtype=np.int64)

@@ -21,7 +21,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ._validate import as_rng, check_gamma, check_int
-from .experience import END_STATE, as_episodes, terminal_labels
+from .experience import END_STATE, _label_order, as_episodes, terminal_labels
 from .mdp import TabularMDP
 
 __all__ = [
@@ -78,20 +78,10 @@ class ModelEstimate:
         return self.T_hat.get((s, a, s_next), 0.0)
 
 
-def _order(seen: list, given: Sequence[Hashable] | None, what: str) -> list:
-    if given is None:
-        return list(dict.fromkeys(seen))
-    given = list(given)
-    missing = [x for x in dict.fromkeys(seen) if x not in set(given)]
-    if missing:
-        raise ValueError(f"observed {what} {missing} are not in the given {what} {given}")
-    return given
-
-
 def _labels(ts: list, states, actions) -> tuple[list, list, dict, dict]:
     """``(states, actions, state index, action index)`` of the transitions ``ts``."""
-    S_lab = _order([x for t in ts for x in (t.s, t.s_next)], states, "states")
-    A_lab = _order([t.a for t in ts], actions, "actions")
+    S_lab = _label_order([x for t in ts for x in (t.s, t.s_next)], states, "states", "observed")
+    A_lab = _label_order([t.a for t in ts], actions, "actions", "observed")
     return S_lab, A_lab, {s: i for i, s in enumerate(S_lab)}, {a: i for i, a in enumerate(A_lab)}
 
 

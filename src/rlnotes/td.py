@@ -161,16 +161,14 @@ def _td_inputs(experience, V0, terminal_states) -> tuple[list, dict, set]:
     init, default = initial_values(V0)
     term = set(terminal_labels(terminal_states, "terminal_states"))
     term |= {t.s_next for ep in eps for t in ep if t.done}
+    V = {s: v for s, v in init.items() if s not in term}
     for ep in eps:
         for t in ep:
             if t.s in term:
                 raise ValueError(f"transition {t} leaves the terminal state {t.s!r}")
-    V = {s: v for s, v in init.items() if s not in term}
-    for ep in eps:
-        for t in ep:
-            for s in (t.s, t.s_next):
-                if s not in term and s not in V:
-                    V[s] = default
+            V.setdefault(t.s, default)
+            if t.s_next not in term:
+                V.setdefault(t.s_next, default)
     return eps, V, term
 
 
