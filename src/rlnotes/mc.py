@@ -84,7 +84,7 @@ def episode_returns(episode: Sequence[Transition], gamma: float) -> list[float]:
 
 def _checked_episodes(episodes, terminal) -> list[Episode]:
     eps = as_episodes(episodes, terminal)
-    if not eps or not any(eps):
+    if not any(eps):
         raise ValueError("episodes must contain at least one transition, got none")
     return eps
 
