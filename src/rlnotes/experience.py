@@ -63,9 +63,7 @@ class Transition:
         return iter((self.s, self.a, self.s_next, self.r))
 
     def __str__(self) -> str:
-        return ", ".join(
-            (_fmt_label(self.s), _fmt_label(self.a), _fmt_label(self.s_next), _fmt_reward(self.r))
-        )
+        return ", ".join([*map(_fmt_label, (self.s, self.a, self.s_next)), _fmt_reward(self.r)])
 
     def __repr__(self) -> str:
         done = ", done=True" if self.done else ""
