@@ -112,6 +112,7 @@ _HEADER = re.compile(r"^(episode|trial)\s*\d*\s*:?$", re.IGNORECASE)
 _INT = re.compile(r"^[+-]?\d+$")
 _TRUNCATED = ("...", "\u2026")
 _MINUS = str.maketrans({"\u2212": "-", "\u2013": "-"})
+_LABELS = ("state", "action", "next state")  # what the first three fields of a line are
 
 
 def _split_fields(line: str) -> list[str]:
@@ -171,11 +172,8 @@ def _parse_line(line: str, terminal: Sequence[Hashable]) -> Transition:
     fields = _split_fields(line)
     if len(fields) != 4:
         raise ValueError(f"expected 4 comma-separated fields, got {len(fields)}")
-    s = _parse_label(fields[0], "state")
-    a = _parse_label(fields[1], "action")
-    s_next = _parse_label(fields[2], "next state")
-    r = _parse_reward(fields[3])
-    return Transition(s, a, s_next, r, done=s_next in terminal)
+    s, a, s_next = (_parse_label(tok, what) for tok, what in zip(fields, _LABELS))
+    return Transition(s, a, s_next, _parse_reward(fields[3]), done=s_next in terminal)
 
 
 def terminal_labels(terminal: Hashable | Iterable[Hashable], name: str = "terminal") -> frozenset:
@@ -319,8 +317,8 @@ def format_episodes(episodes: Sequence[Sequence[Transition]] | str, headers: boo
     for k, ep in enumerate(as_episodes(episodes), start=1):
         lines = [f"Episode {k}"] if headers else []
         for t in ep:
-            labels = zip((t.s, t.a, t.s_next), ("state", "action", "next state"))
-            lines.append(", ".join([*(_check_label(x, w) for x, w in labels), _fmt_reward(t.r)]))
+            labels = [_check_label(x, what) for x, what in zip((t.s, t.a, t.s_next), _LABELS)]
+            lines.append(", ".join([*labels, _fmt_reward(t.r)]))
         if getattr(ep, "truncated", False):
             lines.append("...")
         blocks.append("\n".join(lines))
