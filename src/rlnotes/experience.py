@@ -63,9 +63,7 @@ class Transition:
         return iter((self.s, self.a, self.s_next, self.r))
 
     def __str__(self) -> str:
-        return ", ".join(
-            (_fmt_label(self.s), _fmt_label(self.a), _fmt_label(self.s_next), _fmt_reward(self.r))
-        )
+        return ", ".join([*map(_fmt_label, (self.s, self.a, self.s_next)), _fmt_reward(self.r)])
 
     def __repr__(self) -> str:
         done = ", done=True" if self.done else ""
@@ -114,6 +112,7 @@ _HEADER = re.compile(r"^(episode|trial)\s*\d*\s*:?$", re.IGNORECASE)
 _INT = re.compile(r"^[+-]?\d+$")
 _TRUNCATED = ("...", "\u2026")
 _MINUS = str.maketrans({"\u2212": "-", "\u2013": "-"})
+_LABELS = ("state", "action", "next state")  # what the first three fields of a line are
 
 
 def _split_fields(line: str) -> list[str]:
@@ -173,11 +172,8 @@ def _parse_line(line: str, terminal: Sequence[Hashable]) -> Transition:
     fields = _split_fields(line)
     if len(fields) != 4:
         raise ValueError(f"expected 4 comma-separated fields, got {len(fields)}")
-    s = _parse_label(fields[0], "state")
-    a = _parse_label(fields[1], "action")
-    s_next = _parse_label(fields[2], "next state")
-    r = _parse_reward(fields[3])
-    return Transition(s, a, s_next, r, done=s_next in terminal)
+    s, a, s_next = (_parse_label(tok, what) for tok, what in zip(fields, _LABELS))
+    return Transition(s, a, s_next, _parse_reward(fields[3]), done=s_next in terminal)
 
 
 def terminal_labels(terminal: Hashable | Iterable[Hashable], name: str = "terminal") -> frozenset:
@@ -264,6 +260,20 @@ def _check_truncation(where: str, ended_at: int, cur: Episode) -> None:
         raise ValueError(f"{where}: '...' must follow a transition")
 
 
+def _label_order(seen: Iterable, given: Iterable | None, what: str, seen_as: str) -> list:
+    """``given`` as a list, or else the labels ``seen`` in order of first appearance; a seen
+    label missing from ``given`` is a ValueError."""
+    seen = list(dict.fromkeys(seen))
+    if given is None:
+        return seen
+    given = list(given)
+    known = set(given)
+    missing = [x for x in seen if x not in known]
+    if missing:
+        raise ValueError(f"{seen_as} {what} {missing} are not in the given {what} {given}")
+    return given
+
+
 def _fmt_label(x: Hashable) -> str:
     if isinstance(x, tuple):
         return "(" + ", ".join(str(v) for v in x) + ")"
@@ -307,22 +317,12 @@ def format_episodes(episodes: Sequence[Sequence[Transition]] | str, headers: boo
     for k, ep in enumerate(as_episodes(episodes), start=1):
         lines = [f"Episode {k}"] if headers else []
         for t in ep:
-            labels = zip((t.s, t.a, t.s_next), ("state", "action", "next state"))
-            lines.append(", ".join([*(_check_label(x, w) for x, w in labels), _fmt_reward(t.r)]))
+            labels = [_check_label(x, what) for x, what in zip((t.s, t.a, t.s_next), _LABELS)]
+            lines.append(", ".join([*labels, _fmt_reward(t.r)]))
         if getattr(ep, "truncated", False):
             lines.append("...")
         blocks.append("\n".join(lines))
     return "\n\n".join(blocks) + "\n"
-
-
-def _as_transition(x: Any) -> Transition:
-    if isinstance(x, Transition):
-        return x
-    if isinstance(x, tuple) and len(x) in (4, 5):
-        return Transition(*x)
-    raise TypeError(
-        f"expected a Transition or a tuple (s, a, s_next, r), got {type(x).__name__} {x!r}"
-    )
 
 
 def as_episodes(
@@ -353,9 +353,17 @@ def as_episodes(
             raise TypeError(f"an episode must be a list of transitions, got {type(ep).__name__}")
         ts = []
         for x in ep:
-            t = _as_transition(x)
-            if not isinstance(x, Transition) and not t.done and is_one_of(t.s_next, terminal):
-                t = Transition(t.s, t.a, t.s_next, t.r, True)
+            if isinstance(x, tuple) and len(x) in (4, 5):
+                t = Transition(*x)
+                if not t.done and is_one_of(t.s_next, terminal):
+                    t = Transition(t.s, t.a, t.s_next, t.r, True)
+            elif isinstance(x, Transition):
+                t = x
+            else:
+                raise TypeError(
+                    "expected a Transition or a tuple (s, a, s_next, r), "
+                    f"got {type(x).__name__} {x!r}"
+                )
             ts.append(t)
             if t.done:  # a terminal state ends the episode: what follows starts a new one
                 out.append(Episode(ts))
