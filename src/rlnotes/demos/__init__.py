@@ -21,15 +21,9 @@ MODULES = [
 
 
 def all_demos() -> dict:
-    """``{"module.name": factory}`` over every notebook's demos module that exists."""
-    out = {}
-    for name in MODULES:
-        try:
-            mod = importlib.import_module(f"{__name__}.{name}")
-        except ModuleNotFoundError as exc:
-            if exc.name != f"{__name__}.{name}":
-                raise
-            continue
-        for key, factory in getattr(mod, "DEMOS", {}).items():
-            out[f"{name}.{key}"] = factory
-    return out
+    """``{"module.name": factory}`` over the registries of every notebook's demos module."""
+    return {
+        f"{name}.{key}": factory
+        for name in MODULES
+        for key, factory in importlib.import_module(f"{__name__}.{name}").DEMOS.items()
+    }

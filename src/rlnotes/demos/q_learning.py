@@ -15,17 +15,15 @@ of the notebook (``LIVE_RUNS`` runs x ``LIVE_EPISODES`` episodes). A move to an 
 of one slider computes a whole stretch of that slider's line at once (``LINE_AGENT`` /
 ``LINE_EXPLORATION`` grid values, most of them ahead in the direction of the move, the other
 sliders fixed) in ONE batched call of the learner with per-run parameters
-(:func:`agent_runs`, :func:`exploration_batch`); the next key presses along the slider are
+(:func:`agent_run`, :func:`exploration_batch`); the next key presses along the slider are
 cache hits that only redraw. Each setting's runs use their own fresh streams
 ``default_rng(rng).spawn(runs)``, so every result is bit for bit the one computed alone. Moving
 back costs nothing (the PNG of each setting is kept, ``PNG_CACHE``), and the next setting
 along a move is drawn while the kernel waits (``ahead=True`` of :func:`rlnotes.widgets.live`).
 
-Also the text and figure helpers of the notebook (:mod:`rlnotes.demos.q_tables`):
-:func:`q_update_lines` (one Q-learning update written out with its numbers), :func:`value_text`
-/ :func:`policy_text` (grids as text, top row first), :func:`greedy_path` (follow
-``argmax_a Q`` in a deterministic world), :func:`cliff_figure` (Sutton & Barto, Example 6.6 /
-Figure 6.4), :func:`exploration_runs`.
+The notebook also finds here its printed tables and static figures (:mod:`.q_tables`:
+:func:`q_update_lines`, :func:`value_text`, :func:`policy_text`, :func:`greedy_path`,
+:func:`cliff_figure`, ...) and its exploration runs (:mod:`.exploration`).
 """
 
 from __future__ import annotations
@@ -39,13 +37,12 @@ import numpy as np
 from .. import plots, widgets
 from .._validate import check_alpha, check_epsilon, check_gamma, check_int
 from ..control import ControlResult, q_learning
-from ..envs import DISCOUNT_GRID, discount_grid
+from ..envs import discount_grid
 from ..mdp import PlanResult, q_value_iteration
 from ..plots._stamp import stamp_line
 from ..widgets import RunCache, line_settings, slider_key
 from ._common import RED, named_world, note, run_streams
 from .exploration import (
-    LINE_EXPLORATION,
     MAX_STEPS,
     PNG_CACHE,
     RUN_CACHE,
@@ -64,15 +61,13 @@ from .q_tables import (
     q_update_lines,
     value_text,
 )
-from .steps import q_step_demo
 
-__all__ = ["DEMOS", "LINE_AGENT", "LIVE_EPISODES", "LIVE_RUNS", "agent_run", "agent_runs"]
-__all__ += ["planner", "q_agent_demo", "q_step_demo", "DISCOUNT_GRID", "discount_grid"]
-# the notebook's exploration runs and its tables, from .exploration and .q_tables
-__all__ += ["LINE_EXPLORATION", "MAX_STEPS", "exploration_batch", "exploration_demo"]
-__all__ += ["exploration_runs", "found_far_exit", "cliff_figure", "cost_q_figure"]
-__all__ += ["greedy_path", "max_q_error", "path_text", "policy_text", "q_update_lines"]
-__all__ += ["value_text"]
+__all__ = ["DEMOS", "LINE_AGENT", "LIVE_EPISODES", "LIVE_RUNS", "agent_run", "planner"]
+__all__ += ["q_agent_demo", "discount_grid"]
+# what the notebook uses of .exploration and .q_tables
+__all__ += ["MAX_STEPS", "exploration_batch", "exploration_demo", "exploration_runs"]
+__all__ += ["found_far_exit", "cliff_figure", "cost_q_figure", "greedy_path", "max_q_error"]
+__all__ += ["path_text", "policy_text", "q_update_lines", "value_text"]
 
 #: Runs x episodes of the live plots (the printed results use more).
 LIVE_RUNS = 8
@@ -120,31 +115,6 @@ def _agent_batch(world: str, keys: list[tuple]) -> list[tuple[ControlResult, np.
     return out
 
 
-def _agent_key(setting: Sequence[float], world: str, episodes: int, runs: int) -> tuple:
-    """``(world, alpha, gamma, epsilon, episodes, runs, rng, max_steps)``, checked."""
-    a, g, e = setting
-    abc = slider_key(check_alpha(a)), slider_key(check_gamma(g)), slider_key(check_epsilon(e))
-    return (world, *abc, check_int("episodes", episodes, 1), check_int("runs", runs, 1), 0,
-            MAX_STEPS)  # fmt: skip
-
-
-def agent_runs(
-    settings: Sequence[tuple[float, float, float]],
-    world: str = "book_grid",
-    episodes: int = LIVE_EPISODES,
-    runs: int = LIVE_RUNS,
-    ahead: Sequence[tuple[float, float, float]] = (),
-) -> list[tuple[ControlResult, np.ndarray]]:
-    """:func:`agent_run` for many ``(alpha, gamma, epsilon)`` settings: when one is not cached,
-    it and the uncached ``ahead`` settings are computed together in ONE call of
-    :func:`~rlnotes.control.q_learning` with per-run parameters (each setting's runs on fresh
-    streams ``default_rng(0).spawn(runs)``, so each result is bit for bit the one of the
-    setting alone), and cached."""
-    keys = [_agent_key(s, world, episodes, runs) for s in settings]
-    more = [_agent_key(s, world, episodes, runs) for s in ahead]
-    return _AGENT_CACHE.fetch(keys, lambda missing: _agent_batch(world, missing), more)
-
-
 def agent_run(
     alpha: float,
     gamma: float,
@@ -152,6 +122,7 @@ def agent_run(
     world: str = "book_grid",
     episodes: int = LIVE_EPISODES,
     runs: int = LIVE_RUNS,
+    ahead: Sequence[tuple[float, float, float]] = (),
 ) -> tuple[ControlResult, np.ndarray]:
     """Q-learning on the named world with every episode's ``Q`` recorded, cached per setting.
 
@@ -159,12 +130,26 @@ def agent_run(
     Without it, ε = 0 can walk into a wall for ever: when bumping has the largest ``Q`` the
     greedy agent repeats it, and Q(s, bump) <- γ Q(s, bump) keeps it the largest.
 
+    On a cache miss, the setting and the uncached ``(alpha, gamma, epsilon)`` settings of
+    ``ahead`` are computed together in ONE call of :func:`~rlnotes.control.q_learning` with
+    per-run parameters (each setting's runs on fresh streams ``default_rng(0).spawn(runs)``,
+    so each result is bit for bit the one of the setting alone), and cached.
+
     Returns ``(result, v_start)``: the :class:`~rlnotes.control.ControlResult` (its
     ``Q_snapshots[k]`` is ``Q`` after ``k`` episodes, ``(runs, S, A)``) and ``v_start``
     ``(runs, episodes + 1)``, the greedy value of the start ``max_a Q(start, a)`` after every
     episode.
     """
-    return agent_runs([(alpha, gamma, epsilon)], world, episodes, runs)[0]
+    counts = check_int("episodes", episodes, 1), check_int("runs", runs, 1), 0, MAX_STEPS
+
+    def key(a: float, g: float, e: float) -> tuple:
+        """``(world, alpha, gamma, epsilon, episodes, runs, rng, max_steps)``, checked."""
+        abc = slider_key(check_alpha(a)), slider_key(check_gamma(g)), slider_key(check_epsilon(e))
+        return (world, *abc, *counts)
+
+    more = [key(*s) for s in ahead]
+    compute = functools.partial(_agent_batch, world)
+    return _AGENT_CACHE.fetch([key(alpha, gamma, epsilon)], compute, more)[0]
 
 
 def _shown(env, Q: np.ndarray) -> dict:
@@ -254,7 +239,7 @@ def q_agent_demo(
             last["v"] = now
             setting = (now["alpha"], now["gamma"], now["epsilon"])
             line = [(s["alpha"], s["gamma"], s["epsilon"]) for s in ahead]
-            res, v_start = agent_runs([setting], world, ahead=line)[0]
+            res, v_start = agent_run(*setting, world, ahead=line)
             v_star = float(planner(world, now["gamma"]).V[s0])
             changed = q_panel(res.Q_snapshots[episodes, 0], episodes, *setting)
             return [*changed, *v_panel(v_start, v_star, episodes)]
