@@ -30,13 +30,8 @@ from rlnotes.rollouts import rollouts
 
 from ._common import AHEAD, label_axes
 
-__all__ = [
-    "DEMOS",
-    "SLIDE_POLICY",
-    "cross_grid_curve",
-    "expected_age_demo",
-    "model_convergence_demo",
-]
+__all__ = ["DEMOS", "SLIDE_POLICY", "cross_grid_curve", "expected_age_demo"]
+__all__ += ["model_convergence_demo"]
 
 #: The input policy of deck 000's grid example (B east, C east, E north, exits at A and D).
 SLIDE_POLICY = dict(CROSS_POLICY)
@@ -258,7 +253,4 @@ def _age_curve(samples: int, seed: int):
     return expected_age_curve(x, checkpoints=range(1, samples + 1))
 
 
-DEMOS = {
-    "model_convergence_demo": model_convergence_demo,
-    "expected_age_demo": expected_age_demo,
-}
+DEMOS = {"model_convergence_demo": model_convergence_demo, "expected_age_demo": expected_age_demo}

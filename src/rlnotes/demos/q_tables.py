@@ -24,16 +24,8 @@ from ..envs import GridWorld
 from ..mdp import TabularMDP
 from ._common import ARROWS, CELL_NAMES, grid_cells, lookup, num, values_text
 
-__all__ = [
-    "cliff_figure",
-    "cost_q_figure",
-    "greedy_path",
-    "max_q_error",
-    "path_text",
-    "policy_text",
-    "q_update_lines",
-    "value_text",
-]
+__all__ = ["cliff_figure", "cost_q_figure", "greedy_path", "max_q_error", "path_text"]
+__all__ += ["policy_text", "q_update_lines", "value_text"]
 
 
 # ----------------------------------------------------------------------------- text
@@ -80,36 +72,22 @@ def q_update_lines(
     alpha, gamma = check_alpha(alpha), check_gamma(gamma)
     Q = np.where(mdp.available, Q0, -np.inf).astype(float)
     terminals = [s for s, t in zip(mdp.states, mdp.terminal, strict=True) if t]
+    model = {"states": mdp.states, "actions": mdp.actions, "terminal_states": terminals,
+             "available": mdp.available}  # fmt: skip
     lines = []
     for s, a, s2, r in transitions:
         i, j, k = mdp.index(s), mdp.action_index(a), mdp.index(s2)
         old = float(Q[i, j])
-        if mdp.terminal[k]:
-            boot, boot_text = 0.0, f"{s2} is terminal: sample = R = {num(r)}"
-        else:
-            legal = mdp.available[k]
-            boot = float(Q[k, legal].max())
-            boot_text = (
-                f"sample = R + γ max_a Q({s2}, a) = {num(r)} + {num(gamma)} · {num(boot)}"
-                f" = {num(r + gamma * boot)}"
-            )
-        res = q_learning_from_batch(
-            [(s, a, s2, r)],
-            alpha,
-            gamma,
-            states=mdp.states,
-            actions=mdp.actions,
-            Q0=Q,
-            terminal_states=terminals,
-            available=mdp.available,
-        )
-        Q = res.Q
+        boot = 0.0 if mdp.terminal[k] else float(Q[k, mdp.available[k]].max())
         sample = r + gamma * boot
-        lines.append(f"{s}, {a}, {s2}, {num(r)}:  {boot_text}")
-        lines.append(
-            f"    Q({s}, {a}) <- {num(old)} + {num(alpha)} · ({num(sample)} - {num(old)})"
-            f" = {num(round(float(Q[i, j]), 6))}"
-        )
+        if mdp.terminal[k]:
+            lines.append(f"{s}, {a}, {s2}, {num(r)}:  {s2} is terminal: sample = R = {num(r)}")
+        else:
+            lines.append(f"{s}, {a}, {s2}, {num(r)}:  sample = R + γ max_a Q({s2}, a) = "
+                         f"{num(r)} + {num(gamma)} · {num(boot)} = {num(sample)}")  # fmt: skip
+        Q = q_learning_from_batch([(s, a, s2, r)], alpha, gamma, Q0=Q, **model).Q
+        lines.append(f"    Q({s}, {a}) <- {num(old)} + {num(alpha)} · ({num(sample)} - {num(old)})"
+                     f" = {num(round(float(Q[i, j]), 6))}")  # fmt: skip
     return lines, Q
 
 
@@ -142,10 +120,7 @@ def greedy_path(
 
 def path_text(states: Sequence, actions: Sequence) -> str:
     """A path as ``s0 -a0-> s1 -a1-> ...`` (the slides' arrows, one line)."""
-    parts = [str(states[0])]
-    for a, s in zip(actions, states[1:]):
-        parts.append(f"-{a}-> {s}")
-    return " ".join(parts)
+    return " ".join([str(states[0]), *(f"-{a}-> {s}" for a, s in zip(actions, states[1:]))])
 
 
 def max_q_error(mdp: TabularMDP, Q: np.ndarray, Q_star: np.ndarray) -> tuple[float, tuple]:
@@ -166,6 +141,7 @@ _COST_PLACES = ((0.023, 0.127, 0.858, 0.815), (0.907, 0.145, 0.025, 0.78))
 
 #: A light box behind a label drawn over lines or coloured cells.
 _LABEL_BOX = {"boxstyle": "round,pad=0.15", "facecolor": "white", "alpha": 0.85, "lw": 0}
+_CENTER = {"ha": "center", "va": "center"}
 
 
 def cliff_figure(env: GridWorld, results: Mapping[str, ControlResult], smooth: int = 10):
@@ -176,51 +152,29 @@ def cliff_figure(env: GridWorld, results: Mapping[str, ControlResult], smooth: i
     fig = Figure(figsize=(13, 5.4))  # laid out by hand: as the constrained layout put it
     FigureCanvasAgg(fig)
     grid = fig.add_gridspec(len(results), 2, width_ratios=[0.39, 0.484], **_CLIFF_PLACES)
-    ax_c = fig.add_subplot(grid[:, 0])
-    runs = next(iter(results.values())).runs
-    plots.learning_curves(
-        ax_c,
-        {label: r.returns for label, r in results.items()},
-        band="sem",
-        smooth=smooth,
-        ylim=(-100, 0),
-        xlabel=f"episode (mean of {runs} runs, smoothed over {smooth})",
-        title="return per episode",
-    )
-    cells = [s for s in env.mdp.states if plots.is_cell(s)]
+    xlabel = f"episode (mean of {next(iter(results.values())).runs} runs, smoothed over {smooth})"
+    plots.learning_curves(fig.add_subplot(grid[:, 0]),
+                          {label: r.returns for label, r in results.items()}, band="sem",
+                          smooth=smooth, ylim=(-100, 0), xlabel=xlabel,
+                          title="return per episode")  # fmt: skip
+    cells = {s: () for s in env.mdp.states if plots.is_cell(s)}
     cliff_x = [c[0] for c in env.cliffs]
     for row, (label, res) in enumerate(results.items()):
         ax = fig.add_subplot(grid[row, 1])
         color = plots.LINE_COLORS[row % len(plots.LINE_COLORS)]
         states, actions, total = greedy_path(env.mdp, res.Q_mean)
-        plots.grid_policy(
-            ax, {c: () for c in cells}, env.cliffs, layout_shape=(env.width, env.height)
-        )
+        plots.grid_policy(ax, cells, env.cliffs, layout_shape=(env.width, env.height))
         xy = np.array([env.cell_of(s) for s in states if env.cell_of(s) is not None], float)
         ax.plot(xy[:-1, 0], xy[:-1, 1], color=color, lw=3.5, solid_capstyle="round", zorder=5)
-        ax.annotate(
-            "",
-            xy=xy[-1],
-            xytext=xy[-2],
-            zorder=5,
-            arrowprops={"arrowstyle": "-|>", "color": color, "lw": 3.5, "mutation_scale": 22},
-        )
-        ax.set_title(
-            f"{label}: greedy path, {len(actions)} steps, return {total:+.0f}",
-            fontsize=plots.FONT_SIZE,
-        )
-        ax.text(
-            (min(cliff_x) + max(cliff_x)) / 2,
-            1,
-            "the cliff (−100)",
-            color="white",
-            ha="center",
-            va="center",
-            fontsize=plots.FONT_SIZE,
-        )
+        arrow = {"arrowstyle": "-|>", "color": color, "lw": 3.5, "mutation_scale": 22}
+        ax.annotate("", xy=xy[-1], xytext=xy[-2], zorder=5, arrowprops=arrow)
+        title = f"{label}: greedy path, {len(actions)} steps, return {total:+.0f}"
+        ax.set_title(title, fontsize=plots.FONT_SIZE)
+        ax.text((min(cliff_x) + max(cliff_x)) / 2, 1, "the cliff (−100)", color="white",
+                fontsize=plots.FONT_SIZE, **_CENTER)  # fmt: skip
         for (x, y), name in ((env.cell_of(states[0]), "S"), (env.cell_of(states[-1]), "G")):
-            ax.text(x, y, name, fontsize=plots.TITLE_SIZE, fontweight="bold", ha="center",
-                    va="center", zorder=6, bbox=_LABEL_BOX)  # fmt: skip
+            ax.text(x, y, name, fontsize=plots.TITLE_SIZE, fontweight="bold", zorder=6,
+                    bbox=_LABEL_BOX, **_CENTER)  # fmt: skip
         ax.set_xticks([])
         ax.set_yticks([])
     return fig
@@ -234,7 +188,7 @@ def _mark_cells(ax, env: GridWorld) -> None:
     handles = {}
     for (x, y), tok in env.layout_cells.items():
         if tok == "G":  # a terminal cell has no actions: its name in the middle
-            ax.text(x, y, "goal", ha="center", va="center", fontsize=plots.LABEL_SIZE)
+            ax.text(x, y, "goal", fontsize=plots.LABEL_SIZE, **_CENTER)
         elif tok in ("W", "S"):
             style = hatch if tok == "W" else start
             ax.add_patch(Rectangle((x - 0.47, y - 0.47), 0.94, 0.94, **style))
@@ -248,20 +202,12 @@ def cost_q_figure(env: GridWorld, Q: np.ndarray, title: str, vmax: float | None 
     """``Q(s, a)`` of a cost world (the swamp) drawn as **costs** (``-Q``), four triangles per
     cell, the smallest cost of each cell bold (min); the start, goal and swamp cells named in
     a corner. Returns the view (``plots.show(view)`` displays it)."""
-    mdp = env.mdp
     # numbers stay >= 12 pt when a notebook shrinks it; laid out by hand (_COST_PLACES)
     _, ax = plots.new_figure((9.5, 6.0), layout=None)
-    view = plots.grid_q_values(
-        ax,
-        plots.q_dict(mdp, Q),
-        env.walls,
-        layout_shape=(env.width, env.height),
-        cost=mdp.convention == "cost",
-        fmt="{:.1f}",
-        vmin=0.0,
-        vmax=vmax,
-        title=title,
-    )
+    view = plots.grid_q_values(ax, plots.q_dict(env.mdp, Q), env.walls,
+                               layout_shape=(env.width, env.height), fmt="{:.1f}",
+                               cost=env.mdp.convention == "cost", vmin=0.0, vmax=vmax,
+                               title=title)  # fmt: skip
     _mark_cells(view.ax, env)
     for axes, place in zip(view.figure.axes, _COST_PLACES):  # the Q-triangles, the colour bar
         axes.set_position(place)
