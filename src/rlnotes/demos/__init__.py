@@ -8,22 +8,13 @@ modules only wire results to views and cache what a slider does not change.
 """
 
 import importlib
-
-MODULES = [
-    "mdp_recap",
-    "bandits",
-    "model_based",
-    "direct_evaluation",
-    "td_learning",
-    "q_learning",
-    "bootstrapping",
-]
+import pkgutil
 
 
 def all_demos() -> dict:
-    """``{"module.name": factory}`` over the registries of every notebook's demos module."""
-    return {
-        f"{name}.{key}": factory
-        for name in MODULES
-        for key, factory in importlib.import_module(f"{__name__}.{name}").DEMOS.items()
-    }
+    """``{"module.name": factory}`` over the ``DEMOS`` registry of every module of this package."""
+    out = {}
+    for info in pkgutil.iter_modules(__path__):
+        module = importlib.import_module(f"{__name__}.{info.name}")
+        out |= {f"{info.name}.{key}": f for key, f in getattr(module, "DEMOS", {}).items()}
+    return out
