@@ -4,22 +4,17 @@
 * :func:`q_agent_demo` (sliders episodes, α, γ, ε): the Q-learning agent on the Berkeley
   BookGrid. Left: ``Q(s, a)`` of one run after ``k`` episodes as four triangles per cell (the
   best action bold); right: the greedy value of the start ``max_a Q(start, a)`` averaged over
-  the runs, against ``V*(start)`` of Q-value iteration. Every episode's ``Q`` is recorded
-  (``record_Q_every=1``), so the episodes slider only selects.
-* :func:`exploration_demo` (sliders ε, k): learning curves on the CS188 DiscountGrid
-  (:func:`discount_grid`) of ε-greedy, ε lowered to 0, and the exploration function
-  ``f(u, n) = u + k / n``; how many runs found the far +10 exit.
+  the runs, against ``V*(start)`` of Q-value iteration.
+* :func:`exploration_demo` (sliders ε, k; :mod:`.exploration`): learning curves on the CS188
+  DiscountGrid of ε-greedy, ε lowered to 0, and the exploration function ``f(u, n) = u + k/n``;
+  how many runs found the far +10 exit.
 
-Runs are cached per slider setting and use **fewer runs and episodes than the printed results**
-of the notebook (``LIVE_RUNS`` runs x ``LIVE_EPISODES`` episodes). A move to an uncached value
-of one slider computes a whole stretch of that slider's line at once (``LINE_AGENT`` /
-``LINE_EXPLORATION`` grid values, most of them ahead in the direction of the move, the other
-sliders fixed) in ONE batched call of the learner with per-run parameters
-(:func:`agent_run`, :func:`exploration_batch`); the next key presses along the slider are
-cache hits that only redraw. Each setting's runs use their own fresh streams
-``default_rng(rng).spawn(runs)``, so every result is bit for bit the one computed alone. Moving
-back costs nothing (the PNG of each setting is kept, ``PNG_CACHE``), and the next setting
-along a move is drawn while the kernel waits (``ahead=True`` of :func:`rlnotes.widgets.live`).
+The live runs are **fewer than the printed results** of the notebook (``LIVE_RUNS`` runs x
+``LIVE_EPISODES`` episodes) and cached per setting. Every episode's ``Q`` is recorded, so the
+episodes slider only selects; a move to an uncached value of another slider computes a
+stretch of its line at once (``LINE_AGENT`` values, most of them ahead) in ONE batched call
+(:func:`agent_run`), so the next key presses only redraw. The PNG of each setting is kept
+(``PNG_CACHE``), and the next setting along a move is drawn while the kernel waits.
 
 The notebook also finds here its printed tables and static figures (:mod:`.q_tables`:
 :func:`q_update_lines`, :func:`value_text`, :func:`policy_text`, :func:`greedy_path`,
@@ -246,15 +241,9 @@ def q_agent_demo(
 
         return update
 
-    return widgets.live(
-        draw,
-        figsize=(12, 4.8),
-        subplots=(1, 2),
-        cache=PNG_CACHE,
-        ahead=True,  # the next setting along a move drawn while the kernel waits
-        episodes=widgets.int_slider("episodes", 0, LIVE_EPISODES, episodes, "episodes"),
-        **sliders,
-    )
+    shown = widgets.int_slider("episodes", 0, LIVE_EPISODES, episodes, "episodes")
+    return widgets.live(draw, figsize=(12, 4.8), subplots=(1, 2), cache=PNG_CACHE, ahead=True,
+                        episodes=shown, **sliders)  # fmt: skip
 
 
 DEMOS = {"q_agent": q_agent_demo, "exploration": exploration_demo}
