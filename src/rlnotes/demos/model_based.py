@@ -1,14 +1,11 @@
 """Live plots of notebook 02, model-based learning (deck 000 "(Transition) Model-based learning",
 "Model based vs model-free: Expected age"; deck 001 "Model-Based OR Model Free?").
 
-* :func:`model_convergence_demo`: the agent follows the slides' policy in ``cross_grid`` (true
-  dynamics 0.8 / 0.1 / 0.1); an episodes slider picks how many of the (seeded, precomputed)
-  episodes the counts ``N(s, a, s')`` have seen. Left: the learned model solved, ``V_hat``;
-  middle: ``T_hat(s' | s, pi(s))`` against the true ``T``; right: ``max |T_hat - T|`` against the
-  number of episodes.
-* :func:`expected_age_demo`: ``N`` seeded samples of our synthetic age distribution; a
-  sample-size slider shows ``P_hat(a)`` against ``P(a)`` and both estimates of ``E[A]``
-  (model based ``sum_a P_hat(a) a``, model free ``(1/N) sum_i a_i``) settling on the true one.
+* :func:`model_convergence_demo`: the counts ``N(s, a, s')`` of the slides' policy in
+  ``cross_grid`` (true dynamics 0.8 / 0.1 / 0.1) after ``n`` of the seeded episodes: the learned
+  model ``T_hat`` and its solution ``V_hat`` converging to the true ones.
+* :func:`expected_age_demo`: ``E[A]`` of our synthetic age distribution two ways (model based
+  ``sum_a P_hat(a) a``, model free ``(1/N) sum_i a_i``) settling on the true one as ``N`` grows.
 
 Both use the fast update protocol of :func:`rlnotes.widgets.live`: all the learning is done once
 (cached with ``lru_cache``), a slider move only selects a prefix and moves artists.

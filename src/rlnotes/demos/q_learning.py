@@ -30,7 +30,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from .. import plots, widgets
-from .._validate import check_alpha, check_epsilon, check_gamma, check_int
+from .._validate import check_alpha, check_epsilon, check_gamma
 from ..control import ControlResult, q_learning
 from ..envs import discount_grid
 from ..mdp import PlanResult, q_value_iteration
@@ -115,11 +115,10 @@ def agent_run(
     gamma: float,
     epsilon: float,
     world: str = "book_grid",
-    episodes: int = LIVE_EPISODES,
-    runs: int = LIVE_RUNS,
     ahead: Sequence[tuple[float, float, float]] = (),
 ) -> tuple[ControlResult, np.ndarray]:
-    """Q-learning on the named world with every episode's ``Q`` recorded, cached per setting.
+    """Q-learning on the named world, ``LIVE_RUNS`` runs x ``LIVE_EPISODES`` episodes with every
+    episode's ``Q`` recorded, cached per setting.
 
     An episode is cut after ``MAX_STEPS`` steps (a time limit: the last update bootstraps).
     Without it, ε = 0 can walk into a wall for ever: when bumping has the largest ``Q`` the
@@ -135,16 +134,14 @@ def agent_run(
     ``(runs, episodes + 1)``, the greedy value of the start ``max_a Q(start, a)`` after every
     episode.
     """
-    counts = check_int("episodes", episodes, 1), check_int("runs", runs, 1), 0, MAX_STEPS
 
     def key(a: float, g: float, e: float) -> tuple:
         """``(world, alpha, gamma, epsilon, episodes, runs, rng, max_steps)``, checked."""
         abc = slider_key(check_alpha(a)), slider_key(check_gamma(g)), slider_key(check_epsilon(e))
-        return (world, *abc, *counts)
+        return (world, *abc, LIVE_EPISODES, LIVE_RUNS, 0, MAX_STEPS)
 
-    more = [key(*s) for s in ahead]
     compute = functools.partial(_agent_batch, world)
-    return _AGENT_CACHE.fetch([key(alpha, gamma, epsilon)], compute, more)[0]
+    return _AGENT_CACHE.fetch([key(alpha, gamma, epsilon)], compute, [key(*s) for s in ahead])[0]
 
 
 def _shown(env, Q: np.ndarray) -> dict:
