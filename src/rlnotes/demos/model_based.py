@@ -25,7 +25,7 @@ from rlnotes.model_based import age_distribution, expected_age_curve, model_curv
 from rlnotes.plots._stamp import stamp_line
 from rlnotes.rollouts import rollouts
 
-from ._common import AHEAD, label_axes
+from ._common import AHEAD, BLUE, RED, label_axes
 
 __all__ = ["DEMOS", "SLIDE_POLICY", "cross_grid_curve", "expected_age_demo"]
 __all__ += ["model_convergence_demo"]
@@ -35,7 +35,6 @@ SLIDE_POLICY = dict(CROSS_POLICY)
 
 #: The ``(s, pi(s))`` pairs drawn as bars and the successors the true model allows.
 _PAIRS = (("B", "east", ("C", "B")), ("C", "east", ("D", "A", "E")), ("E", "north", ("C", "E")))
-_BLUE, _RED = plots.OKABE_ITO["blue"], plots.OKABE_ITO["vermillion"]
 
 
 @functools.lru_cache(maxsize=8)
@@ -86,7 +85,7 @@ def _model_panel(ax, curve, mdp) -> tuple:
         x += 0.7
     xs = np.array(xs)
     bars = ax.bar(xs, np.zeros(len(xs)), width=0.8, color=plots.OKABE_ITO["sky blue"],
-                  edgecolor=plots.OKABE_ITO["blue"], label="T̂ (counted)")  # fmt: skip
+                  edgecolor=BLUE, label="T̂ (counted)")  # fmt: skip
     true_p = [float(mdp.P[key]) for key in keys]
     truth = ax.hlines(true_p, xs - 0.4, xs + 0.4, colors="black", lw=3, label="true T", zorder=3)
     ax.set_xticks(xs, labels, fontsize=plots.FONT_SIZE)
@@ -106,7 +105,7 @@ def _error_panel(ax, curve) -> tuple:
     """``max |T_hat - T|`` against the episodes (log-log) with the ``1/sqrt(n)`` trend; returns
     the clipped errors, and a marker and a line that show the slider's ``n``."""
     err = np.maximum(curve.error, 1e-3)
-    ax.plot(curve.n, err, color=plots.OKABE_ITO["blue"], lw=2, label="max |T̂ − T|")
+    ax.plot(curve.n, err, color=BLUE, lw=2, label="max |T̂ − T|")
     trend = err[-1] * np.sqrt(curve.n[-1] / curve.n)
     ax.plot(curve.n, trend, color="grey", ls="--", lw=1.5, label="∝ 1/√n")
     ax.set_xscale("log")
@@ -115,8 +114,8 @@ def _error_panel(ax, curve) -> tuple:
     ax.set_xlim(0.8, curve.n[-1] * 1.25)
     label_axes(ax, "error of the learned model", xlabel="episodes n", grid="both",
                legend="lower left")  # fmt: skip
-    (marker,) = ax.plot([], [], "o", color=plots.OKABE_ITO["vermillion"], ms=10, zorder=5)
-    vline = ax.axvline(1, color=plots.OKABE_ITO["vermillion"], lw=1, zorder=4)
+    (marker,) = ax.plot([], [], "o", color=RED, ms=10, zorder=5)
+    vline = ax.axvline(1, color=RED, lw=1, zorder=4)
     return err, marker, vline
 
 
@@ -174,8 +173,8 @@ def _age_panel(ax, ages, p, true_mean, edges, n_ages: int) -> tuple:
     steps = ax.stairs(np.zeros(n_ages), edges, fill=True, alpha=0.6,
                       color=plots.OKABE_ITO["sky blue"], label="P̂(a) = num(a) / N")  # fmt: skip
     ax.axvline(true_mean, color="black", ls=":", lw=2, label=f"true E[A] = {true_mean:.2f}")
-    mb_line = ax.axvline(0, color=_BLUE, lw=2.5, label="model based ∑ P̂(a) a")
-    mf_line = ax.axvline(0, color=_RED, lw=2, ls="--", label="model free (1/N) ∑ aᵢ")
+    mb_line = ax.axvline(0, color=BLUE, lw=2.5, label="model based ∑ P̂(a) a")
+    mf_line = ax.axvline(0, color=RED, lw=2, ls="--", label="model free (1/N) ∑ aᵢ")
     ax.set_xlim(ages[0] - 1, ages[-1] + 1)
     ax.set_ylim(0, 0.3)
     label_axes(ax, "the model: P̂(a) vs P(a)", xlabel="age a (years)", ylabel="probability",
@@ -196,8 +195,8 @@ def _routes_panel(ax, curve, true_mean: float) -> tuple:
     ax.set_ylim(min(lo, true_mean) - 1.5, max(hi, true_mean) + 1.5)
     ax.legend(fontsize=plots.SMALL_SIZE, frameon=False, loc="upper right")
     ax.set_title("two routes to E[A]", fontsize=plots.TITLE_SIZE)
-    (mb_dot,) = ax.plot([], [], "o", color=_BLUE, ms=11, zorder=5)
-    (mf_dot,) = ax.plot([], [], "o", color=_RED, ms=6, zorder=6)
+    (mb_dot,) = ax.plot([], [], "o", color=BLUE, ms=11, zorder=5)
+    (mf_dot,) = ax.plot([], [], "o", color=RED, ms=6, zorder=6)
     return mb_dot, mf_dot
 
 
