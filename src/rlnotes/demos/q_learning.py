@@ -238,9 +238,9 @@ def q_agent_demo(
 
         return update
 
-    shown = widgets.int_slider("episodes", 0, LIVE_EPISODES, episodes, "episodes")
+    episodes_slider = widgets.int_slider("episodes", 0, LIVE_EPISODES, episodes, "episodes")
     return widgets.live(draw, figsize=(12, 4.8), subplots=(1, 2), cache=PNG_CACHE, ahead=True,
-                        episodes=shown, **sliders)  # fmt: skip
+                        episodes=episodes_slider, **sliders)  # fmt: skip
 
 
 DEMOS = {"q_agent": q_agent_demo, "exploration": exploration_demo}
