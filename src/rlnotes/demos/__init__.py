@@ -8,28 +8,13 @@ modules only wire results to views and cache what a slider does not change.
 """
 
 import importlib
-
-MODULES = [
-    "mdp_recap",
-    "bandits",
-    "model_based",
-    "direct_evaluation",
-    "td_learning",
-    "q_learning",
-    "bootstrapping",
-]
+import pkgutil
 
 
 def all_demos() -> dict:
-    """``{"module.name": factory}`` over every notebook's demos module that exists."""
+    """``{"module.name": factory}`` over the ``DEMOS`` registry of every module of this package."""
     out = {}
-    for name in MODULES:
-        try:
-            mod = importlib.import_module(f"{__name__}.{name}")
-        except ModuleNotFoundError as exc:
-            if exc.name != f"{__name__}.{name}":
-                raise
-            continue
-        for key, factory in getattr(mod, "DEMOS", {}).items():
-            out[f"{name}.{key}"] = factory
+    for info in pkgutil.iter_modules(__path__):
+        module = importlib.import_module(f"{__name__}.{info.name}")
+        out |= {f"{info.name}.{key}": f for key, f in getattr(module, "DEMOS", {}).items()}
     return out
