@@ -16,21 +16,20 @@ from rlnotes.doors import Doors, DoorsPlay, play_epsilon_greedy
 from rlnotes.plots._stamp import stamp_line
 from rlnotes.widgets import slider_key
 
-from ._common import AHEAD, label_axes
+from ._common import AHEAD, BLUE, RED, label_axes
 
 __all__ = ["DOOR_COLORS", "DoorsGame", "doors_game", "doors_player_demo"]
 
-
-# ----------------------------------------------------------------------------- the doors game
-DOOR_COLORS = (
-    plots.OKABE_ITO["blue"],
-    plots.OKABE_ITO["vermillion"],
-    plots.OKABE_ITO["bluish green"],
-)
-
-
+#: One colour per door (the estimate lines of the doors player).
+DOOR_COLORS = (BLUE, RED, plots.OKABE_ITO["bluish green"])
 #: The runs (seeds) of the doors player's slider.
 RUNS = 20
+#: The regret lines of the doors player: ``(colour, line style, width, label)``.
+REGRET_LINES = (
+    ("black", "-", 2.5, "regret, this ε"),
+    ("grey", "--", 1.5, "ε = 0 (greedy)"),
+    ("grey", ":", 1.5, "ε = 1 (random)"),
+)
 
 
 def _door_rng(seed: int, run: int, who: int) -> np.random.Generator:
@@ -44,36 +43,29 @@ def _doors_play(epsilon: float, run: int, steps: int, seed: int) -> tuple[DoorsP
     return play, doors
 
 
-def _estimates_panel(ax, means: np.ndarray, t: np.ndarray) -> list:
-    """One estimate line per door (zero until updated) over its true mean (dotted)."""
+def _player_panels(axes, means: np.ndarray, steps: int) -> tuple[list, list]:
+    """Left: one estimate line per door over its true mean (dotted); right: the cumulative
+    regret of this epsilon, of greedy and of random. Every line zero until updated."""
+    ax_q, ax_r = axes
+    t, zeros = np.arange(1, steps + 1), np.zeros(steps)
     lines = []
-    for d in range(means.size):
+    for d, mean in enumerate(means):
         color = DOOR_COLORS[d % len(DOOR_COLORS)]
-        ax.axhline(means[d], color=color, ls=":", lw=1.5)
-        (line,) = ax.plot(t, np.zeros(t.size), color=color, lw=2, label=f"Q(door {d + 1})")
-        lines.append(line)
-    ax.set_xlim(1, t.size)
-    ax.set_ylim(-2, 12)
-    label_axes(ax, "estimates (dotted: true means)", xlabel="plays",
-               ylabel="estimate Q(door) (reward, max)", grid=True)  # fmt: skip
-    return lines
-
-
-def _regret_panel(ax, means: np.ndarray, t: np.ndarray) -> list:
-    """The cumulative regret of this epsilon, of greedy and of random (zero until updated)."""
-    zeros = np.zeros(t.size)
-    lines = [
-        ax.plot(t, zeros, color="black", lw=2.5, label="regret, this ε")[0],
-        ax.plot(t, zeros, color="grey", ls="--", lw=1.5, label="ε = 0 (greedy)")[0],
-        ax.plot(t, zeros, color="grey", ls=":", lw=1.5, label="ε = 1 (random)")[0],
-    ]
-    ax.set_xlim(1, t.size)
+        ax_q.axhline(mean, color=color, ls=":", lw=1.5)
+        lines += ax_q.plot(t, zeros, color=color, lw=2, label=f"Q(door {d + 1})")
+    ax_q.set_ylim(-2, 12)
+    regrets = [ax_r.plot(t, zeros, color=c, ls=ls, lw=lw, label=label)[0]
+               for c, ls, lw, label in REGRET_LINES]  # fmt: skip
     # fixed scale (no rescaling per move): 1.2 x what a random player loses on average; a
     # greedy player stuck on a poor door leaves the plot at the top (the title has its number)
-    ax.set_ylim(0, 1.2 * float(np.mean(means.max() - means)) * t.size)
-    label_axes(ax, "the cost of exploring, and of not exploring", xlabel="plays",
-               ylabel="cumulative regret", grid=True)  # fmt: skip
-    return lines
+    ax_r.set_ylim(0, 1.2 * float(np.mean(means.max() - means)) * steps)
+    for ax, title, ylabel in (
+        (ax_q, "estimates (dotted: true means)", "estimate Q(door) (reward, max)"),
+        (ax_r, "the cost of exploring, and of not exploring", "cumulative regret"),
+    ):
+        ax.set_xlim(1, steps)
+        label_axes(ax, title, xlabel="plays", ylabel=ylabel, grid=True)
+    return lines, regrets
 
 
 def doors_player_demo(epsilon: float = 0.1, run: int = 0, steps: int = 300, seed: int = 0):
@@ -84,13 +76,10 @@ def doors_player_demo(epsilon: float = 0.1, run: int = 0, steps: int = 300, seed
     ``run`` plays the greedy and random players of every run (so a later run move plays only
     the slider's epsilon)."""
     steps = check_int("steps", steps)
-    t = np.arange(1, steps + 1)
-    means = Doors().means
     pending = [[(r, e) for r in range(RUNS) for e in (0.0, 1.0)]]  # greedy and random players
 
     def plays(epsilon, run):
-        run = int(run)
-        return [_doors_play(e, run, steps, seed)[0] for e in (slider_key(epsilon), 0.0, 1.0)]
+        return [_doors_play(e, int(run), steps, seed)[0] for e in (slider_key(epsilon), 0.0, 1.0)]
 
     def headline(epsilon, run, play) -> str:
         counts = ", ".join(str(int(n)) for n in play.counts)
@@ -100,14 +89,12 @@ def doors_player_demo(epsilon: float = 0.1, run: int = 0, steps: int = 300, seed
         )
 
     def draw(axes, epsilon, run):
-        lines = _estimates_panel(axes[0], means, t)
-        regrets = _regret_panel(axes[1], means, t)
+        lines, regrets = _player_panels(axes, Doors().means, steps)
         fig = axes[0].get_figure(root=True)
         fig.legend(handles=[*lines, *regrets], loc="outside lower center", ncols=6,
                    fontsize=plots.SMALL_SIZE, frameon=False)  # fmt: skip
         head = stamp_line(fig.suptitle(headline(epsilon, run, plays(epsilon, run)[0]),
                                        fontsize=plots.TITLE_SIZE))  # fmt: skip
-
         first_run = run
 
         def update(epsilon, run):
@@ -154,7 +141,6 @@ class DoorsGame(widgets.StaticPicture, ipw.VBox):
         self.seed, self.epsilon = int(seed), check_epsilon(epsilon)
         self.plays = check_int("plays", plays)
         self.game = 0
-        self.revealed = False
         self.redraw_ms: list[float] = []
         self.last_error: BaseException | None = None
         labels = [*self.DOOR_LABELS, "reveal", "new game"]
@@ -212,8 +198,7 @@ class DoorsGame(widgets.StaticPicture, ipw.VBox):
             if len(self.doors.history) >= self.plays:
                 return
             self.doors.open(self.DOOR_LABELS.index(label))
-            if len(self.doors.history) == self.plays:
-                self.revealed = True
+            self.revealed = self.revealed or len(self.doors.history) == self.plays
         elif label == "reveal":
             self.revealed = True
         elif label == "new game":
@@ -221,108 +206,91 @@ class DoorsGame(widgets.StaticPicture, ipw.VBox):
             self._new_game()
         else:
             raise ValueError(f"unknown button {label!r}")
-        over = len(self.doors.history) >= self.plays
         for name in self.DOOR_LABELS:
-            self.buttons[name].disabled = over
+            self.buttons[name].disabled = len(self.doors.history) >= self.plays
         self.redraw()
 
-    # -- view ---------------------------------------------------------------------------------
+    # -- view: one bar, one count text and two lines per player (you, the ε-greedy player) ----
     def _build(self) -> None:
         n = self.doors.n_doors
         x = np.arange(1, n + 1)
-        blue, red = plots.OKABE_ITO["blue"], plots.OKABE_ITO["vermillion"]
         ax = self.ax_q
-        self.bars_you = ax.bar(x - 0.2, np.zeros(n), 0.38, color=blue, label="you")
-        self.bars_eg = ax.bar(x + 0.2, np.zeros(n), 0.38, color=red, alpha=0.8,
-                              label=f"ε-greedy (ε = {self.epsilon:g})")  # fmt: skip
+        eg = f"ε-greedy (ε = {self.epsilon:g})"
+        self.bars = [
+            ax.bar(x - 0.2, np.zeros(n), 0.38, color=BLUE, label="you"),
+            ax.bar(x + 0.2, np.zeros(n), 0.38, color=RED, alpha=0.8, label=eg),
+        ]
         box = {"facecolor": "white", "alpha": 0.85, "edgecolor": "none", "pad": 1}
         label = {"ha": "center", "va": "bottom", "fontsize": plots.SMALL_SIZE, "zorder": 5}
-        label["bbox"] = box
-        self.text_you = [ax.text(xi - 0.2, 0, "", **label) for xi in x]
-        self.text_eg = [ax.text(xi + 0.2, 0, "", **label) for xi in x]
+        self.texts = [
+            [ax.text(xi + dx, 0, "", **label, bbox=box) for xi in x] for dx in (-0.2, 0.2)
+        ]
         self.true_means = ax.hlines(self.doors.means, x - 0.45, x + 0.45, colors="black",
                                     lw=2.5, ls="--", label="true mean (on reveal)")  # fmt: skip
         ax.axhline(0, color="grey", lw=1)
         ax.set_xticks(x, [f"door {i}" for i in x])
         ax.set_xlim(0.4, n + 0.6)
         label_axes(ax, "sample averages, N = times opened", ylabel="estimate Q (reward, max)")
-        steps = np.arange(0, self.plays + 1)
-        for ax_, ylabel, title in (
-            (self.ax_t, "total reward (max)", "what you collected"),
-            (self.ax_r, "cumulative regret", "regret: reward lost to the best door"),
+        self.lines = {}
+        for ax_, kind, ylabel, title in (
+            (self.ax_t, "total", "total reward (max)", "what you collected"),
+            (self.ax_r, "regret", "cumulative regret", "regret: reward lost to the best door"),
         ):
             ax_.set_xlim(0, self.plays)
             label_axes(ax_, title, xlabel="plays", ylabel=ylabel, grid=True)
-        self.lines = {}
-        for ax_, kind in ((self.ax_t, "total"), (self.ax_r, "regret")):
-            (you,) = ax_.plot(steps[:1], [0.0], color=blue, lw=2.5, marker="o", ms=4,
-                              label="you")  # fmt: skip
-            (eg,) = ax_.plot(steps[:1], [0.0], color=red, lw=2, marker="o", ms=3,
-                             label="ε-greedy")  # fmt: skip
-            self.lines[kind] = (you, eg)
-        self.fig.legend(handles=[self.bars_you, self.bars_eg, self.true_means],
-                        loc="outside lower center", ncols=3, fontsize=plots.FONT_SIZE,
-                        frameon=False)  # fmt: skip
+            self.lines[kind] = (
+                ax_.plot([0], [0.0], color=BLUE, lw=2.5, marker="o", ms=4, label="you")[0],
+                ax_.plot([0], [0.0], color=RED, lw=2, marker="o", ms=3, label="ε-greedy")[0],
+            )
+        self.fig.legend(handles=[*self.bars, self.true_means], loc="outside lower center",
+                        ncols=3, fontsize=plots.FONT_SIZE, frameon=False)  # fmt: skip
         self.hidden = plots.no_answer(
             self.ax_r, "press “reveal”: the regret tells which door is best"
         )
         self.head = self.fig.suptitle("", fontsize=plots.TITLE_SIZE)
 
     def _update(self) -> None:
-        h = self.doors.history
-        n = len(h)
-        you_q, you_n = self.doors.estimates, self.doors.counts
-        eg_ch = self.player.choices[:n]
-        eg_n = np.bincount(eg_ch, minlength=self.doors.n_doors)
-        eg_q = self.player.estimates[n - 1] if n else np.zeros(self.doors.n_doors)
+        n = len(self.doors.history)
+        means, eg = self.doors.means, self.player
+        q = [self.doors.estimates, eg.estimates[n - 1] if n else np.zeros(means.size)]
+        counts = [self.doors.counts, np.bincount(eg.choices[:n], minlength=means.size)]
         heights = []
-        for bars, texts, q, counts in (
-            (self.bars_you, self.text_you, you_q, you_n),
-            (self.bars_eg, self.text_eg, eg_q, eg_n),
-        ):
-            for bar, text, qi, ni in zip(bars, texts, q, counts, strict=True):
-                h_ = float(qi) if ni > 0 else 0.0
-                bar.set_height(h_)
-                text.set_position((text.get_position()[0], max(h_, 0.0) + 0.1))
-                text.set_text(f"{h_:.1f}\nN={int(ni)}" if ni > 0 else "–\nN=0")
-                heights.append(h_)
+        for bars, texts, q_, counts_ in zip(self.bars, self.texts, q, counts, strict=True):
+            for bar, text, qi, ni in zip(bars, texts, q_, counts_, strict=True):
+                h = float(qi) if ni > 0 else 0.0
+                bar.set_height(h)
+                text.set_position((text.get_position()[0], max(h, 0.0) + 0.1))
+                text.set_text(f"{h:.1f}\nN={int(ni)}" if ni > 0 else "–\nN=0")
+                heights.append(h)
         self.true_means.set_visible(self.revealed)
-        lo = min(0.0, *heights) - 0.5
         hi = max(8.0, max(heights) + 2.5)
         if self.revealed:
-            hi = max(hi, float(self.doors.means.max()) + 1.0)
-        self.ax_q.set_ylim(lo, hi)
+            hi = max(hi, float(means.max()) + 1.0)
+        self.ax_q.set_ylim(min(0.0, *heights) - 0.5, hi)
 
         steps = np.arange(0, n + 1)
-        rewards = np.concatenate([[0.0], np.cumsum(self.doors.rewards)])
-        eg_rewards = np.concatenate([[0.0], np.cumsum(self.player.rewards[:n])])
-        means = self.doors.means
-        regret = np.concatenate([[0.0], np.cumsum(means.max() - means[self.doors.choices])])
-        eg_regret = np.concatenate([[0.0], self.player.regret[:n]])
-        you, eg = self.lines["total"]
-        you.set_data(steps, rewards)
-        eg.set_data(steps, eg_rewards)
-        both = np.concatenate([rewards, eg_rewards])
+        gap = means.max() - means
+        total = [np.cumsum(np.r_[0.0, self.doors.rewards]), np.cumsum(np.r_[0.0, eg.rewards[:n]])]
+        regret = [np.cumsum(np.r_[0.0, gap[self.doors.choices]]), np.r_[0.0, eg.regret[:n]]]
+        for kind, ys in (("total", total), ("regret", regret)):
+            for line, y in zip(self.lines[kind], ys, strict=True):
+                line.set_data(steps, y)
+                line.set_visible(kind == "total" or self.revealed)
+        both = np.concatenate(total)
         self.ax_t.set_ylim(min(0.0, both.min()) - 1, max(10.0, both.max() * 1.08))
-        you, eg = self.lines["regret"]
-        you.set_data(steps, regret)
-        eg.set_data(steps, eg_regret)
-        for line in (you, eg):
-            line.set_visible(self.revealed)
         self.hidden.set_visible(not self.revealed)
-        top = max(5.0, 1.1 * max(regret[-1], eg_regret[-1])) if self.revealed else 5.0
+        top = max(5.0, 1.1 * max(regret[0][-1], regret[1][-1])) if self.revealed else 5.0
         self.ax_r.set_ylim(0, top)  # hidden: a fixed scale that gives nothing away
 
-        if n == 0:
-            text = f"click a door: {self.plays} plays; the ε-greedy player plays as often as you"
-        else:
-            door, r = h[-1]
+        text = f"click a door: {self.plays} plays; the ε-greedy player plays as often as you"
+        if n:
+            door, r = self.doors.history[-1]
             text = (
                 f"play {n} of {self.plays}: door {door + 1} paid {r:.1f}; total reward: you "
-                f"{rewards[-1]:.1f}, ε-greedy {eg_rewards[-1]:.1f}"
+                f"{total[0][-1]:.1f}, ε-greedy {total[1][-1]:.1f}"
             )
-            if self.revealed:
-                text += f"; regret: you {regret[-1]:.0f}, ε-greedy {eg_regret[-1]:.0f}"
+        if n and self.revealed:
+            text += f"; regret: you {regret[0][-1]:.0f}, ε-greedy {regret[1][-1]:.0f}"
         self.head.set_text(text)
 
     def redraw(self) -> None:
