@@ -29,37 +29,16 @@ from matplotlib.figure import Figure
 
 from rlnotes import plots, widgets
 from rlnotes._validate import check_epsilon, check_int
-from rlnotes.bandits import (
-    UCB,
-    EpsilonGreedy,
-    Method,
-    TestbedResult,
-    run_testbed,
-)
+from rlnotes.bandits import UCB, EpsilonGreedy, Method, TestbedResult, run_testbed
 from rlnotes.plots._stamp import stamp_line
 from rlnotes.widgets import slider_key
 
 from ._common import AHEAD
 from .doors import DoorsGame, doors_game, doors_player_demo
 
-__all__ = [
-    "BOOK_METHODS",
-    "DEMOS",
-    "FIG_2_2",
-    "FIG_2_3",
-    "FIG_2_4",
-    "ALPHA_STEP",
-    "EPSILON_STEP",
-    "LIVE_RUNS",
-    "DoorsGame",
-    "book_testbed",
-    "doors_game",
-    "doors_player_demo",
-    "epsilon_alpha_demo",
-    "regret_figure",
-    "testbed_curves",
-    "testbed_figure",
-]
+__all__ = ["BOOK_METHODS", "DEMOS", "FIG_2_2", "FIG_2_3", "FIG_2_4", "ALPHA_STEP", "EPSILON_STEP"]
+__all__ += ["LIVE_RUNS", "DoorsGame", "book_testbed", "doors_game", "doors_player_demo"]
+__all__ += ["epsilon_alpha_demo", "regret_figure", "testbed_curves", "testbed_figure"]
 
 GREEDY = EpsilonGreedy(0.0)
 EPS_001 = EpsilonGreedy(0.01)
@@ -86,12 +65,11 @@ LIVE_RUNS = 100
 EPSILON_STEP = 0.01
 ALPHA_STEP = 0.03
 
-_Y_REWARD = (-0.1, 1.7)
-_Y_OPTIMAL = (0.0, 100.0)
-#: ``which`` of :func:`testbed_figure`: its y label, y range and scale (a fraction in %).
+#: The panels of the testbed figures, by the result's curve (``which`` of
+#: :func:`testbed_figure`): their y label, y range and scale (a fraction in %).
 _PANELS = {
-    "mean_reward": ("average reward (max)", _Y_REWARD, 1.0),
-    "optimal_action": ("% optimal action", _Y_OPTIMAL, 100.0),
+    "mean_reward": ("average reward (max)", (-0.1, 1.7), 1.0),
+    "optimal_action": ("% optimal action", (0.0, 100.0), 100.0),
 }
 
 
@@ -104,12 +82,13 @@ def book_testbed(runs: int = 2000, steps: int = 1000, seed: int = 0) -> TestbedR
     return run_testbed(BOOK_METHODS, runs=runs, steps=steps, rng=seed)
 
 
-def _rows(result: TestbedResult, methods: Sequence[Method]) -> list[int]:
+def _curves(result: TestbedResult, methods: Sequence[Method], what: str, scale=1.0) -> dict:
+    """``{label: scale * curve}``: the curve ``what`` of each of ``methods`` in ``result``."""
     index = {m: i for i, m in enumerate(result.methods)}
     missing = [m.label for m in methods if m not in index]
     if missing:
         raise ValueError(f"methods not in this result: {missing}")
-    return [index[m] for m in methods]
+    return {result.labels[index[m]]: scale * getattr(result, what)[index[m]] for m in methods}
 
 
 def testbed_figure(
@@ -121,14 +100,13 @@ def testbed_figure(
 ) -> Figure:
     """Average reward and/or % optimal action against steps for ``methods`` of ``result``
     (one panel per entry of ``which``), the best possible average reward dashed."""
-    rows = _rows(result, methods)
     fig, axes = plots.new_figure((6.5 * len(which), 4.8), ncols=len(which))
     axes = np.atleast_1d(axes)
     for ax, what in zip(axes, which, strict=True):
         if what not in _PANELS:
             raise ValueError(f"which must hold 'mean_reward' or 'optimal_action', got {what!r}")
         ylabel, ylim, scale = _PANELS[what]
-        curves = {result.labels[i]: scale * getattr(result, what)[i] for i in rows}
+        curves = _curves(result, methods, what, scale)
         plots.learning_curves(ax, curves, xlabel="steps", ylabel=ylabel, ylim=ylim)
         if what == "mean_reward":
             ax.axhline(result.best_mean, color="grey", ls=":", lw=1.5)
@@ -145,9 +123,8 @@ def regret_figure(
 ) -> Figure:
     """Cumulative expected regret ``sum_t (max_a q*(a) - q*(A_t))`` (averaged over runs)
     against steps: the price of every sample that was not the best arm."""
-    rows = _rows(result, methods)
+    curves = _curves(result, methods, "regret")
     fig, ax = plots.new_figure((9, 5))
-    curves = {result.labels[i]: result.regret[i] for i in rows}
     plots.learning_curves(ax, curves, xlabel="steps", ylabel="cumulative regret (reward lost)")
     ax.set_ylim(0, None)
     ax.legend(fontsize=plots.SMALL_SIZE + 1, frameon=False, loc="upper left")
@@ -168,64 +145,29 @@ def testbed_curves(
     recently used, 512 entries) on ``(method, runs, steps, seed)``; the methods not yet cached
     run together in one :func:`run_testbed` call (common random numbers: a method's curve does
     not depend on the others)."""
-    keys = [(m, runs, steps, seed) for m in methods]
-    missing = list(dict.fromkeys(k[0] for k in keys if k not in _CURVES))
-    if missing:
-        res = run_testbed(missing, runs=runs, steps=steps, rng=seed)
-        for i, m in enumerate(missing):
-            reward, optimal = res.mean_reward[i], 100.0 * res.optimal_action[i]
-            _CURVES.put((m, runs, steps, seed), (reward, optimal, res.best_mean))
-    return [_CURVES.get(k) for k in keys]
 
+    def run(keys: list) -> list:
+        res = run_testbed([m for m, *_ in keys], runs=runs, steps=steps, rng=seed)
+        return [(r, 100.0 * o, res.best_mean) for r, o in zip(res.mean_reward, res.optimal_action)]
 
-def _grid(low: float, high: float, step: float) -> list[float]:
-    """The values of a float slider ``low, low + step, .., high`` as cache keys."""
-    n = int(round((high - low) / step))
-    return [slider_key(min(high, low + i * step)) for i in range(n + 1)]
+    return _CURVES.fetch([(m, runs, steps, seed) for m in methods], run)
 
 
 def _slider_grid(eps_slider, alpha_slider, a_eps: float) -> list[Method]:
     """Every method the two sliders can ask for: each epsilon (sample averages), each alpha
-    (at epsilon ``a_eps``)."""
-    grid = [EpsilonGreedy(e) for e in _grid(eps_slider.min, eps_slider.max, EPSILON_STEP)]
-    alphas = _grid(alpha_slider.min, alpha_slider.max, ALPHA_STEP)
-    return grid + [EpsilonGreedy(a_eps, alpha=a) for a in alphas]
+    (at epsilon ``a_eps``); the values ``min, min + step, .., max`` as cache keys."""
+
+    def values(slider, step: float) -> list[float]:
+        n = int(round((slider.max - slider.min) / step))
+        return [slider_key(min(slider.max, slider.min + i * step)) for i in range(n + 1)]
+
+    grid = [EpsilonGreedy(e) for e in values(eps_slider, EPSILON_STEP)]
+    return grid + [EpsilonGreedy(a_eps, alpha=a) for a in values(alpha_slider, ALPHA_STEP)]
 
 
 def _series(names: Sequence[str], got: list, i: int) -> dict:
     """``{name: curve}``: item ``i`` (0 reward, 1 % optimal) of each :func:`testbed_curves`."""
     return {name: g[i] for name, g in zip(names, got)}
-
-
-def _headline(got: list, eps: float, alpha: float, a_eps: float, steps: int, runs: int) -> str:
-    """The averages of the last 100 steps of the two learners' curves ``got``."""
-    (r1, o1, _), (r2, o2, _) = got[0], got[1]
-    n = min(100, steps)
-    return (
-        f"last {n} steps: ε = {eps:g}, 1/n: {r1[-n:].mean():.2f} ({o1[-n:].mean():.0f} % "
-        f"optimal); α = {alpha:g} (ε = {a_eps:g}): {r2[-n:].mean():.2f} ({o2[-n:].mean():.0f} %)"
-        f"   [{runs} runs]"
-    )
-
-
-def _curves_panels(axes, names, got, steps: int) -> tuple:
-    """Average reward (with the best possible, dotted) and % optimal action of ``got`` (the
-    :func:`testbed_curves` of the curves ``names``), one legend under both; the two views."""
-    ax_r, ax_o = axes
-    style = {"xlabel": "steps", "legend": False}
-    reward = plots.learning_curves(ax_r, _series(names, got, 0), ylabel="average reward (max)",
-                                   ylim=_Y_REWARD, **style)  # fmt: skip
-    optimal = plots.learning_curves(ax_o, _series(names, got, 1), ylabel="% optimal action",
-                                    ylim=_Y_OPTIMAL, **style)  # fmt: skip
-    best = got[0][2]
-    ax_r.axhline(best, color="grey", ls=":", lw=1.5)
-    # at the left, where the curves are still low (the live curves are drawn over the text)
-    ax_r.text(0.02 * steps, best, "best possible", ha="left", va="top",
-              fontsize=plots.SMALL_SIZE, color="grey")  # fmt: skip
-    fig = ax_r.get_figure(root=True)
-    fig.legend(handles=list(reward.lines.values()), loc="outside lower center", ncols=3,
-               fontsize=plots.FONT_SIZE, frameon=False)  # fmt: skip
-    return reward, optimal
 
 
 def epsilon_alpha_demo(
@@ -262,12 +204,32 @@ def epsilon_alpha_demo(
         return testbed_curves([*learners, GREEDY], runs, steps, seed)
 
     def headline(epsilon, alpha, got) -> str:
-        return _headline(got, slider_key(epsilon), slider_key(alpha), a_eps, steps, runs)
+        """The averages of the last 100 steps of the two learners' curves ``got``."""
+        (r1, o1, _), (r2, o2, _) = got[:2]
+        n = min(100, steps)
+        return (
+            f"last {n} steps: ε = {slider_key(epsilon):g}, 1/n: {r1[-n:].mean():.2f} "
+            f"({o1[-n:].mean():.0f} % optimal); α = {slider_key(alpha):g} (ε = {a_eps:g}): "
+            f"{r2[-n:].mean():.2f} ({o2[-n:].mean():.0f} %)   [{runs} runs]"
+        )
 
     def draw(axes, epsilon, alpha):
         got = curves(epsilon, alpha)
-        reward, optimal = _curves_panels(axes, names, got, steps)
+        # average reward (with the best possible, dotted) and % optimal action
+        views = [
+            plots.learning_curves(
+                ax, _series(names, got, i), xlabel="steps", ylabel=ylabel, ylim=ylim, legend=False
+            )
+            for i, (ax, (ylabel, ylim, _)) in enumerate(zip(axes, _PANELS.values()))
+        ]
+        best = got[0][2]
+        axes[0].axhline(best, color="grey", ls=":", lw=1.5)
+        # at the left, where the curves are still low (the live curves are drawn over the text)
+        axes[0].text(0.02 * steps, best, "best possible", ha="left", va="top",
+                     fontsize=plots.SMALL_SIZE, color="grey")  # fmt: skip
         fig = axes[0].get_figure(root=True)
+        fig.legend(handles=list(views[0].lines.values()), loc="outside lower center", ncols=3,
+                   fontsize=plots.FONT_SIZE, frameon=False)  # fmt: skip
         head = stamp_line(fig.suptitle(headline(epsilon, alpha, got), fontsize=plots.TITLE_SIZE))
         first = (epsilon, alpha)
 
@@ -275,8 +237,7 @@ def epsilon_alpha_demo(
             if pending and (epsilon, alpha) != first:  # the first move: both grids, one run
                 testbed_curves(pending.pop(), runs, steps, seed)
             got = curves(epsilon, alpha)  # greedy's curves never change: in the background
-            changed = reward.update(_series(names[:2], got, 0))
-            changed += optimal.update(_series(names[:2], got, 1))
+            changed = [a for i, v in enumerate(views) for a in v.update(_series(names[:2], got, i))]
             head.set_text(headline(epsilon, alpha, got))
             return [*changed, head]
 

@@ -35,20 +35,11 @@ from rlnotes.plots._stamp import stamp_line, stamp_text
 from rlnotes.rollouts import rollouts
 from rlnotes.widgets import slider_key
 
-from ._common import AHEAD
+from ._common import AHEAD, note
 
-__all__ = [
-    "DEMOS",
-    "N_EPISODES",
-    "RN_POLICY",
-    "constant_alpha_demo",
-    "estimate_ylim",
-    "exact_values",
-    "first_every_figure",
-    "mc_convergence_demo",
-    "policy_figure",
-    "sampled_episodes",
-]
+__all__ = ["DEMOS", "N_EPISODES", "RN_POLICY", "constant_alpha_demo", "estimate_ylim"]
+__all__ += ["exact_values", "first_every_figure", "mc_convergence_demo", "policy_figure"]
+__all__ += ["sampled_episodes"]
 
 #: The input policy of deck 000 "Direct evaluation from episodes" (Russell & Norvig's optimal
 #: policy of the 4x3 world, Fig. 17.2): row 3 east to the +1, (1, 2) and (3, 2) north, row 1:
@@ -110,17 +101,17 @@ def estimate_ylim(
 
 # ----------------------------------------------------------------------------- demo 1
 def _cells_panel(ax, env: GridWorld, cells: list) -> tuple:
-    """The estimates as a grid (numbers a little up), and under each number two small texts,
-    the exact ``v^pi`` and the count ``N``: cached bitmaps, so that a move redraws only the
-    strings it changes (gamma changes ``v^pi``, the episodes ``N``)."""
+    """The estimates as a grid (numbers a little up), and under each number two small texts
+    ``below[cell]``, the exact ``v^pi`` and the count ``N``: cached bitmaps, so that a move
+    redraws only the strings it changes (gamma changes ``v^pi``, the episodes ``N``)."""
     grid = plots.grid_values(ax, {}, walls=env.walls, cells=cells, vmin=-1.0, vmax=1.0)
     small = {"va": "bottom", "fontsize": 10}
-    exact, counts = {}, {}
+    below = {}
     for x, y in cells:
         grid.texts[(x, y)].set_position((x, y + 0.1))
-        exact[(x, y)] = stamp_text(ax, x + 0.08, y - 0.4, "", ha="right", **small)
-        counts[(x, y)] = stamp_text(ax, x + 0.14, y - 0.4, "", ha="left", **small)
-    return grid, exact, counts
+        below[(x, y)] = (stamp_text(ax, x + 0.08, y - 0.4, "", ha="right", **small),
+                         stamp_text(ax, x + 0.14, y - 0.4, "", ha="left", **small))  # fmt: skip
+    return grid, below
 
 
 def _tracked_panel(ax, mc: MCCurves, exact: dict, cols: list, ylim, episodes: int) -> tuple:
@@ -157,7 +148,7 @@ def mc_convergence_demo(
     cols = [index[c] for c in TRACKED]
 
     def draw(axes: Any, gamma: float, episodes: int, visits: str) -> Any:
-        grid, exact_texts, count_texts = _cells_panel(axes[0], env, cells)
+        grid, below = _cells_panel(axes[0], env, cells)
         stamp_line(axes[0].title)  # "first-visit MC after M = 20": only M's word redrawn
         mc0 = _curves(slider_key(gamma), VARIANTS[visits], None, n, seed)
         ylim = estimate_ylim(TRACKED, n, seed)
@@ -171,13 +162,12 @@ def mc_convergence_demo(
             V, N = mc.V[k - 1], mc.N[k - 1]
             table = {c: V[index[c]] for c in cells if N[index[c]] > 0}
             changed = grid.update(table, title=f"{visits} MC after M = {k}")
-            for c in cells:
-                color = grid.texts[c].get_color()
-                exact_texts[c].set_text(f"vπ {round(exact[c], 2) + 0.0:+.2f}")  # never "-0.00"
-                count_texts[c].set_text(f"N {int(N[index[c]])}")
-                for text in (exact_texts[c], count_texts[c]):
-                    text.set_color(color)
-            changed += [*exact_texts.values(), *count_texts.values()]
+            for c, (v_text, n_text) in below.items():
+                v_text.set_text(f"vπ {round(exact[c], 2) + 0.0:+.2f}")  # never "-0.00"
+                n_text.set_text(f"N {int(N[index[c]])}")
+                for text in (v_text, n_text):
+                    text.set_color(grid.texts[c].get_color())
+                changed += [v_text, n_text]
             series = dict(zip(curves.lines, (mc.V[:, j] for j in cols)))
             changed += [a for a in curves.update(series) if a is not legend]
             for line, c in zip(exact_lines, TRACKED):
@@ -187,15 +177,14 @@ def mc_convergence_demo(
 
         return update
 
-    return widgets.live(
-        draw,
-        figsize=(12.5, 4.6),
-        subplots=(1, 2),
-        **AHEAD,
-        gamma=widgets.gamma_slider(gamma),
-        episodes=widgets.int_slider("episodes", 1, n, episodes, description="M episodes"),
-        visits=ipw.ToggleButtons(options=list(VARIANTS), value="first-visit", description="visits"),
-    )
+    sliders = {
+        "gamma": widgets.gamma_slider(gamma),
+        "episodes": widgets.int_slider("episodes", 1, n, episodes, description="M episodes"),
+        "visits": ipw.ToggleButtons(
+            options=list(VARIANTS), value="first-visit", description="visits"
+        ),
+    }
+    return widgets.live(draw, figsize=(12.5, 4.6), subplots=(1, 2), **AHEAD, **sliders)
 
 
 # ----------------------------------------------------------------------------- demo 2
@@ -234,19 +223,14 @@ def constant_alpha_demo(
                                        title=title, legend=False)  # fmt: skip
         ax.axhline(exact, color="black", ls="--", lw=1.5, label=f"exact $v^\\pi$ = {exact:+.3f}")
         # outside the Axes, right: the curves never cover it (it stays in the background)
-        ax.legend(
-            fontsize=plots.FONT_SIZE - 1, frameon=False, loc="upper left", bbox_to_anchor=(1.01, 1)
-        )
+        legend = ax.legend(fontsize=plots.FONT_SIZE - 1, frameon=False, loc="upper left",
+                           bbox_to_anchor=(1.01, 1))  # fmt: skip
         color = curves.lines[names[1]].get_color()
-        shown = ax.text(
-            1.03, 0.62, f"α = {alpha:.2f}", transform=ax.transAxes, color=color,
-            fontsize=plots.LABEL_SIZE,
-        )  # fmt: skip
+        shown = note(ax, 1.03, 0.62, "left", "baseline", color=color, fontsize=plots.LABEL_SIZE)
 
         def update(alpha: float) -> list:  # the sample average never changes: background
             const = {names[1]: series(alpha)[names[1]]}
-            legend = ax.get_legend()  # static: the α is in `shown`
-            changed = [a for a in curves.update(const) if a is not legend]
+            changed = [a for a in curves.update(const) if a is not legend]  # static: α in `shown`
             shown.set_text(f"α = {alpha:.2f}")
             return [*changed, shown]
 

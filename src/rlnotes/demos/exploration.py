@@ -58,26 +58,24 @@ def _lowered(start: float, episodes: int):
     return table.__getitem__
 
 
-def _ways(keys: list[tuple], episodes: int, runs: int) -> dict:
-    """The learner's keywords for the ``(method, value, ...)`` keys of one kind, per run."""
-    if keys[0][0] == "exploration":
-        return {"epsilon": None, "exploration": np.repeat([v for _, v, *_ in keys], runs)}
-    eps = [_lowered(v, episodes) if m == "decaying" and v > 0 else v for m, v, *_ in keys]
-    return {"epsilon": [e for e in eps for _ in range(runs)]}
-
-
 def _exploration_batch(keys: list[tuple]) -> list[tuple[np.ndarray, int]]:
-    """The runs of every key: ε-greedy and lowered ε in ONE call, the exploration function in
-    another (each item's runs on fresh streams ``default_rng(0).spawn(runs)``)."""
+    """The runs of every ``(method, value, episodes, runs)`` key: ε-greedy and lowered ε in
+    ONE call, the exploration function in another (each item's runs on fresh streams
+    ``default_rng(0).spawn(runs)``)."""
     out = {}
     for kind in (False, True):
         group = [k for k in keys if (k[0] == "exploration") == kind]
         if not group:
             continue
         _, _, episodes, runs = group[0]
+        if kind:  # the learner's keywords, one entry per run
+            ways = {"epsilon": None, "exploration": np.repeat([v for _, v, *_ in group], runs)}
+        else:
+            eps = [_lowered(v, episodes) if m == "decaying" and v > 0 else v for m, v, *_ in group]
+            ways = {"epsilon": [e for e in eps for _ in range(runs)]}
         res = q_learning(named_world("discount_grid"), episodes, ALPHA, GAMMA,
                          runs=len(group) * runs, rng=run_streams(RNG, len(group), runs),
-                         max_steps=MAX_STEPS, **_ways(group, episodes, runs))  # fmt: skip
+                         max_steps=MAX_STEPS, **ways)  # fmt: skip
         found = found_far_exit(res).reshape(len(group), runs).sum(axis=1)
         for j, k in enumerate(group):
             out[k] = (res.returns[j * runs : (j + 1) * runs], int(found[j]))
