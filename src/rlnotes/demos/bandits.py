@@ -1,21 +1,12 @@
 """Live plots and figures of notebook 01, bandits (deck 000 "(Multi-armed) Bandits"; deck 001
 "Exploration vs Exploitation", "Doors", "Two Ingredients of RL"; Sutton & Barto ch. 2).
 
-* :func:`book_testbed`: the 10-armed testbed of S&B Figs. 2.2-2.4 at full size (2000 runs x
-  1000 steps) for the six methods of :data:`BOOK_METHODS`, computed once (cached);
-  :func:`testbed_figure` and :func:`regret_figure` draw parts of it.
-* :func:`epsilon_alpha_demo`: a live figure, sliders ``epsilon`` and ``alpha``: average reward
-  and % optimal action of epsilon-greedy with sample averages (``1/n``, at the slider's
-  epsilon) and with a constant step ``alpha`` (at a fixed epsilon, 0.1, named in the title),
-  next to greedy. Every value of both slider grids (101 epsilons, 34 alphas) is computed on
-  the first move in ONE testbed run (:data:`LIVE_RUNS` runs, about 0.45 s), so every later
-  move costs only the drawing (~20 ms); the PNGs of the last 128 settings are kept as well.
-* :func:`doors_player_demo`: deck 001's doors game played by an epsilon-greedy player; sliders
-  ``epsilon`` and ``run`` (the seed): its estimates ``Q_t(door)`` and its regret.
-* :func:`doors_game`: the doors game played by hand (buttons), next to an epsilon-greedy player
-  that plays as many times as you do; estimates, counts, total reward and (on "reveal") regret.
-
-Rewards here are rewards (maximised), also in the doors game.
+The 10-armed testbed of S&B Figs. 2.2-2.4 at full size (:func:`book_testbed`, drawn by
+:func:`testbed_figure` and :func:`regret_figure`); the live :func:`epsilon_alpha_demo`, whose
+two slider grids (101 epsilons, 34 alphas) are computed on the first move in ONE testbed run
+(:data:`LIVE_RUNS` runs, about 0.45 s), so every later move costs only the drawing (~20 ms);
+and deck 001's doors game (:mod:`rlnotes.demos.doors`: :func:`doors_player_demo` with sliders,
+:func:`doors_game` by hand). Rewards here are rewards (maximised), also in the doors game.
 """
 
 from __future__ import annotations
@@ -95,8 +86,6 @@ def testbed_figure(
     result: TestbedResult,
     methods: Sequence[Method] = FIG_2_2,
     which: Sequence[str] = ("mean_reward", "optimal_action"),
-    *,
-    title: str | None = None,
 ) -> Figure:
     """Average reward and/or % optimal action against steps for ``methods`` of ``result``
     (one panel per entry of ``which``), the best possible average reward dashed."""
@@ -113,14 +102,10 @@ def testbed_figure(
             ax.text(result.steps, result.best_mean, "best possible", ha="right", va="bottom",
                     fontsize=plots.SMALL_SIZE, color="grey")  # fmt: skip
         ax.legend(fontsize=plots.SMALL_SIZE + 1, frameon=False, loc="lower right")
-    if title is not None:
-        fig.suptitle(title, fontsize=plots.TITLE_SIZE)
     return fig
 
 
-def regret_figure(
-    result: TestbedResult, methods: Sequence[Method] = BOOK_METHODS, *, title: str | None = None
-) -> Figure:
+def regret_figure(result: TestbedResult, methods: Sequence[Method] = BOOK_METHODS) -> Figure:
     """Cumulative expected regret ``sum_t (max_a q*(a) - q*(A_t))`` (averaged over runs)
     against steps: the price of every sample that was not the best arm."""
     curves = _curves(result, methods, "regret")
@@ -128,8 +113,6 @@ def regret_figure(
     plots.learning_curves(ax, curves, xlabel="steps", ylabel="cumulative regret (reward lost)")
     ax.set_ylim(0, None)
     ax.legend(fontsize=plots.SMALL_SIZE + 1, frameon=False, loc="upper left")
-    if title is not None:
-        ax.set_title(title, fontsize=plots.TITLE_SIZE)
     return fig
 
 

@@ -1,18 +1,12 @@
-"""Live plots of notebook 03, direct (Monte-Carlo) evaluation of a fixed policy.
+"""Live plots of notebook 03, direct (Monte-Carlo) evaluation of a fixed policy (deck 000
+"Direct evaluation from episodes", deck 001 "Monte Carlo Evaluation").
 
-Deck 000 "Direct evaluation from episodes" / deck 001 "Monte Carlo Evaluation": the agent runs
-the slides' policy in Russell & Norvig's 4x3 world (:func:`rlnotes.envs.aima_4x3`, noise 0.2,
--0.04 per move), and the value of a state is the average of the returns that followed its
-visits. The episodes are drawn once (seeded); a slider only selects:
-
-* :func:`mc_convergence_demo`: the MC estimate after ``M`` episodes next to the exact
-  ``v^pi`` (policy evaluation with the true model), and two states' estimates as ``M`` grows;
-  sliders ``gamma``, ``episodes``, and a first/every-visit toggle.
-* :func:`constant_alpha_demo`: one state's estimate over the episodes, the sample average vs
-  the constant step ``V(s) <- V(s) + alpha (G_t - V(s))`` (deck 001 "First Visit Monte
-  Carlo"); slider ``alpha``.
-
-One ``mc_curves`` call per new slider value (~0.5 ms, cached), so a move costs the drawing.
+The agent runs the slides' policy in Russell & Norvig's 4x3 world (:func:`rlnotes.envs.aima_4x3`,
+noise 0.2, -0.04 per move); the value of a state is the average of the returns that followed
+its visits. The episodes are drawn once (seeded), and a slider of :func:`mc_convergence_demo`
+(the estimates after ``M`` episodes against the exact ``v^pi``) or :func:`constant_alpha_demo`
+(the sample average against a constant step ``alpha``) only selects: one ``mc_curves`` call
+per new slider value (~0.5 ms, cached), so a move costs the drawing.
 """
 
 from __future__ import annotations
@@ -204,19 +198,17 @@ def constant_alpha_demo(
     exact = exact_values(g)[state]
     label = f"({state[0]}, {state[1]})"
 
-    def series(alpha: float) -> dict:
-        avg = _curves(g, True, None, n, seed).V[:, j]
-        const = _curves(g, True, slider_key(alpha), n, seed).V[:, j]
-        return {"sample average (1/N)": avg, "constant α": const}
+    def estimates(alpha: float | None) -> np.ndarray:  # alpha None: sample averages
+        return _curves(g, True, alpha, n, seed).V[:, j]
 
-    every = _curves(g, True, 1.0, n, seed).V[:, j]  # alpha = 1: V is the last return
+    every = estimates(1.0)  # alpha = 1: V is the last return
     lo, hi = min(0.0, float(np.nanmin(every))), max(0.0, float(np.nanmax(every)))
     pad = 0.05 * (hi - lo) or 0.5
     ylim = (lo - pad, hi + pad)  # every estimate is a mix of V0 = 0 and returns: inside
 
     def draw(ax: Any, alpha: float) -> Any:
-        data = series(alpha)
-        names = list(data)
+        names = ("sample average (1/N)", "constant α")
+        data = {names[0]: estimates(None), names[1]: estimates(slider_key(alpha))}
         title = f"first-visit MC of V{label}, γ = {g:.2f}: V(s) ← V(s) + α (G − V(s))"
         ylabel = f"V{label} (value, max)"
         curves = plots.learning_curves(ax, data, xlabel="episodes M", ylabel=ylabel, ylim=ylim,
@@ -229,7 +221,7 @@ def constant_alpha_demo(
         shown = note(ax, 1.03, 0.62, "left", "baseline", color=color, fontsize=plots.LABEL_SIZE)
 
         def update(alpha: float) -> list:  # the sample average never changes: background
-            const = {names[1]: series(alpha)[names[1]]}
+            const = {names[1]: estimates(slider_key(alpha))}
             changed = [a for a in curves.update(const) if a is not legend]  # static: α in `shown`
             shown.set_text(f"α = {alpha:.2f}")
             return [*changed, shown]
@@ -240,14 +232,12 @@ def constant_alpha_demo(
 
 
 # ----------------------------------------------------------------------------- static figures
-def policy_figure(
-    env: GridWorld | None = None, policy: dict | None = None, title: str = "input policy π"
-):
-    """The input policy on the 4x3 world, its exits labelled with their rewards (+1, -1).
-    Returns the view (``plots.show(view)`` displays it)."""
+def policy_figure(env: GridWorld | None = None):
+    """The input policy :data:`RN_POLICY` on the 4x3 world, its exits labelled with their
+    rewards (+1, -1). Returns the view (``plots.show(view)`` displays it)."""
     env = aima_4x3() if env is None else env
-    policy = RN_POLICY if policy is None else policy
-    return plots.grid_policy(None, policy, walls=env.walls, title=title, exits=env.exits)
+    return plots.grid_policy(None, RN_POLICY, walls=env.walls, title="input policy π",
+                             exits=env.exits)  # fmt: skip
 
 
 def first_every_figure(first: Any, every: Any, env: GridWorld | None = None, label: str = ""):
