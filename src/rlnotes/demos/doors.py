@@ -24,12 +24,6 @@ __all__ = ["DOOR_COLORS", "DoorsGame", "doors_game", "doors_player_demo"]
 DOOR_COLORS = (BLUE, RED, plots.OKABE_ITO["bluish green"])
 #: The runs (seeds) of the doors player's slider.
 RUNS = 20
-#: The regret lines of the doors player: ``(colour, line style, width, label)``.
-REGRET_LINES = (
-    ("black", "-", 2.5, "regret, this ε"),
-    ("grey", "--", 1.5, "ε = 0 (greedy)"),
-    ("grey", ":", 1.5, "ε = 1 (random)"),
-)
 
 
 def _door_rng(seed: int, run: int, who: int) -> np.random.Generator:
@@ -54,8 +48,11 @@ def _player_panels(axes, means: np.ndarray, steps: int) -> tuple[list, list]:
         ax_q.axhline(mean, color=color, ls=":", lw=1.5)
         lines += ax_q.plot(t, zeros, color=color, lw=2, label=f"Q(door {d + 1})")
     ax_q.set_ylim(-2, 12)
-    regrets = [ax_r.plot(t, zeros, color=c, ls=ls, lw=lw, label=label)[0]
-               for c, ls, lw, label in REGRET_LINES]  # fmt: skip
+    regrets = [
+        *ax_r.plot(t, zeros, color="black", lw=2.5, label="regret, this ε"),
+        *ax_r.plot(t, zeros, color="grey", ls="--", lw=1.5, label="ε = 0 (greedy)"),
+        *ax_r.plot(t, zeros, color="grey", ls=":", lw=1.5, label="ε = 1 (random)"),
+    ]
     # fixed scale (no rescaling per move): 1.2 x what a random player loses on average; a
     # greedy player stuck on a poor door leaves the plot at the top (the title has its number)
     ax_r.set_ylim(0, 1.2 * float(np.mean(means.max() - means)) * steps)

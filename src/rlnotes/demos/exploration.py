@@ -41,11 +41,8 @@ def found_far_exit(res: ControlResult, world: str = "discount_grid") -> np.ndarr
     """``(runs,)`` bool: the run's greedy path from the start ends at the +10 exit."""
     env = named_world(world)
     far = env.mdp.index((5, 3))
-    out = []
-    for i in range(res.runs):
-        states, _, _ = greedy_path(env.mdp, res.Q[i], max_steps=50)
-        out.append(env.mdp.index(states[-2]) == far if len(states) > 1 else False)
-    return np.array(out, dtype=bool)
+    paths = [greedy_path(env.mdp, res.Q[i], max_steps=50)[0] for i in range(res.runs)]
+    return np.array([len(p) > 1 and env.mdp.index(p[-2]) == far for p in paths], dtype=bool)
 
 
 _EXPLORATION_CACHE = RunCache(RUN_CACHE)
