@@ -116,9 +116,7 @@ def regret_figure(result: TestbedResult, methods: Sequence[Method] = BOOK_METHOD
     return fig
 
 
-#: ``(method, runs, steps, seed) -> (mean reward, % optimal, best mean)``, least recently
-#: used dropped first.
-_CURVES = widgets.RunCache(512)
+_CURVES = widgets.RunCache(512)  # the entries of testbed_curves
 
 
 def testbed_curves(
