@@ -1,18 +1,12 @@
-"""Live plots of notebook 03, direct (Monte-Carlo) evaluation of a fixed policy.
+"""Live plots of notebook 03, direct (Monte-Carlo) evaluation of a fixed policy (deck 000
+"Direct evaluation from episodes", deck 001 "Monte Carlo Evaluation").
 
-Deck 000 "Direct evaluation from episodes" / deck 001 "Monte Carlo Evaluation": the agent runs
-the slides' policy in Russell & Norvig's 4x3 world (:func:`rlnotes.envs.aima_4x3`, noise 0.2,
--0.04 per move), and the value of a state is the average of the returns that followed its
-visits. The episodes are drawn once (seeded); a slider only selects:
-
-* :func:`mc_convergence_demo`: the MC estimate after ``M`` episodes next to the exact
-  ``v^pi`` (policy evaluation with the true model), and two states' estimates as ``M`` grows;
-  sliders ``gamma``, ``episodes``, and a first/every-visit toggle.
-* :func:`constant_alpha_demo`: one state's estimate over the episodes, the sample average vs
-  the constant step ``V(s) <- V(s) + alpha (G_t - V(s))`` (deck 001 "First Visit Monte
-  Carlo"); slider ``alpha``.
-
-One ``mc_curves`` call per new slider value (~0.5 ms, cached), so a move costs the drawing.
+The agent runs the slides' policy in Russell & Norvig's 4x3 world (:func:`rlnotes.envs.aima_4x3`,
+noise 0.2, -0.04 per move); the value of a state is the average of the returns that followed
+its visits. The episodes are drawn once (seeded), and a slider of :func:`mc_convergence_demo`
+(the estimates after ``M`` episodes against the exact ``v^pi``) or :func:`constant_alpha_demo`
+(the sample average against a constant step ``alpha``) only selects: one ``mc_curves`` call
+per new slider value (~0.5 ms, cached), so a move costs the drawing.
 """
 
 from __future__ import annotations
@@ -35,20 +29,11 @@ from rlnotes.plots._stamp import stamp_line, stamp_text
 from rlnotes.rollouts import rollouts
 from rlnotes.widgets import slider_key
 
-from ._common import AHEAD
+from ._common import AHEAD, note
 
-__all__ = [
-    "DEMOS",
-    "N_EPISODES",
-    "RN_POLICY",
-    "constant_alpha_demo",
-    "estimate_ylim",
-    "exact_values",
-    "first_every_figure",
-    "mc_convergence_demo",
-    "policy_figure",
-    "sampled_episodes",
-]
+__all__ = ["DEMOS", "N_EPISODES", "RN_POLICY", "constant_alpha_demo", "estimate_ylim"]
+__all__ += ["exact_values", "first_every_figure", "mc_convergence_demo", "policy_figure"]
+__all__ += ["sampled_episodes"]
 
 #: The input policy of deck 000 "Direct evaluation from episodes" (Russell & Norvig's optimal
 #: policy of the 4x3 world, Fig. 17.2): row 3 east to the +1, (1, 2) and (3, 2) north, row 1:
@@ -110,17 +95,17 @@ def estimate_ylim(
 
 # ----------------------------------------------------------------------------- demo 1
 def _cells_panel(ax, env: GridWorld, cells: list) -> tuple:
-    """The estimates as a grid (numbers a little up), and under each number two small texts,
-    the exact ``v^pi`` and the count ``N``: cached bitmaps, so that a move redraws only the
-    strings it changes (gamma changes ``v^pi``, the episodes ``N``)."""
+    """The estimates as a grid (numbers a little up), and under each number two small texts
+    ``below[cell]``, the exact ``v^pi`` and the count ``N``: cached bitmaps, so that a move
+    redraws only the strings it changes (gamma changes ``v^pi``, the episodes ``N``)."""
     grid = plots.grid_values(ax, {}, walls=env.walls, cells=cells, vmin=-1.0, vmax=1.0)
     small = {"va": "bottom", "fontsize": 10}
-    exact, counts = {}, {}
+    below = {}
     for x, y in cells:
         grid.texts[(x, y)].set_position((x, y + 0.1))
-        exact[(x, y)] = stamp_text(ax, x + 0.08, y - 0.4, "", ha="right", **small)
-        counts[(x, y)] = stamp_text(ax, x + 0.14, y - 0.4, "", ha="left", **small)
-    return grid, exact, counts
+        below[(x, y)] = (stamp_text(ax, x + 0.08, y - 0.4, "", ha="right", **small),
+                         stamp_text(ax, x + 0.14, y - 0.4, "", ha="left", **small))  # fmt: skip
+    return grid, below
 
 
 def _tracked_panel(ax, mc: MCCurves, exact: dict, cols: list, ylim, episodes: int) -> tuple:
@@ -157,7 +142,7 @@ def mc_convergence_demo(
     cols = [index[c] for c in TRACKED]
 
     def draw(axes: Any, gamma: float, episodes: int, visits: str) -> Any:
-        grid, exact_texts, count_texts = _cells_panel(axes[0], env, cells)
+        grid, below = _cells_panel(axes[0], env, cells)
         stamp_line(axes[0].title)  # "first-visit MC after M = 20": only M's word redrawn
         mc0 = _curves(slider_key(gamma), VARIANTS[visits], None, n, seed)
         ylim = estimate_ylim(TRACKED, n, seed)
@@ -171,13 +156,12 @@ def mc_convergence_demo(
             V, N = mc.V[k - 1], mc.N[k - 1]
             table = {c: V[index[c]] for c in cells if N[index[c]] > 0}
             changed = grid.update(table, title=f"{visits} MC after M = {k}")
-            for c in cells:
-                color = grid.texts[c].get_color()
-                exact_texts[c].set_text(f"vπ {round(exact[c], 2) + 0.0:+.2f}")  # never "-0.00"
-                count_texts[c].set_text(f"N {int(N[index[c]])}")
-                for text in (exact_texts[c], count_texts[c]):
-                    text.set_color(color)
-            changed += [*exact_texts.values(), *count_texts.values()]
+            for c, (v_text, n_text) in below.items():
+                v_text.set_text(f"vπ {round(exact[c], 2) + 0.0:+.2f}")  # never "-0.00"
+                n_text.set_text(f"N {int(N[index[c]])}")
+                for text in (v_text, n_text):
+                    text.set_color(grid.texts[c].get_color())
+                changed += [v_text, n_text]
             series = dict(zip(curves.lines, (mc.V[:, j] for j in cols)))
             changed += [a for a in curves.update(series) if a is not legend]
             for line, c in zip(exact_lines, TRACKED):
@@ -187,15 +171,14 @@ def mc_convergence_demo(
 
         return update
 
-    return widgets.live(
-        draw,
-        figsize=(12.5, 4.6),
-        subplots=(1, 2),
-        **AHEAD,
-        gamma=widgets.gamma_slider(gamma),
-        episodes=widgets.int_slider("episodes", 1, n, episodes, description="M episodes"),
-        visits=ipw.ToggleButtons(options=list(VARIANTS), value="first-visit", description="visits"),
-    )
+    sliders = {
+        "gamma": widgets.gamma_slider(gamma),
+        "episodes": widgets.int_slider("episodes", 1, n, episodes, description="M episodes"),
+        "visits": ipw.ToggleButtons(
+            options=list(VARIANTS), value="first-visit", description="visits"
+        ),
+    }
+    return widgets.live(draw, figsize=(12.5, 4.6), subplots=(1, 2), **AHEAD, **sliders)
 
 
 # ----------------------------------------------------------------------------- demo 2
@@ -215,38 +198,31 @@ def constant_alpha_demo(
     exact = exact_values(g)[state]
     label = f"({state[0]}, {state[1]})"
 
-    def series(alpha: float) -> dict:
-        avg = _curves(g, True, None, n, seed).V[:, j]
-        const = _curves(g, True, slider_key(alpha), n, seed).V[:, j]
-        return {"sample average (1/N)": avg, "constant α": const}
+    def estimates(alpha: float | None) -> np.ndarray:  # alpha None: sample averages
+        return _curves(g, True, alpha, n, seed).V[:, j]
 
-    every = _curves(g, True, 1.0, n, seed).V[:, j]  # alpha = 1: V is the last return
+    every = estimates(1.0)  # alpha = 1: V is the last return
     lo, hi = min(0.0, float(np.nanmin(every))), max(0.0, float(np.nanmax(every)))
     pad = 0.05 * (hi - lo) or 0.5
     ylim = (lo - pad, hi + pad)  # every estimate is a mix of V0 = 0 and returns: inside
 
     def draw(ax: Any, alpha: float) -> Any:
-        data = series(alpha)
-        names = list(data)
+        names = ("sample average (1/N)", "constant α")
+        data = {names[0]: estimates(None), names[1]: estimates(slider_key(alpha))}
         title = f"first-visit MC of V{label}, γ = {g:.2f}: V(s) ← V(s) + α (G − V(s))"
         ylabel = f"V{label} (value, max)"
         curves = plots.learning_curves(ax, data, xlabel="episodes M", ylabel=ylabel, ylim=ylim,
                                        title=title, legend=False)  # fmt: skip
         ax.axhline(exact, color="black", ls="--", lw=1.5, label=f"exact $v^\\pi$ = {exact:+.3f}")
         # outside the Axes, right: the curves never cover it (it stays in the background)
-        ax.legend(
-            fontsize=plots.FONT_SIZE - 1, frameon=False, loc="upper left", bbox_to_anchor=(1.01, 1)
-        )
+        legend = ax.legend(fontsize=plots.FONT_SIZE - 1, frameon=False, loc="upper left",
+                           bbox_to_anchor=(1.01, 1))  # fmt: skip
         color = curves.lines[names[1]].get_color()
-        shown = ax.text(
-            1.03, 0.62, f"α = {alpha:.2f}", transform=ax.transAxes, color=color,
-            fontsize=plots.LABEL_SIZE,
-        )  # fmt: skip
+        shown = note(ax, 1.03, 0.62, "left", "baseline", color=color, fontsize=plots.LABEL_SIZE)
 
         def update(alpha: float) -> list:  # the sample average never changes: background
-            const = {names[1]: series(alpha)[names[1]]}
-            legend = ax.get_legend()  # static: the α is in `shown`
-            changed = [a for a in curves.update(const) if a is not legend]
+            const = {names[1]: estimates(slider_key(alpha))}
+            changed = [a for a in curves.update(const) if a is not legend]  # static: α in `shown`
             shown.set_text(f"α = {alpha:.2f}")
             return [*changed, shown]
 
@@ -256,14 +232,12 @@ def constant_alpha_demo(
 
 
 # ----------------------------------------------------------------------------- static figures
-def policy_figure(
-    env: GridWorld | None = None, policy: dict | None = None, title: str = "input policy π"
-):
-    """The input policy on the 4x3 world, its exits labelled with their rewards (+1, -1).
-    Returns the view (``plots.show(view)`` displays it)."""
+def policy_figure(env: GridWorld | None = None):
+    """The input policy :data:`RN_POLICY` on the 4x3 world, its exits labelled with their
+    rewards (+1, -1). Returns the view (``plots.show(view)`` displays it)."""
     env = aima_4x3() if env is None else env
-    policy = RN_POLICY if policy is None else policy
-    return plots.grid_policy(None, policy, walls=env.walls, title=title, exits=env.exits)
+    return plots.grid_policy(None, RN_POLICY, walls=env.walls, title="input policy π",
+                             exits=env.exits)  # fmt: skip
 
 
 def first_every_figure(first: Any, every: Any, env: GridWorld | None = None, label: str = ""):

@@ -41,11 +41,8 @@ def found_far_exit(res: ControlResult, world: str = "discount_grid") -> np.ndarr
     """``(runs,)`` bool: the run's greedy path from the start ends at the +10 exit."""
     env = named_world(world)
     far = env.mdp.index((5, 3))
-    out = []
-    for i in range(res.runs):
-        states, _, _ = greedy_path(env.mdp, res.Q[i], max_steps=50)
-        out.append(env.mdp.index(states[-2]) == far if len(states) > 1 else False)
-    return np.array(out, dtype=bool)
+    paths = [greedy_path(env.mdp, res.Q[i], max_steps=50)[0] for i in range(res.runs)]
+    return np.array([len(p) > 1 and env.mdp.index(p[-2]) == far for p in paths], dtype=bool)
 
 
 _EXPLORATION_CACHE = RunCache(RUN_CACHE)
@@ -58,26 +55,24 @@ def _lowered(start: float, episodes: int):
     return table.__getitem__
 
 
-def _ways(keys: list[tuple], episodes: int, runs: int) -> dict:
-    """The learner's keywords for the ``(method, value, ...)`` keys of one kind, per run."""
-    if keys[0][0] == "exploration":
-        return {"epsilon": None, "exploration": np.repeat([v for _, v, *_ in keys], runs)}
-    eps = [_lowered(v, episodes) if m == "decaying" and v > 0 else v for m, v, *_ in keys]
-    return {"epsilon": [e for e in eps for _ in range(runs)]}
-
-
 def _exploration_batch(keys: list[tuple]) -> list[tuple[np.ndarray, int]]:
-    """The runs of every key: ε-greedy and lowered ε in ONE call, the exploration function in
-    another (each item's runs on fresh streams ``default_rng(0).spawn(runs)``)."""
+    """The runs of every ``(method, value, episodes, runs)`` key: ε-greedy and lowered ε in
+    ONE call, the exploration function in another (each item's runs on fresh streams
+    ``default_rng(0).spawn(runs)``)."""
     out = {}
     for kind in (False, True):
         group = [k for k in keys if (k[0] == "exploration") == kind]
         if not group:
             continue
         _, _, episodes, runs = group[0]
+        if kind:  # the learner's keywords, one entry per run
+            ways = {"epsilon": None, "exploration": np.repeat([v for _, v, *_ in group], runs)}
+        else:
+            eps = [_lowered(v, episodes) if m == "decaying" and v > 0 else v for m, v, *_ in group]
+            ways = {"epsilon": [e for e in eps for _ in range(runs)]}
         res = q_learning(named_world("discount_grid"), episodes, ALPHA, GAMMA,
                          runs=len(group) * runs, rng=run_streams(RNG, len(group), runs),
-                         max_steps=MAX_STEPS, **_ways(group, episodes, runs))  # fmt: skip
+                         max_steps=MAX_STEPS, **ways)  # fmt: skip
         found = found_far_exit(res).reshape(len(group), runs).sum(axis=1)
         for j, k in enumerate(group):
             out[k] = (res.returns[j * runs : (j + 1) * runs], int(found[j]))
