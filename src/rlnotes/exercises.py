@@ -10,6 +10,10 @@ the body, and a checker prints which cases pass::
     )
     ex.check(td_update)
 
+In the task modules the reference solution names its exercise: ``@exercise(cases, hint=...)``
+above ``def td_update(...)`` makes ``td_update`` the Exercise and the function its
+``reference``; ``@prediction(tol=..., explain=...)`` does the same for a :class:`Prediction`.
+
 Printed output (exact strings; the notebooks' stored outputs rely on them)::
 
     td_update: passed.
@@ -38,14 +42,24 @@ from __future__ import annotations
 import copy
 import signal
 import threading
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass
 from numbers import Real
 from typing import Any
 
 import numpy as np
 
-__all__ = ["CheckResult", "Choice", "Exercise", "Prediction", "check", "checkers"]
+__all__ = [
+    "CheckResult",
+    "Choice",
+    "Exercise",
+    "Prediction",
+    "check",
+    "checkers",
+    "exercise",
+    "prediction",
+]
 
 MAX_SHOWN_FAILURES = 3
 MAX_REPR = 120
@@ -97,9 +111,7 @@ class Exercise:
             raise ValueError("an Exercise needs at least one case")
         self.name, self.hint, self.tol, self.timeout = name, hint, float(tol), timeout
         self.reference = reference
-        self.cases: list[tuple[tuple[Any, ...], dict[str, Any], Any]] = []
-        for i, case in enumerate(cases, start=1):
-            self.cases.append(self._normalise(i, case))
+        self.cases = [self._normalise(i, case) for i, case in enumerate(cases, start=1)]
 
     def _normalise(self, i: int, case: Sequence[Any]) -> tuple[tuple[Any, ...], dict, Any]:
         if not isinstance(case, (tuple, list)) or len(case) not in (2, 3):
@@ -115,46 +127,45 @@ class Exercise:
     def check(self, student_fn: Callable[..., Any]) -> CheckResult:
         """Run every case, print the report, return the result."""
         outcomes = [self._run(student_fn, args, kwargs) for args, kwargs, _ in self.cases]
+        total = len(self.cases)
         if all(kind == "stub" for kind, _ in outcomes):
             print(f"{self.name}: not attempted yet (it still raises NotImplementedError).")
-            return CheckResult(self.name, 0, len(self.cases), attempted=False)
-        lines, passed, shown = [], 0, 0
+            return CheckResult(self.name, 0, total, attempted=False)
+        lines, failed = [], 0
         for (args, kwargs, expected), (kind, got) in zip(self.cases, outcomes, strict=True):
             call = self._call_text(args, kwargs)
             problem = _compare(got, expected, self.tol) if kind == "value" else kind
             if problem is None:
-                passed += 1
                 lines.append(f"  passed  {call}")
                 continue
-            shown += 1
-            if shown > MAX_SHOWN_FAILURES:
-                continue
-            lines.append(f"  FAILED  {call}")
-            if kind == "value":
-                lines.append(f"          expected {_show(expected)}")
-                lines.append(f"          got      {_show(got)}")
-                if problem != "differs":
-                    lines.append(f"          ({problem})")
-            elif kind == "stub":
-                lines.append("          raised NotImplementedError: this case is not done yet")
-            elif kind == "timeout":
-                lines.append(f"          took longer than {self.timeout:g} s (an endless loop?)")
-            else:
-                lines.append(f"          raised {got}")
-        if shown > MAX_SHOWN_FAILURES:
-            lines.append(f"  ... and {shown - MAX_SHOWN_FAILURES} more failed")
-        total = len(self.cases)
-        if passed < total:
-            head = f"{self.name}: {passed} of {total} cases passed."
-        elif total > 1:
-            head = f"{self.name}: all {total} cases passed."
+            failed += 1
+            if failed <= MAX_SHOWN_FAILURES:
+                lines += [f"  FAILED  {call}", *self._why(kind, got, expected, problem)]
+        if failed > MAX_SHOWN_FAILURES:
+            lines.append(f"  ... and {failed - MAX_SHOWN_FAILURES} more failed")
+        passed = total - failed
+        if failed:
+            head = f"{passed} of {total} cases passed."
         else:
-            head = f"{self.name}: passed."
-        print(head)
+            head = f"all {total} cases passed." if total > 1 else "passed."
+        print(f"{self.name}: {head}")
         print("\n".join(lines))
-        if passed < total and self.hint:
+        if failed and self.hint:
             print(f"Hint: {self.hint}")
         return CheckResult(self.name, passed, total)
+
+    def _why(self, kind: str, got: Any, expected: Any, problem: str) -> list[str]:
+        """The indented lines under a FAILED case."""
+        if kind == "value":
+            lines = [f"expected {_show(expected)}", f"got      {_show(got)}"]
+            lines += [] if problem == "differs" else [f"({problem})"]
+        elif kind == "stub":
+            lines = ["raised NotImplementedError: this case is not done yet"]
+        elif kind == "timeout":
+            lines = [f"took longer than {self.timeout:g} s (an endless loop?)"]
+        else:
+            lines = [f"raised {got}"]
+        return [" " * 10 + line for line in lines]
 
     def _call_text(self, args: tuple[Any, ...], kwargs: Mapping[str, Any]) -> str:
         parts = [_show(a, 40) for a in args] + [f"{k}={_show(v, 40)}" for k, v in kwargs.items()]
@@ -190,6 +201,21 @@ def check(
     """One-off check: ``Exercise(name or student_fn.__name__, cases, ...).check(student_fn)``."""
     name = name or getattr(student_fn, "__name__", "function")
     return Exercise(name, cases, reference=reference, hint=hint, tol=tol).check(student_fn)
+
+
+def exercise(
+    cases: Sequence[tuple[Any, ...]], *, hint: str, tol: float = 1e-9
+) -> Callable[[Callable[..., Any]], Exercise]:
+    """Decorator: the reference solution below becomes the :class:`Exercise` of its name."""
+    return lambda reference: Exercise(
+        reference.__name__, cases, reference=reference, hint=hint, tol=tol
+    )
+
+
+def prediction(*, tol: float, explain: str) -> Callable[[Callable[[], Any]], Prediction]:
+    """Decorator: the function below (it computes the true value) becomes the
+    :class:`Prediction` of its name."""
+    return lambda compute: Prediction(compute.__name__, compute, tol=tol, explain=explain)
 
 
 class Prediction:
@@ -272,29 +298,30 @@ def checkers(namespace: Mapping[str, Any], *kinds: type) -> dict:
 
 
 # ----------------------------------------------------------------------------- time limit
-class _time_limit:  # noqa: N801 - used as a context manager
-    def __init__(self, seconds: float | None) -> None:
-        usable = (
-            seconds is not None
-            and hasattr(signal, "SIGALRM")
-            and threading.current_thread() is threading.main_thread()
-            and signal.getitimer(signal.ITIMER_REAL)[0] == 0  # leave an alarm of others alone
-        )
-        self.seconds = seconds if usable else None
+def _raise_timeout(_signum: int, _frame: object) -> None:
+    raise _Timeout
 
-    def __enter__(self) -> None:
-        if self.seconds is not None:
-            self._old = signal.signal(signal.SIGALRM, self._raise)
-            signal.setitimer(signal.ITIMER_REAL, self.seconds)
 
-    def __exit__(self, *exc: object) -> None:
-        if self.seconds is not None:
-            signal.setitimer(signal.ITIMER_REAL, 0)
-            signal.signal(signal.SIGALRM, self._old)
-
-    @staticmethod
-    def _raise(_signum: int, _frame: object) -> None:
-        raise _Timeout
+@contextmanager
+def _time_limit(seconds: float | None) -> Iterator[None]:
+    """Raise :class:`_Timeout` after ``seconds`` where ``SIGALRM`` works: in the main thread,
+    and only when no one else's alarm is set. Elsewhere (or ``None``) there is no limit."""
+    usable = (
+        seconds is not None
+        and hasattr(signal, "SIGALRM")
+        and threading.current_thread() is threading.main_thread()
+        and signal.getitimer(signal.ITIMER_REAL)[0] == 0
+    )
+    if not usable:
+        yield
+        return
+    old = signal.signal(signal.SIGALRM, _raise_timeout)
+    signal.setitimer(signal.ITIMER_REAL, seconds)
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, old)
 
 
 # ----------------------------------------------------------------------------- comparing
@@ -370,19 +397,13 @@ def _compare(got: Any, expected: Any, tol: float) -> str | None:
 
 
 # ----------------------------------------------------------------------------- showing
-def _plain(x: Any) -> Any:
-    if isinstance(x, np.generic):
-        return x.item()
-    return x
-
-
 def _show(x: Any, limit: int = MAX_REPR) -> str:
     """A short, readable text of a value: numbers with 10 significant digits, no np.float64()."""
-    return _shorten(_text(_plain(x)), limit)
+    return _shorten(_text(x), limit)
 
 
 def _text(x: Any) -> str:
-    x = _plain(x)
+    x = x.item() if isinstance(x, np.generic) else x
     if isinstance(x, float):
         short = repr(x)  # 0.5, -1.0, nan, inf; long ones (0.30000000000000004) cut to 10 digits
         return short if len(short) <= 12 else f"{x:.10g}"

@@ -1,26 +1,19 @@
 """Exercises of notebook 03, direct (Monte-Carlo) evaluation.
 
-* :data:`returns_backwards`: the returns ``G_0, ..., G_{T-1}`` of one episode by the deck's
-  backward loop ``G <- R_{t+1} + gamma G`` (deck 000 "Direct evaluation algorithm").
-* :data:`first_visit_mc`: the whole first-visit MC loop, ``{state: V(state)}`` from a list of
-  episodes (deck 000 "Direct evaluation algorithm (first-visit version)"), checked on the
-  decks' episodes and on seeded episodes of the 4x3 world against :func:`rlnotes.mc.mc_evaluate`.
-* :data:`v_32` (predict, then run): ``v(3, 2)`` after the three trials, ``-0.06``.
-* :data:`m_and_n` (a choice): the deck's quiz, how the number ``N`` of averaged returns
-  relates to the number ``M`` of episodes for first-visit MC.
-* :data:`constant_alpha_value`: ``V(s) <- V(s) + alpha (G - V(s))`` over a list of returns.
-
-Expected values come from :mod:`rlnotes.mc`. The checks show episodes by name
-(``AE_EPISODES``, ``RN_EPISODES``: the decks' A-E episodes and Russell & Norvig's trials;
-``SAMPLED_4X3``: 30 seeded episodes of the deck's policy in the 4x3 world).
+Each exercise's reference solution below says what it computes (deck 000 "Direct evaluation
+algorithm", its first-visit version, deck 001's constant step); the expected values come from
+:mod:`rlnotes.mc`. :data:`v_32` (predict, then run) and :data:`m_and_n` (the deck's quiz on ``N``
+and ``M``) ask without code. The checks show episodes by name (``AE_EPISODES``,
+``RN_EPISODES``: the decks' A-E episodes and Russell & Norvig's trials; ``SAMPLED_4X3``: 30
+seeded episodes of the deck's policy in the 4x3 world).
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Sequence
+from collections.abc import Sequence
 
 from rlnotes.envs import AIMA_4X3_POLICY, aima_4x3
-from rlnotes.exercises import Choice, Exercise, Prediction, checkers
+from rlnotes.exercises import Choice, Exercise, checkers, exercise, prediction
 from rlnotes.experience import Episode, Transition, parse_episodes
 from rlnotes.mc import DECK_AE, RN_TRIALS, episode_returns, mc_evaluate
 from rlnotes.rollouts import rollouts
@@ -54,9 +47,6 @@ class EpisodeSet(Sequence):
     def __len__(self) -> int:
         return len(self._episodes)
 
-    def __iter__(self) -> Iterator[Episode]:
-        return iter(self._episodes)
-
     def __repr__(self) -> str:
         return self.name
 
@@ -68,27 +58,10 @@ RN_EPISODES = EpisodeSet("RN_EPISODES", parse_episodes(RN_TRIALS))
 #: 30 episodes of the deck's policy in the 4x3 world, sampled from the true model (seed 3).
 SAMPLED_4X3 = EpisodeSet("SAMPLED_4X3", rollouts(aima_4x3().mdp, AIMA_4X3_POLICY, 30, rng=3))
 
-
-# ----------------------------------------------------------------------------- references
-def _returns_reference(rewards: Sequence[float], gamma: float) -> list[float]:
-    steps = [Transition(t, "a", t + 1, r) for t, r in enumerate(rewards)]
-    return episode_returns(steps, gamma)
-
-
-def _first_visit_mc_reference(episodes: Sequence[Episode], gamma: float) -> dict:
-    return mc_evaluate(list(episodes), gamma, first_visit=True).V
-
-
-def _constant_alpha_reference(returns: Sequence[float], alpha: float, v0: float = 0.0) -> float:
-    # each return as a one-step episode of state "s": mc_evaluate applies V <- V + alpha (G - V)
-    episodes = [[Transition("s", "a", "x", G, True)] for G in returns]
-    return mc_evaluate(episodes, 1.0, alpha=alpha, V0=v0).V["s"]
-
-
 _TRIAL = [-0.04] * 7 + [1.0]  # trial 1: seven moves, then the exit's +1
 
-returns_backwards = Exercise(
-    "returns_backwards",
+
+@exercise(
     [
         ((_TRIAL, 1.0), {}),  # .72, .76, ..., .96, 1
         (([-1.0, -1.0, 10.0], 1.0), {}),  # A-E episode 1: B 8, C 9, D 10
@@ -96,15 +69,19 @@ returns_backwards = Exercise(
         (([-0.04, -0.04, -0.04, -0.04, -1.0], 0.9), {}),  # trial 3 discounted
         (([5.0, 3.0], 0.0), {}),  # gamma = 0: G_t = R_{t+1}
     ],
-    reference=_returns_reference,
     hint=(
         "start with G = 0 and walk the rewards from the last to the first: "
         "G = r + gamma * G, collect each G, then reverse the list so that it starts with G_0"
     ),
 )
+def returns_backwards(rewards: Sequence[float], gamma: float) -> list[float]:
+    """The returns ``G_0, ..., G_{T-1}`` of one episode by the deck's backward loop
+    ``G <- R_{t+1} + gamma G`` (:func:`rlnotes.mc.episode_returns`)."""
+    steps = [Transition(t, "a", t + 1, r) for t, r in enumerate(rewards)]
+    return episode_returns(steps, gamma)
 
-first_visit_mc = Exercise(
-    "first_visit_mc",
+
+@exercise(
     [
         ((AE_EPISODES, 1.0), {}),  # A -10, B 8, C (9 + 9 + 9 - 11) / 4 = 4, D 10, E -2
         ((RN_EPISODES, 1.0), {}),  # (3, 2): (0.92 - 1.04) / 2 = -0.06; (1, 2): 0.76, not 0.787
@@ -112,7 +89,6 @@ first_visit_mc = Exercise(
         ((SAMPLED_4X3, 1.0), {}),
         ((SAMPLED_4X3, 0.9), {}),
     ],
-    reference=_first_visit_mc_reference,
     hint=(
         "for each episode: G = 0, walk the steps backwards (t = T-1, ..., 0) with "
         "G = r + gamma * G, and append G to returns[s] only when s does not appear among the "
@@ -120,10 +96,32 @@ first_visit_mc = Exercise(
         "state that has a return (no entry for the others)"
     ),
 )
+def first_visit_mc(episodes: Sequence[Episode], gamma: float) -> dict:
+    """The whole first-visit MC loop: ``{state: V(state)}`` from a list of episodes, the mean of
+    the returns after each state's first visit (:func:`rlnotes.mc.mc_evaluate`)."""
+    return mc_evaluate(list(episodes), gamma, first_visit=True).V
 
-v_32 = Prediction(
-    "v_32",
-    lambda: _first_visit_mc_reference(RN_EPISODES, 1.0)[(3, 2)],
+
+@exercise(
+    [
+        (([9.0, 9.0, 9.0, -11.0], 0.5), {}),  # 4.5, 6.75, 7.875, -1.5625
+        (([9.0, 9.0, 9.0, -11.0], 1.0), {}),  # alpha = 1: the last return, -11
+        (([9.0, 9.0, 9.0, -11.0], 0.25), {"v0": 4.0}),
+        (([0.72, 0.72, -1.16], 0.1), {}),
+    ],
+    hint=(
+        "start from V = v0 and, for each return G in the given order, move V a step alpha "
+        "towards it: V = V + alpha * (G - V); return the final V"
+    ),
+)
+def constant_alpha_value(returns: Sequence[float], alpha: float, v0: float = 0.0) -> float:
+    """``V(s) <- V(s) + alpha (G - V(s))`` over a list of returns, from ``V = v0``: each return
+    as a one-step episode of state ``s``, run through :func:`rlnotes.mc.mc_evaluate`."""
+    episodes = [[Transition("s", "a", "x", G, True)] for G in returns]
+    return mc_evaluate(episodes, 1.0, alpha=alpha, V0=v0).V["s"]
+
+
+@prediction(
     tol=0.005,
     explain=(
         "Trial 1 never visits (3, 2). Trial 2: (3, 2) -> (3, 3) -> (4, 3) -> exit, "
@@ -131,6 +129,10 @@ v_32 = Prediction(
         "v(3, 2) = (0.92 - 1.04) / 2 = -0.06."
     ),
 )
+def v_32() -> float:
+    """``v(3, 2)`` after the three trials (first-visit, gamma 1): ``-0.06``."""
+    return first_visit_mc.reference(RN_EPISODES, 1.0)[(3, 2)]
+
 
 m_and_n = Choice(
     "m_and_n",
@@ -157,21 +159,6 @@ m_and_n = Choice(
         ),
     },
     correct="B",
-)
-
-constant_alpha_value = Exercise(
-    "constant_alpha_value",
-    [
-        (([9.0, 9.0, 9.0, -11.0], 0.5), {}),  # 4.5, 6.75, 7.875, -1.5625
-        (([9.0, 9.0, 9.0, -11.0], 1.0), {}),  # alpha = 1: the last return, -11
-        (([9.0, 9.0, 9.0, -11.0], 0.25), {"v0": 4.0}),
-        (([0.72, 0.72, -1.16], 0.1), {}),
-    ],
-    reference=_constant_alpha_reference,
-    hint=(
-        "start from V = v0 and, for each return G in the given order, move V a step alpha "
-        "towards it: V = V + alpha * (G - V); return the final V"
-    ),
 )
 
 
