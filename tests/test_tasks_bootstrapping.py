@@ -48,7 +48,7 @@ def test_expected_values_by_hand():
 def test_tvr_update_reference_is_the_package_sweep_for_phi_2(gamma, epsilon, w):
     """With the book's features (1, 2) the reference is one sweep of approx.tsitsiklis_van_roy."""
     package = tsitsiklis_van_roy(gamma, 1, epsilon, w0=w).weights[1]
-    assert tasks._tvr_update_reference(gamma, epsilon, w) == pytest.approx(package, abs=1e-12)
+    assert tasks.tvr_update.reference(gamma, epsilon, w) == pytest.approx(package, abs=1e-12)
 
 
 def test_copying_the_phi_2_formula_fails(capsys):

@@ -1,8 +1,8 @@
 """Exercises of notebook 06: when function approximation meets bootstrapping.
 
 * :data:`tvr_update` - one least-squares sweep of Tsitsiklis & Van Roy's two-state example
-  (Sutton & Barto 2nd ed., Example 11.1) with the second state's feature ``phi`` instead of 2:
-  ``w_{k+1}`` from ``(gamma, epsilon, w_k, phi)`` (the student redoes the derivation).
+  (Sutton & Barto 2nd ed., Example 11.1) with the second state's feature ``phi`` instead of 2
+  (the student redoes the derivation).
 * :data:`tvr_sweeps` (predict, then run) - how many sweeps until ``w`` passes 10 from
   ``w_0 = 1`` at ``gamma = 0.9``.
 * :data:`why_quadratic` (a choice) - why value iteration with a quadratic diverges although the
@@ -24,12 +24,30 @@ from itertools import product
 import numpy as np
 
 from rlnotes.approx import tsitsiklis_van_roy
-from rlnotes.exercises import Choice, Exercise, Prediction, checkers
+from rlnotes.exercises import Choice, Exercise, Prediction, checkers, exercise, prediction
 
 __all__ = ["EXERCISES", "TRIAD_CASES", "triad", "tvr_sweeps", "tvr_update", "why_quadratic"]
 
 
-def _tvr_update_reference(gamma: float, epsilon: float, w: float, phi: float = 2.0) -> float:
+@exercise(
+    [
+        ((0.9, 0.0, 1.0), {}),  # the book's features (phi = 2): 1.08
+        ((0.8, 0.0, 1.0), {}),  # 0.96: below the threshold 5/6
+        ((0.9, 0.1, 2.0), {}),  # 2 * 0.9 * 5.6 / 5 = 2.016
+        ((1.0, 0.25, -3.0), {}),  # exactly at the threshold: w stays -3
+        ((0.0, 0.0, 7.0), {}),  # gamma = 0: every target is 0
+        ((1.0, 0.0, 1.0, 1.0), {}),  # phi = 1: 1 * (1 + 1) / 2 = 1, w stays
+        ((1.0, 0.0, 1.0, 0.5), {}),  # phi = 1/2: 0.5 * 1.5 / 1.25 = 0.6
+        ((1.0, 0.0, 1.0, 4.0), {}),  # phi = 4: 4 * 5 / 17 = 1.176...
+        ((1.0, 0.5, 1.0, 3.0), {}),  # 3 * (1 + 1.5) / 10 = 0.75
+    ],
+    hint=(
+        "the targets are y1 = gamma * phi * w (state 1 moves to state 2, value phi * w) and "
+        "y2 = (1 - epsilon) * gamma * phi * w (state 2); minimise (v - y1)^2 + (phi v - y2)^2: "
+        "the derivative 2 (v - y1) + 2 phi (phi v - y2) = 0 gives v = (y1 + phi y2) / (1 + phi^2)."
+    ),
+)
+def tvr_update(gamma: float, epsilon: float, w: float, phi: float = 2.0) -> float:
     """One least-squares sweep with features ``1`` and ``phi`` (values ``w`` and ``phi w``).
 
     Targets ``y_1 = gamma phi w`` (state 1 moves to state 2) and ``y_2 = (1 - epsilon) gamma
@@ -42,37 +60,7 @@ def _tvr_update_reference(gamma: float, epsilon: float, w: float, phi: float = 2
     return float(np.linalg.lstsq(X, y, rcond=None)[0][0])
 
 
-tvr_update = Exercise(
-    "tvr_update",
-    [
-        ((0.9, 0.0, 1.0), {}),  # the book's features (phi = 2): 1.08
-        ((0.8, 0.0, 1.0), {}),  # 0.96: below the threshold 5/6
-        ((0.9, 0.1, 2.0), {}),  # 2 * 0.9 * 5.6 / 5 = 2.016
-        ((1.0, 0.25, -3.0), {}),  # exactly at the threshold: w stays -3
-        ((0.0, 0.0, 7.0), {}),  # gamma = 0: every target is 0
-        ((1.0, 0.0, 1.0, 1.0), {}),  # phi = 1: 1 * (1 + 1) / 2 = 1, w stays
-        ((1.0, 0.0, 1.0, 0.5), {}),  # phi = 1/2: 0.5 * 1.5 / 1.25 = 0.6
-        ((1.0, 0.0, 1.0, 4.0), {}),  # phi = 4: 4 * 5 / 17 = 1.176...
-        ((1.0, 0.5, 1.0, 3.0), {}),  # 3 * (1 + 1.5) / 10 = 0.75
-    ],
-    reference=_tvr_update_reference,
-    hint=(
-        "the targets are y1 = gamma * phi * w (state 1 moves to state 2, value phi * w) and "
-        "y2 = (1 - epsilon) * gamma * phi * w (state 2); minimise (v - y1)^2 + (phi v - y2)^2: "
-        "the derivative 2 (v - y1) + 2 phi (phi v - y2) = 0 gives v = (y1 + phi y2) / (1 + phi^2)."
-    ),
-)
-
-
-def _tvr_sweeps() -> int:
-    """The first sweep k with w_k > 10, from w_0 = 1, gamma = 0.9, epsilon = 0 (lstsq runs)."""
-    weights = np.asarray(tsitsiklis_van_roy(0.9, 100, 0.0, w0=1.0).weights)
-    return int(np.argmax(weights > 10))
-
-
-tvr_sweeps = Prediction(
-    "tvr_sweeps",
-    _tvr_sweeps,
+@prediction(
     tol=2,
     explain=(
         "Each sweep multiplies w by (6 - 4ε)/5 · γ = 1.2 · 0.9 = 1.08, so w_k = 1.08^k: "
@@ -80,6 +68,11 @@ tvr_sweeps = Prediction(
         "and still runs away: w_100 = 2200."
     ),
 )
+def tvr_sweeps() -> int:
+    """The first sweep k with w_k > 10, from w_0 = 1, gamma = 0.9, epsilon = 0 (lstsq runs)."""
+    weights = np.asarray(tsitsiklis_van_roy(0.9, 100, 0.0, w0=1.0).weights)
+    return int(np.argmax(weights > 10))
+
 
 why_quadratic = Choice(
     "why_quadratic",

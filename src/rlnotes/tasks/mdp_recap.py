@@ -6,20 +6,13 @@ values are ``{state: V(s)}``; Q-values ``{state: {action: Q(s, a)}}``. :func:`mo
 :func:`value_dict` and :func:`q_table` turn the package's arrays into these.
 
 Exercises (expected values from :mod:`rlnotes.mdp`, never typed in; the check cell is
-``tasks.bellman_backup.check(bellman_backup)``):
-
-* ``v2_33`` (predict, then run) -- ``V_2(3, 3)`` of the 4x3 world, gamma 1:
-  ``0.8 (-0.04 + 1) + 0.1 (-0.04 - 0.04) + 0.1 (-0.04 - 0.04) = 0.752``.
-
-* ``bellman_backup(transitions, V, gamma)`` -- one backup of value iteration for one state,
-  ``V_{k+1}(s) = max_a sum_s' p(s'|s,a) [r(s,a,s') + gamma V_k(s')]``; cases from the BookGrid
-  (gamma 0.9: ``V_2(3, 3) = 0.8 * 0.9 * 1 = 0.72``, CS188) and the 4x3 world (gamma 1:
-  ``V*`` is a fixed point, ``0.705`` at (1, 1), Russell & Norvig Fig. 17.3).
-* ``greedy_policy_from_q(Q, minimize=False)`` -- ``pi(s) = argmax_a Q(s, a)`` (``argmin`` of
-  cost for the swamp); ties go to the first action in ``Q[s]``.
-* ``evaluation_sweep(model, policy, V, gamma)`` -- one sweep of iterative policy evaluation,
-  ``V_{k+1}(s) = sum_s' p(s'|s,pi(s)) [r(s,pi(s),s') + gamma V_k(s')]``, 0 in terminal states;
-  cases: deck 000's policy on the 4x3 world and policy iteration's swamp policy (costs).
+``tasks.bellman_backup.check(bellman_backup)``): :data:`bellman_backup` (cases from the
+BookGrid, gamma 0.9: ``V_2(3, 3) = 0.8 * 0.9 * 1 = 0.72``, CS188, and the 4x3 world, gamma 1:
+``V*`` is a fixed point, ``0.705`` at (1, 1), Russell & Norvig Fig. 17.3);
+:data:`greedy_policy_from_q` (``argmin`` of cost for the swamp; ties go to the first action in
+``Q[s]``); :data:`evaluation_sweep` (deck 000's policy on the 4x3 world and policy iteration's
+swamp policy, costs); :data:`v2_33` (predict, then run):
+``V_2(3, 3) = 0.8 (-0.04 + 1) + 0.1 (-0.04 - 0.04) + 0.1 (-0.04 - 0.04) = 0.752``.
 """
 
 from __future__ import annotations
@@ -29,7 +22,7 @@ from collections.abc import Hashable, Mapping
 import numpy as np
 
 from rlnotes.envs import AIMA_4X3_POLICY, aima_4x3, book_grid, swamp
-from rlnotes.exercises import Exercise, Prediction, checkers
+from rlnotes.exercises import Exercise, checkers, exercise, prediction
 from rlnotes.mdp import (
     TabularMDP,
     greedy_policy,
@@ -89,29 +82,7 @@ def q_table(mdp: TabularMDP, Q: np.ndarray, display: bool = True) -> dict:
     }
 
 
-# ----------------------------------------------------------------------------- references
-def _bellman_backup(transitions: Mapping, V: Mapping, gamma: float) -> float:
-    """``max_a sum_{(p, s', r) in transitions[a]} p (r + gamma V(s'))`` (one state's backup)."""
-    return max(sum(p * (r + gamma * V[s2]) for p, s2, r in out) for out in transitions.values())
-
-
-def _greedy_policy_from_q(Q: Mapping, minimize: bool = False) -> dict:
-    """``{s: argmax_a Q(s, a)}`` (``argmin`` if ``minimize``), states without actions left out;
-    of tied actions the first in ``Q[s]``."""
-    pick = min if minimize else max
-    return {s: pick(q, key=q.get) for s, q in Q.items() if q}
-
-
-def _evaluation_sweep(model: Mapping, policy: Mapping, V: Mapping, gamma: float) -> dict:
-    """``{s: sum_{(p, s', r) in model[s][pi(s)]} p (r + gamma V(s'))}``, 0 for terminal ``s``;
-    every right-hand side uses the old ``V``."""
-    return {
-        s: sum(p * (r + gamma * V[s2]) for p, s2, r in acts[policy[s]]) if acts else 0.0
-        for s, acts in model.items()
-    }
-
-
-# ----------------------------------------------------------------------------- cases
+# ----------------------------------------------------------------------------- exercises
 #: Deck 000's policy on the 4x3 world ("Direct evaluation from episodes"): → → → +1 / ↑ ↑ -1 /
 #: ↑ ← ← ←.
 DECK_POLICY_4X3 = dict(AIMA_4X3_POLICY)
@@ -134,28 +105,53 @@ def _backup_cases() -> list:
     return cases
 
 
+@exercise(
+    _backup_cases(),
+    hint=(
+        "V_{k+1}(s) = max over actions a of [sum over (p, s_next, r) in transitions[a] of "
+        "p * (r + gamma * V[s_next])]: the sum inside, the max outside"
+    ),
+)
+def bellman_backup(transitions: Mapping, V: Mapping, gamma: float) -> float:
+    """One backup of value iteration for one state,
+    ``V_{k+1}(s) = max_a sum_{(p, s', r) in transitions[a]} p (r + gamma V_k(s'))``."""
+    return max(sum(p * (r + gamma * V[s2]) for p, s2, r in out) for out in transitions.values())
+
+
 def _greedy_cases() -> list:
     cases = []
-    for env, gamma, minimize in ((aima_4x3(), 1.0, False), (book_grid(), 0.9, False)):
-        mdp = env.mdp
-        res = q_value_iteration(mdp, gamma)
-        pi = {s: acts[0] for s, acts in greedy_policy(mdp, res.Q).items() if acts}
-        cases.append(((q_table(mdp, res.Q),), {"minimize": minimize}, pi))
-    mdp = swamp().mdp
-    res = policy_iteration(mdp, 0.97)
-    pi = {s: acts[0] for s, acts in greedy_policy(mdp, res.Q).items() if acts}
-    cases.append(((q_table(mdp, res.Q),), {"minimize": True}, pi))
+    for mdp, gamma, solve, minimize in (
+        (aima_4x3().mdp, 1.0, q_value_iteration, False),
+        (book_grid().mdp, 0.9, q_value_iteration, False),
+        (swamp().mdp, 0.97, policy_iteration, True),
+    ):
+        Q = solve(mdp, gamma).Q
+        pi = {s: acts[0] for s, acts in greedy_policy(mdp, Q).items() if acts}
+        cases.append(((q_table(mdp, Q),), {"minimize": minimize}, pi))
     return cases
 
 
+@exercise(
+    _greedy_cases(),
+    hint=(
+        "for each state s with a non-empty Q[s], take the action with the largest Q[s][a] "
+        "(smallest with minimize=True): max(Q[s], key=Q[s].get); leave out states with no actions"
+    ),
+)
+def greedy_policy_from_q(Q: Mapping, minimize: bool = False) -> dict:
+    """``{s: argmax_a Q(s, a)}`` (``argmin`` if ``minimize``), states without actions left out;
+    of tied actions the first in ``Q[s]``."""
+    pick = min if minimize else max
+    return {s: pick(q, key=q.get) for s, q in Q.items() if q}
+
+
 def _sweep_cases() -> list:
-    cases = []
-    env = aima_4x3()
-    runs = [(env.mdp, DECK_POLICY_4X3, 1.0, [0, 1, 5])]
     sw = swamp().mdp
-    pi_sw = policy_iteration(sw, 0.97).extra["policies"][-1]
-    runs.append((sw, pi_sw, 0.97, [0, 3]))
-    for mdp, policy, gamma, ks in runs:
+    cases = []
+    for mdp, policy, gamma, ks in (
+        (aima_4x3().mdp, DECK_POLICY_4X3, 1.0, [0, 1, 5]),
+        (sw, policy_iteration(sw, 0.97).extra["policies"][-1], 0.97, [0, 3]),
+    ):
         hist = policy_evaluation(mdp, policy, gamma).history
         model = model_dict(mdp)
         for k in ks:
@@ -164,43 +160,25 @@ def _sweep_cases() -> list:
     return cases
 
 
-bellman_backup = Exercise(
-    "bellman_backup",
-    _backup_cases(),
-    reference=_bellman_backup,
-    hint=(
-        "V_{k+1}(s) = max over actions a of [sum over (p, s_next, r) in transitions[a] of "
-        "p * (r + gamma * V[s_next])]: the sum inside, the max outside"
-    ),
-)
-greedy_policy_from_q = Exercise(
-    "greedy_policy_from_q",
-    _greedy_cases(),
-    reference=_greedy_policy_from_q,
-    hint=(
-        "for each state s with a non-empty Q[s], take the action with the largest Q[s][a] "
-        "(smallest with minimize=True): max(Q[s], key=Q[s].get); leave out states with no actions"
-    ),
-)
-evaluation_sweep = Exercise(
-    "evaluation_sweep",
+@exercise(
     _sweep_cases(),
-    reference=_evaluation_sweep,
     hint=(
         "new[s] = sum over (p, s_next, r) in model[s][policy[s]] of p * (r + gamma * V[s_next]), "
         "and 0 where model[s] is empty (terminal); read the OLD V on the right-hand side: build "
         "a new dict, do not change V in place"
     ),
 )
+def evaluation_sweep(model: Mapping, policy: Mapping, V: Mapping, gamma: float) -> dict:
+    """One sweep of iterative policy evaluation,
+    ``{s: sum_{(p, s', r) in model[s][pi(s)]} p (r + gamma V(s'))}``, 0 for terminal ``s``;
+    every right-hand side uses the old ``V``."""
+    return {
+        s: sum(p * (r + gamma * V[s2]) for p, s2, r in acts[policy[s]]) if acts else 0.0
+        for s, acts in model.items()
+    }
 
 
-def _v2_33() -> float:
-    return float(value_iteration(aima_4x3().mdp, 1.0).history[2][aima_4x3().mdp.index((3, 3))])
-
-
-v2_33 = Prediction(
-    "v2_33",
-    _v2_33,
+@prediction(
     tol=0.005,
     explain=(
         "V_1 is -0.04 in every non-exit cell and +1 / -1 in the exits. From (3, 3) east reaches "
@@ -209,6 +187,10 @@ v2_33 = Prediction(
         "V_2(3, 3) = 0.768 - 0.008 - 0.008 = 0.752."
     ),
 )
+def v2_33() -> float:
+    """``V_2(3, 3)`` of the 4x3 world, gamma 1, by value iteration."""
+    mdp = aima_4x3().mdp
+    return float(value_iteration(mdp, 1.0).history[2][mdp.index((3, 3))])
 
 
 EXERCISES = checkers(globals(), Exercise)

@@ -1,14 +1,7 @@
 """Exercises of notebook 02, model-based learning (deck 000 "(Transition) Model-based learning",
 "Learning transition model", "Learning reward function", "Model based vs model-free:
-Expected age").
-
-* :data:`t_hat`: ``T_hat(s, a, s') = N(s, a, s') / N(s, a)`` from a dict of counts;
-* :data:`r_hat`: ``R_hat(s, a, s')`` = the mean reward observed on ``(s, a, s')``;
-* :data:`expected_age_two_ways`: ``P_hat(a) = num(a) / N``, then ``sum_a P_hat(a) a`` (model
-  based) and ``(1/N) sum_i a_i`` (model free).
-
-* :data:`learned_v_b` (predict, then run): ``V(B)`` of the model learned from the slides' four
-  episodes, solved with gamma = 1: ``-1 + 0.75 (-1 + 10) + 0.25 (-1 - 10) = 3``.
+Expected age"): :data:`t_hat`, :data:`r_hat`, :data:`expected_age_two_ways`, and
+:data:`learned_v_b` (predict, then run).
 
 Check cells (``from rlnotes.tasks import model_based as tasks``): ``tasks.t_hat.check(t_hat)``.
 The expected answers come from :mod:`rlnotes.model_based` (``estimate_model``,
@@ -20,7 +13,7 @@ from __future__ import annotations
 from collections.abc import Hashable, Mapping, Sequence
 
 from rlnotes.envs import CROSS_POLICY, cross_grid
-from rlnotes.exercises import Exercise, Prediction, checkers
+from rlnotes.exercises import Exercise, checkers, exercise, prediction
 from rlnotes.experience import Transition, parse_episodes
 from rlnotes.mc import DECK_AE
 from rlnotes.mdp import value_iteration
@@ -29,39 +22,15 @@ from rlnotes.rollouts import rollouts
 
 __all__ = ["EXERCISES", "expected_age_two_ways", "learned_v_b", "r_hat", "t_hat"]
 
-_SLIDE_POLICY = dict(CROSS_POLICY)
-
-
-def _t_hat_reference(counts: Mapping[tuple, int], s: Hashable, a: Hashable) -> dict:
-    """``{s': T_hat(s, a, s')}`` over the observed ``s'``: counts -> transitions -> estimate."""
-    ts = [Transition(s0, a0, s1, 0.0) for (s0, a0, s1), n in counts.items() for _ in range(n)]
-    model = estimate_model(ts, terminal=())
-    return {s1: p for (s0, a0, s1), p in model.T_hat.items() if (s0, a0) == (s, a)}
-
-
-def _r_hat_reference(
-    transitions: Sequence[tuple], s: Hashable, a: Hashable, s_next: Hashable
-) -> float:
-    return estimate_model([Transition(*t) for t in transitions], terminal=()).R_hat[(s, a, s_next)]
-
-
-def _age_reference(samples: Sequence[float]) -> tuple[dict, float, float]:
-    est = expected_age(samples)
-    return est.P_hat, est.model_based, est.model_free
-
-
-def _deck_transitions() -> list[tuple]:
-    return [tuple(t) for ep in parse_episodes(DECK_AE) for t in ep]
-
-
 _DECK_COUNTS = estimate_model(DECK_AE).counts
-_CROSS_COUNTS = estimate_model(rollouts(cross_grid().mdp, _SLIDE_POLICY, 20, rng=2)).counts
+_CROSS_COUNTS = estimate_model(rollouts(cross_grid().mdp, dict(CROSS_POLICY), 20, rng=2)).counts
 _C_NORTH_COUNTS = {
     ("C", "north", "A"): 7,
     ("C", "north", "B"): 2,
     ("C", "north", "D"): 1,
     ("C", "east", "D"): 5,
 }
+_DECK_TRANSITIONS = [tuple(t) for ep in parse_episodes(DECK_AE) for t in ep]
 _NOISY = [
     ("C", "east", "D", -1.0),
     ("C", "east", "D", -3.0),
@@ -69,59 +38,64 @@ _NOISY = [
     ("C", "east", "D", -5.0),
 ]
 
-t_hat = Exercise(
-    "t_hat",
-    cases=[
+
+@exercise(
+    [
         ((_DECK_COUNTS, "C", "east"), {}),
         ((_DECK_COUNTS, "B", "east"), {}),
         ((_C_NORTH_COUNTS, "C", "north"), {}),
         ((_CROSS_COUNTS, "C", "east"), {}),
     ],
-    reference=_t_hat_reference,
     hint=(
         "T̂(s, a, s') = N(s, a, s') / N(s, a) with N(s, a) = sum over s' of N(s, a, s'); "
         "use only the keys (s, a, s') whose first two entries are the given s and a, and "
         "return {s': probability} for the s' that were observed."
     ),
 )
+def t_hat(counts: Mapping[tuple, int], s: Hashable, a: Hashable) -> dict:
+    """``{s': T_hat(s, a, s') = N(s, a, s') / N(s, a)}`` over the observed ``s'``, from a dict
+    of counts: counts -> transitions -> :func:`rlnotes.model_based.estimate_model`."""
+    ts = [Transition(s0, a0, s1, 0.0) for (s0, a0, s1), n in counts.items() for _ in range(n)]
+    model = estimate_model(ts, terminal=())
+    return {s1: p for (s0, a0, s1), p in model.T_hat.items() if (s0, a0) == (s, a)}
 
-r_hat = Exercise(
-    "r_hat",
-    cases=[
-        ((_deck_transitions(), "C", "east", "D"), {}),
-        ((_deck_transitions(), "A", "exit", "x"), {}),
+
+@exercise(
+    [
+        ((_DECK_TRANSITIONS, "C", "east", "D"), {}),
+        ((_DECK_TRANSITIONS, "A", "exit", "x"), {}),
         ((_NOISY, "C", "east", "D"), {}),
         ((_NOISY, "C", "east", "A"), {}),
     ],
-    reference=_r_hat_reference,
     hint=(
         "collect the rewards r of every transition (s, a, s', r) that matches the given "
         "(s, a, s') and return their average (sum / count)."
     ),
 )
+def r_hat(transitions: Sequence[tuple], s: Hashable, a: Hashable, s_next: Hashable) -> float:
+    """``R_hat(s, a, s')``: the mean reward observed on ``(s, a, s')``."""
+    return estimate_model([Transition(*t) for t in transitions], terminal=()).R_hat[(s, a, s_next)]
 
-expected_age_two_ways = Exercise(
-    "expected_age_two_ways",
-    cases=[
+
+@exercise(
+    [
         (([20, 21, 21, 30],), {}),
         (([18, 18, 18, 65],), {}),
         (([int(a) for a in sample_ages(40, rng=1)],), {}),
     ],
-    reference=_age_reference,
     hint=(
         "return (P_hat, model_based, model_free): P_hat = {age: num(age) / N}, "
         "model_based = sum over ages of P_hat[a] * a, model_free = sum(samples) / N."
     ),
 )
+def expected_age_two_ways(samples: Sequence[float]) -> tuple[dict, float, float]:
+    """``P_hat(a) = num(a) / N``, then ``sum_a P_hat(a) a`` (model based) and
+    ``(1/N) sum_i a_i`` (model free)."""
+    est = expected_age(samples)
+    return est.P_hat, est.model_based, est.model_free
 
 
-def _learned_v_b() -> float:
-    return float(value_iteration(estimate_model(DECK_AE).mdp, 1.0).table()["B"])
-
-
-learned_v_b = Prediction(
-    "learned_v_b",
-    _learned_v_b,
+@prediction(
     tol=0.05,
     explain=(
         "The learned model knows one action per state. V(D) = +10, V(A) = -10, "
@@ -130,6 +104,10 @@ learned_v_b = Prediction(
         "episodes taught about C."
     ),
 )
+def learned_v_b() -> float:
+    """``V(B)`` of the model learned from the slides' four episodes, solved with gamma = 1:
+    ``-1 + 0.75 (-1 + 10) + 0.25 (-1 - 10) = 3``."""
+    return float(value_iteration(estimate_model(DECK_AE).mdp, 1.0).table()["B"])
 
 
 EXERCISES = checkers(globals(), Exercise)
