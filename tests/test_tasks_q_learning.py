@@ -115,7 +115,7 @@ def test_q_learning_grid_reference_reaches_q_star():
     rlnotes.mdp.q_value_iteration exactly (gamma 0.9: Q*((1, 1), north) = 0.9^5 = 0.59049,
     five moves to (4, 3) before the exit pays +1)."""
     env = tasks.NoiselessBookGrid()
-    Q = tasks.reference_q_learning(env, 300, 1.0, 0.9, 1.0, seed=0)
+    Q = tasks.q_learning_grid.reference(env, 300, 1.0, 0.9, 1.0, seed=0)
     plan = q_value_iteration(env.mdp, gamma=0.9)
     legal = env.mdp.available
     np.testing.assert_allclose(Q[legal], plan.Q[legal], atol=1e-12)
@@ -125,9 +125,9 @@ def test_q_learning_grid_reference_reaches_q_star():
 
 def test_q_learning_grid_cases_are_seeded():
     """The same seed gives the same table; a different seed a different one."""
-    a = tasks.reference_q_learning(tasks.NoiselessBookGrid(), 50, 0.5, 0.9, 0.3, seed=1)
-    b = tasks.reference_q_learning(tasks.NoiselessBookGrid(), 50, 0.5, 0.9, 0.3, seed=1)
-    c = tasks.reference_q_learning(tasks.NoiselessBookGrid(), 50, 0.5, 0.9, 0.3, seed=4)
+    a = tasks.q_learning_grid.reference(tasks.NoiselessBookGrid(), 50, 0.5, 0.9, 0.3, seed=1)
+    b = tasks.q_learning_grid.reference(tasks.NoiselessBookGrid(), 50, 0.5, 0.9, 0.3, seed=1)
+    c = tasks.q_learning_grid.reference(tasks.NoiselessBookGrid(), 50, 0.5, 0.9, 0.3, seed=4)
     np.testing.assert_array_equal(a, b)
     assert not np.array_equal(a, c)
 
@@ -179,11 +179,11 @@ def test_predictions_and_choices(capsys):
     ("exercise", "fn"),
     [
         (tasks.q_update, good_q_update),
-        (tasks.q_update, tasks.reference_q_update),
+        (tasks.q_update, tasks.q_update.reference),
         (tasks.epsilon_greedy_probs, good_epsilon_greedy_probs),
-        (tasks.epsilon_greedy_probs, tasks.reference_epsilon_greedy_probs),
+        (tasks.epsilon_greedy_probs, tasks.epsilon_greedy_probs.reference),
         (tasks.q_learning_grid, good_q_learning_grid),
-        (tasks.q_learning_grid, tasks.reference_q_learning),
+        (tasks.q_learning_grid, tasks.q_learning_grid.reference),
     ],
 )
 def test_correct_answers_pass(exercise, fn, capsys):

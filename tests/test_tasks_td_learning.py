@@ -132,9 +132,9 @@ def test_predictions_and_choice(capsys):
     ("exercise", "fn"),
     [
         (tasks.td_update, good_td_update),
-        (tasks.td_update, tasks.reference_td_update),
+        (tasks.td_update, tasks.td_update.reference),
         (tasks.td0_random_walk, good_td0_random_walk),
-        (tasks.td0_random_walk, tasks.reference_td0_random_walk),
+        (tasks.td0_random_walk, tasks.td0_random_walk.reference),
     ],
 )
 def test_correct_answers_pass(exercise, fn, capsys):

@@ -1,15 +1,12 @@
 """Exercises of notebook 01, bandits (deck 000 "(Multi-armed) Bandits", deck 001 "Exploration
 vs Exploitation"; Sutton & Barto sections 2.4, 2.2-2.3 and 2.7).
 
-* :data:`incremental_average`: ``Q_{n+1} = Q_n + (1/n) [R_n - Q_n]`` after each reward, the
-  sample average without storing the rewards (reference
-  :func:`rlnotes.bandits.incremental_estimates`);
+* :data:`incremental_average`: the sample average after each reward, without storing them;
 * :data:`greedy_share` (predict, then run): in what fraction of 100 000 epsilon-greedy picks
   (``eps = 0.1``, ``k = 10``) is the greedy arm taken? The run draws them with
   :func:`rlnotes.exploration.epsilon_greedy`; the answer is ``1 - eps + eps / k = 0.91``;
 * :data:`drifting_arms` (a choice): which method for arms whose ``q*`` drifts (S&B 2.5)?
-* :data:`ucb_score`: ``Q_t(a) + c sqrt(ln t / N_t(a))``, ``inf`` for an untried arm (reference
-  :func:`rlnotes.bandits.ucb_scores`).
+* :data:`ucb_score`: the UCB score of every arm.
 
 Check cell in the notebook (``from rlnotes.tasks import bandits as tasks``):
 ``tasks.incremental_average.check(incremental_average)``, ``tasks.greedy_share.check(guess)``.
@@ -17,10 +14,12 @@ Check cell in the notebook (``from rlnotes.tasks import bandits as tasks``):
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
 from rlnotes.bandits import incremental_estimates, ucb_scores
-from rlnotes.exercises import Choice, Exercise, Prediction, checkers
+from rlnotes.exercises import Choice, Exercise, Prediction, checkers, exercise
 from rlnotes.exploration import epsilon_greedy
 
 __all__ = ["EXERCISES", "drifting_arms", "greedy_share", "incremental_average", "ucb_score"]
@@ -31,20 +30,22 @@ def _rewards(n: int, seed: int) -> list[float]:
     return np.round(np.random.default_rng(seed).normal(0.5, 1.0, n), 2).tolist()
 
 
-incremental_average = Exercise(
-    "incremental_average",
-    cases=[
+@exercise(
+    [
         (([4.0],), {}),
         (([1.0, 2.0, 3.0, 6.0],), {}),
         (([2.0, -1.0, 0.5],), {}),
         ((_rewards(12, 1),), {}),
     ],
-    reference=lambda rewards: incremental_estimates(rewards).tolist(),
     hint=(
         "start from Q = 0 and for n = 1, 2, ...: Q = Q + (1/n) * (R_n - Q); return the list of "
         "Q after each reward (the last one equals the mean of all rewards)"
     ),
 )
+def incremental_average(rewards: Sequence[float]) -> list[float]:
+    """``Q_{n+1} = Q_n + (1/n) [R_n - Q_n]`` after each reward: the sample average without
+    storing the rewards (:func:`rlnotes.bandits.incremental_estimates`)."""
+    return incremental_estimates(rewards).tolist()
 
 
 def simulated_greedy_share(epsilon: float = 0.1, k: int = 10, picks: int = 100_000) -> float:
@@ -94,20 +95,23 @@ drifting_arms = Choice(
     correct="b",
 )
 
-ucb_score = Exercise(
-    "ucb_score",
-    cases=[
+
+@exercise(
+    [
         (([1.0, 0.5, 0.0], [5, 2, 1], 8), {"c": 2.0}),
         (([0.2, 0.8], [10, 10], 20), {"c": 1.0}),
         (([1.0, 0.5, 0.0], [4, 0, 3], 7), {"c": 2.0}),
         (([0.3, -0.1, 0.6, 0.0], [3, 1, 6, 2], 12), {"c": 0.5}),
     ],
-    reference=lambda Q, N, t, c=2.0: ucb_scores(Q, N, t, c).tolist(),
     hint=(
         "score = Q[a] + c * sqrt(ln(t) / N[a]) for every arm (math.log is ln), and "
         "float('inf') for an arm with N[a] == 0; return one score per arm"
     ),
 )
+def ucb_score(Q: Sequence[float], N: Sequence[int], t: int, c: float = 2.0) -> list[float]:
+    """``Q_t(a) + c sqrt(ln t / N_t(a))``, ``inf`` for an untried arm
+    (:func:`rlnotes.bandits.ucb_scores`)."""
+    return ucb_scores(Q, N, t, c).tolist()
 
 
 EXERCISES = checkers(globals(), Exercise)

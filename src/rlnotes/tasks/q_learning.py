@@ -1,26 +1,20 @@
 """Exercises of notebook 05, Q-learning.
 
 * :data:`q_update`: one Q-learning update on a table ``Q[s][a]`` (deck 000 "Q-learning (one
-  episode of)": ``sample = R + gamma max_a Q(S', a)``, ``Q(S, A) <- Q(S, A) + alpha (sample -
-  Q(S, A))``; a terminal ``S'`` has ``sample = R``).
+  episode of)"), expected answers by :func:`rlnotes.control_batch.q_learning_from_batch`.
 * :data:`epsilon_greedy_probs`: the probability of each action under epsilon-greedy (deck 000
-  "How to explore?"): ``eps / |A|`` for every action, plus ``(1 - eps)`` shared by the greedy
-  (tied) ones.
+  "How to explore?"), the rule of :func:`rlnotes.exploration.epsilon_greedy` (checked against
+  its sampled frequencies in the tests).
 * :data:`q_learning_grid`: the whole Q-learning loop of deck 000's algorithm box, written by the
   student over ``env.reset()`` / ``env.step()`` on the BookGrid without noise, with a stated
-  use of the random numbers (one ``rng.random()`` per step; a random legal action below
-  epsilon, else the first largest ``Q``); checked on seeded runs against
-  :func:`reference_q_learning`, a loop written the same way, which reaches ``Q*`` of
-  :func:`rlnotes.mdp.q_value_iteration` (tests/test_tasks_q_learning.py).
+  use of the random numbers; checked on seeded runs against a loop written the same way, which
+  reaches ``Q*`` of :func:`rlnotes.mdp.q_value_iteration` (tests/test_tasks_q_learning.py).
 * :data:`q_after_two` (predict, then run): ``Q(C, east)`` after the slides' episode twice.
 * :data:`untried_first` (a choice): what an exploration function ``f(u, n) = u + k / n`` does
   first in a new state.
 * :data:`cliff_online` (a choice): which learner earns more while it explores on the cliff.
 
-The expected answers come from the package: :func:`rlnotes.control_batch.q_learning_from_batch` (one
-transition); the epsilon-greedy probabilities are those of
-:func:`rlnotes.exploration.epsilon_greedy` (checked against its sampled frequencies in the
-tests). One checker API: ``tasks.<name>.check(answer)``::
+One checker API: ``tasks.<name>.check(answer)``::
 
     from rlnotes.tasks import q_learning as tasks
     tasks.q_update.check(my_q_update)
@@ -35,7 +29,7 @@ import numpy as np
 from ..control_batch import q_learning_from_batch
 from ..envs.gridworld import GridWorld
 from ..envs.worlds import AIMA_4X3
-from ..exercises import Choice, Exercise, Prediction, checkers
+from ..exercises import Choice, Exercise, Prediction, checkers, exercise, prediction
 
 __all__ = [
     "EXERCISES",
@@ -45,61 +39,8 @@ __all__ = [
     "q_after_two",
     "q_learning_grid",
     "q_update",
-    "reference_epsilon_greedy_probs",
-    "reference_q_learning",
-    "reference_q_update",
     "untried_first",
 ]
-
-
-def reference_q_update(
-    Q: Mapping[Hashable, Mapping[Hashable, float]],
-    s: Hashable,
-    a: Hashable,
-    r: float,
-    s_next: Hashable,
-    alpha: float,
-    gamma: float,
-    terminal: bool = False,
-) -> dict:
-    """``Q`` (``{state: {action: value}}``) after one Q-learning update for ``(s, a, r, s')``.
-
-    ``sample = r`` if ``terminal`` else ``r + gamma max_a' Q[s'][a']``;
-    ``Q[s][a] <- Q[s][a] + alpha (sample - Q[s][a])``. Computed by
-    :func:`rlnotes.control_batch.q_learning_from_batch` on the one transition, with the pairs of
-    ``Q`` as the legal actions.
-    """
-    states = list(Q) + ([s_next] if s_next not in Q else [])
-    actions = list(dict.fromkeys(b for row in Q.values() for b in row))
-    Q0 = np.zeros((len(states), len(actions)))
-    legal = np.zeros(Q0.shape, bool)
-    for i, st in enumerate(states):
-        for b, q in Q.get(st, {}).items():
-            Q0[i, actions.index(b)] = q
-            legal[i, actions.index(b)] = True
-    res = q_learning_from_batch(
-        [(s, a, s_next, r, bool(terminal))],
-        alpha,
-        gamma,
-        states=states,
-        actions=actions,
-        Q0=Q0,
-        terminal_states=(),
-        available=legal,
-    )
-    new = {st: dict(row) for st, row in Q.items()}
-    new[s][a] = float(res.Q[states.index(s), actions.index(a)])
-    return new
-
-
-def reference_epsilon_greedy_probs(q_values: Sequence[float], epsilon: float) -> list[float]:
-    """``p(a) = eps / |A| + (1 - eps) / |greedy|`` for the actions tied at ``max Q``, else
-    ``eps / |A|`` (the rule of :func:`rlnotes.exploration.epsilon_greedy`)."""
-    q = np.asarray(q_values, dtype=float)
-    greedy = q == q.max()
-    p = np.full(q.size, epsilon / q.size) + np.where(greedy, (1 - epsilon) / greedy.sum(), 0.0)
-    return p.tolist()
-
 
 _CROSS = {
     "B": {"north": 0.0, "south": 0.0, "east": 0.0, "west": 0.0},
@@ -112,9 +53,9 @@ _CROSS_LATER = {
     "D": {"exit": 5.0},
 }
 
-q_update = Exercise(
-    "q_update",
-    cases=[
+
+@exercise(
+    [
         # deck 000's A-E grid, gamma = 1, alpha = 1/2: the first episode B -> C -> D -> exit
         ((_CROSS, "B", "east", -1.0, "C"), {"alpha": 0.5, "gamma": 1.0, "terminal": False}),
         ((_CROSS, "D", "exit", 10.0, "x"), {"alpha": 0.5, "gamma": 1.0, "terminal": True}),
@@ -139,16 +80,48 @@ q_update = Exercise(
             {"alpha": 0.5, "gamma": 1.0, "terminal": True},
         ),
     ],
-    reference=reference_q_update,
     hint=(
         "sample = r if terminal else r + gamma * max(Q[s_next].values()); then "
         "Q[s][a] = Q[s][a] + alpha * (sample - Q[s][a]), and return Q."
     ),
 )
+def q_update(
+    Q: Mapping[Hashable, Mapping[Hashable, float]],
+    s: Hashable,
+    a: Hashable,
+    r: float,
+    s_next: Hashable,
+    alpha: float,
+    gamma: float,
+    terminal: bool = False,
+) -> dict:
+    """``Q`` (``{state: {action: value}}``) after one Q-learning update for ``(s, a, r, s')``.
 
-epsilon_greedy_probs = Exercise(
-    "epsilon_greedy_probs",
-    cases=[
+    ``sample = r`` if ``terminal`` else ``r + gamma max_a' Q[s'][a']``;
+    ``Q[s][a] <- Q[s][a] + alpha (sample - Q[s][a])``. Computed by
+    :func:`rlnotes.control_batch.q_learning_from_batch` on the one transition, with the pairs of
+    ``Q`` as the legal actions.
+    """
+    states = list(dict.fromkeys([*Q, s_next]))
+    actions = list(dict.fromkeys(b for row in Q.values() for b in row))
+    rows = [Q.get(st, {}) for st in states]
+    res = q_learning_from_batch(
+        [(s, a, s_next, r, bool(terminal))],
+        alpha,
+        gamma,
+        states=states,
+        actions=actions,
+        Q0=np.array([[row.get(b, 0.0) for b in actions] for row in rows]),
+        terminal_states=(),
+        available=np.array([[b in row for b in actions] for row in rows]),
+    )
+    new = {st: dict(row) for st, row in Q.items()}
+    new[s][a] = float(res.Q[states.index(s), actions.index(a)])
+    return new
+
+
+@exercise(
+    [
         (([1.0, 3.0, 2.0], 0.1), {}),
         (([1.0, 3.0, 2.0, 0.0], 0.2), {}),
         (([5.0, 5.0, 1.0], 0.3), {}),
@@ -156,12 +129,18 @@ epsilon_greedy_probs = Exercise(
         (([-1.0, 2.0], 0.0), {}),
         (([-1.0, 2.0, 0.5], 1.0), {}),
     ],
-    reference=reference_epsilon_greedy_probs,
     hint=(
         "every action gets epsilon / len(q_values) (the random choice); the greedy action gets "
         "1 - epsilon on top, shared equally when several actions tie at the maximum."
     ),
 )
+def epsilon_greedy_probs(q_values: Sequence[float], epsilon: float) -> list[float]:
+    """``p(a) = eps / |A| + (1 - eps) / |greedy|`` for the actions tied at ``max Q``, else
+    ``eps / |A|`` (the rule of :func:`rlnotes.exploration.epsilon_greedy`)."""
+    q = np.asarray(q_values, dtype=float)
+    greedy = q == q.max()
+    p = np.full(q.size, epsilon / q.size) + np.where(greedy, (1 - epsilon) / greedy.sum(), 0.0)
+    return p.tolist()
 
 
 # ----------------------------------------------------------------------------- the whole loop
@@ -180,7 +159,23 @@ class NoiselessBookGrid(GridWorld):
         return "book_grid(noise=0)"
 
 
-def reference_q_learning(
+@exercise(
+    [
+        ((NoiselessBookGrid(), 1, 0.5, 0.9, 0.3, 0), {}),  # one episode
+        ((NoiselessBookGrid(), 50, 0.5, 0.9, 0.3, 1), {}),
+        ((NoiselessBookGrid(), 50, 1.0, 0.9, 1.0, 2), {}),  # always random, alpha = 1
+        ((NoiselessBookGrid(), 20, 0.2, 1.0, 0.1, 3), {}),  # gamma = 1, little exploration
+    ],
+    hint=(
+        "rng = np.random.default_rng(seed); legal = env.mdp.available; Q = np.where(legal, 0.0, "
+        "-np.inf). Per episode: s, _ = env.reset(seed=seed) the first time, env.reset() after; "
+        "per step exactly one rng.random(): below epsilon a = rng.choice(np.flatnonzero("
+        "legal[s])), else a = np.argmax(Q[s]); then s_next, r, terminated, truncated, _ = "
+        "env.step(a); sample = r if terminated else r + gamma * max(Q[s_next]); "
+        "Q[s, a] += alpha * (sample - Q[s, a]); s = s_next; stop when terminated or truncated."
+    ),
+)
+def q_learning_grid(
     env: GridWorld, episodes: int, alpha: float, gamma: float, epsilon: float, seed: int
 ) -> np.ndarray:
     """Q-learning (deck 000, "Q-learning: algorithm") with the exercise's use of randomness.
@@ -210,40 +205,8 @@ def reference_q_learning(
     return Q
 
 
-q_learning_grid = Exercise(
-    "q_learning_grid",
-    cases=[
-        ((NoiselessBookGrid(), 1, 0.5, 0.9, 0.3, 0), {}),  # one episode
-        ((NoiselessBookGrid(), 50, 0.5, 0.9, 0.3, 1), {}),
-        ((NoiselessBookGrid(), 50, 1.0, 0.9, 1.0, 2), {}),  # always random, alpha = 1
-        ((NoiselessBookGrid(), 20, 0.2, 1.0, 0.1, 3), {}),  # gamma = 1, little exploration
-    ],
-    reference=reference_q_learning,
-    hint=(
-        "rng = np.random.default_rng(seed); legal = env.mdp.available; Q = np.where(legal, 0.0, "
-        "-np.inf). Per episode: s, _ = env.reset(seed=seed) the first time, env.reset() after; "
-        "per step exactly one rng.random(): below epsilon a = rng.choice(np.flatnonzero("
-        "legal[s])), else a = np.argmax(Q[s]); then s_next, r, terminated, truncated, _ = "
-        "env.step(a); sample = r if terminated else r + gamma * max(Q[s_next]); "
-        "Q[s, a] += alpha * (sample - Q[s, a]); s = s_next; stop when terminated or truncated."
-    ),
-)
-
-
 # ----------------------------------------------------------------------------- predictions
-def _q_after_two() -> float:
-    """``Q(C, east)`` after deck 000's first episode twice (alpha = 1/2, gamma = 1, Q0 = 0)."""
-    Q = {s: dict(row) for s, row in _CROSS.items()}
-    episode = [("B", "east", -1.0, "C", False), ("C", "east", -1.0, "D", False)]
-    episode += [("D", "exit", 10.0, "x", True)]
-    for s, a, r, s_next, terminal in episode + episode:
-        Q = reference_q_update(Q, s, a, r, s_next, 0.5, 1.0, terminal)
-    return Q["C"]["east"]
-
-
-q_after_two = Prediction(
-    "q_after_two",
-    _q_after_two,
+@prediction(
     tol=0.01,
     explain=(
         "First pass: Q(B, east) = -0.5, Q(C, east) = -0.5 (max_a Q(D, a) is still 0), "
@@ -251,6 +214,15 @@ q_after_two = Prediction(
         "Q(C, east) = -0.5 + 0.5 · (4 - (-0.5)) = 1.75. One pass moves the +10 back one step."
     ),
 )
+def q_after_two() -> float:
+    """``Q(C, east)`` after deck 000's first episode twice (alpha = 1/2, gamma = 1, Q0 = 0)."""
+    Q = {s: dict(row) for s, row in _CROSS.items()}
+    episode = [("B", "east", -1.0, "C", False), ("C", "east", -1.0, "D", False)]
+    episode += [("D", "exit", 10.0, "x", True)]
+    for s, a, r, s_next, terminal in episode + episode:
+        Q = q_update.reference(Q, s, a, r, s_next, 0.5, 1.0, terminal)
+    return Q["C"]["east"]
+
 
 untried_first = Choice(
     "untried_first",

@@ -1,17 +1,13 @@
 """Exercises of notebook 04, TD value learning.
 
-* :data:`td_update`: one TD(0) update ``V(s) <- V(s) + alpha (r + gamma V(s') - V(s))`` on a
-  dict of values (deck 000 "Example: TD Value learning"; deck 001 "TD learning").
+* :data:`td_update`: one TD(0) update on a dict of values (deck 000 "Example: TD Value
+  learning"; deck 001 "TD learning").
 * :data:`td0_random_walk`: the whole TD(0) loop of deck 000's algorithm box, written by the
   student over ``env.reset()`` / ``env.step()`` on Sutton & Barto's random walk (Example 6.2);
   checked on seeded episodes against :func:`rlnotes.td.td0_evaluate` run on the very same
   episodes.
-* :data:`ema_start_weight` (predict, then run): how many samples until the start value of the
-  exponential moving average keeps less than half of its weight (deck 000 "Exponential moving
-  average").
-* :data:`first_episode_changes` (predict, then run): how many of the random walk's five values
-  the first TD(0) episode changes.
-* :data:`incomplete_episodes` (a choice): which method learns from episodes that never end
+* :data:`ema_start_weight` and :data:`first_episode_changes` (predict, then run), and
+  :data:`incomplete_episodes` (a choice): which method learns from episodes that never end
   (deck 001 "Can we do better than Monte Carlo?").
 
 One checker API: ``tasks.<name>.check(answer)``::
@@ -28,7 +24,7 @@ from collections.abc import Hashable, Mapping
 import numpy as np
 
 from ..envs.tabular import TabularEnv
-from ..exercises import Choice, Exercise, Prediction, checkers
+from ..exercises import Choice, Exercise, Prediction, checkers, exercise, prediction
 from ..experience import Transition
 from ..td import ema_weights as _ema_weights
 from ..td import td0_episode_values, td0_evaluate
@@ -41,8 +37,6 @@ __all__ = [
     "first_episode_changes",
     "incomplete_episodes",
     "record_episodes",
-    "reference_td0_random_walk",
-    "reference_td_update",
     "td0_random_walk",
     "td_update",
 ]
@@ -51,27 +45,8 @@ __all__ = [
 WALK_V0 = 0.5
 
 
-def reference_td_update(
-    V: Mapping[Hashable, float],
-    s: Hashable,
-    r: float,
-    s_next: Hashable,
-    alpha: float,
-    gamma: float,
-) -> dict:
-    """``V`` with ``V(s)`` replaced by one TD(0) update after observing ``(s, r, s')``.
-
-    ``V(s) <- V(s) + alpha (r + gamma V(s') - V(s))``; a state not in ``V`` (the end state
-    ``x``) has value 0. Computed by :func:`rlnotes.td.td0_evaluate` on the single transition.
-    """
-    new = dict(V)
-    new[s] = td0_evaluate([(s, "a", s_next, r)], alpha, gamma, V0=dict(V)).V[s]
-    return new
-
-
-td_update = Exercise(
-    "td_update",
-    cases=[
+@exercise(
+    [
         # deck 000, "Example: TD Value learning": gamma = 1, alpha = 1/2, V(D) = 8
         (({"B": 0.0, "C": 0.0, "D": 8.0}, "B", -2.0, "C"), {"alpha": 0.5, "gamma": 1.0}),
         (({"B": -1.0, "C": 0.0, "D": 8.0}, "C", -2.0, "D"), {"alpha": 0.5, "gamma": 1.0}),
@@ -82,12 +57,22 @@ td_update = Exercise(
         # a self-loop: V(s') is V(s) before the update
         (({"A": 2.0}, "A", 1.0, "A"), {"alpha": 0.25, "gamma": 0.5}),
     ],
-    reference=reference_td_update,
     hint=(
         "target = r + gamma * V(s'), with V(s') = 0 for a state that is not in V (the end "
         "state x); then V[s] = V[s] + alpha * (target - V[s]), and return V."
     ),
 )
+def td_update(
+    V: Mapping[Hashable, float], s: Hashable, r: float, s_next: Hashable, alpha: float, gamma: float
+) -> dict:
+    """``V`` with ``V(s)`` replaced by one TD(0) update after observing ``(s, r, s')``.
+
+    ``V(s) <- V(s) + alpha (r + gamma V(s') - V(s))``; a state not in ``V`` (the end state
+    ``x``) has value 0. Computed by :func:`rlnotes.td.td0_evaluate` on the single transition.
+    """
+    new = dict(V)
+    new[s] = td0_evaluate([(s, "a", s_next, r)], alpha, gamma, V0=dict(V)).V[s]
+    return new
 
 
 # ----------------------------------------------------------------------------- the whole loop
@@ -120,7 +105,22 @@ def record_episodes(env: TabularEnv, episodes: int, seed: int) -> list[list[Tran
     return out
 
 
-def reference_td0_random_walk(
+@exercise(
+    [
+        ((RandomWalk(), 1, 0.1, 1.0, 0), {}),  # one episode: only the last state moves
+        ((RandomWalk(), 10, 0.1, 1.0, 0), {}),
+        ((RandomWalk(), 100, 0.1, 1.0, 1), {}),  # Sutton & Barto's Figure 6.2 setting
+        ((RandomWalk(), 30, 0.5, 0.9, 2), {}),  # discounted, a large step
+    ],
+    hint=(
+        "V = np.full(env.observation_space.n, 0.5) with V[-1] = 0 (the end state); for each "
+        "episode s, _ = env.reset(seed=seed) the first time, env.reset() after that; then "
+        "s_next, r, terminated, truncated, _ = env.step(0); target = r if terminated else "
+        "r + gamma * V[s_next]; V[s] += alpha * (target - V[s]); s = s_next; stop when "
+        "terminated or truncated. Return V."
+    ),
+)
+def td0_random_walk(
     env: TabularEnv, episodes: int, alpha: float, gamma: float, seed: int
 ) -> np.ndarray:
     """``V`` (one value per observation, the end state last, 0) after ``episodes`` episodes of
@@ -130,37 +130,8 @@ def reference_td0_random_walk(
     return np.array([0.0 if s == "x" else result.V.get(s, WALK_V0) for s in states])
 
 
-td0_random_walk = Exercise(
-    "td0_random_walk",
-    cases=[
-        ((RandomWalk(), 1, 0.1, 1.0, 0), {}),  # one episode: only the last state moves
-        ((RandomWalk(), 10, 0.1, 1.0, 0), {}),
-        ((RandomWalk(), 100, 0.1, 1.0, 1), {}),  # Sutton & Barto's Figure 6.2 setting
-        ((RandomWalk(), 30, 0.5, 0.9, 2), {}),  # discounted, a large step
-    ],
-    reference=reference_td0_random_walk,
-    hint=(
-        "V = np.full(env.observation_space.n, 0.5) with V[-1] = 0 (the end state); for each "
-        "episode s, _ = env.reset(seed=seed) the first time, env.reset() after that; then "
-        "s_next, r, terminated, truncated, _ = env.step(0); target = r if terminated else "
-        "r + gamma * V[s_next]; V[s] += alpha * (target - V[s]); s = s_next; stop when "
-        "terminated or truncated. Return V."
-    ),
-)
-
-
 # ----------------------------------------------------------------------------- predictions
-def _ema_start_weight() -> int:
-    """The smallest n with (1 - 0.1)^n < 1/2, read off :func:`rlnotes.td.ema_weights`."""
-    n = 1
-    while _ema_weights(0.1, n).residual >= 0.5:
-        n += 1
-    return n
-
-
-ema_start_weight = Prediction(
-    "ema_start_weight",
-    _ema_start_weight,
+@prediction(
     tol=0,
     explain=(
         "After n samples the start value keeps (1 - α)^n: 0.9^6 = 0.531, 0.9^7 = 0.478. "
@@ -168,6 +139,14 @@ ema_start_weight = Prediction(
         "has lost half of its weight after 7."
     ),
 )
+def ema_start_weight() -> int:
+    """How many samples until the start value of the exponential moving average (alpha = 0.1)
+    keeps less than half of its weight (deck 000 "Exponential moving average"): the smallest
+    n with (1 - 0.1)^n < 1/2, read off :func:`rlnotes.td.ema_weights`."""
+    n = 1
+    while _ema_weights(0.1, n).residual >= 0.5:
+        n += 1
+    return n
 
 
 incomplete_episodes = Choice(
@@ -198,19 +177,7 @@ incomplete_episodes = Choice(
 )
 
 
-def _first_episode_changes() -> int:
-    from ..envs import random_walk
-    from ..rollouts import rollouts
-
-    walk = random_walk()
-    episodes = rollouts(walk.mdp, {s: "walk" for s in "ABCDE"}, 1, rng=0)
-    _, values = td0_episode_values(episodes, 0.1, 1.0, states=list("ABCDE"), V0=WALK_V0)
-    return int(np.sum(values[1] != values[0]))
-
-
-first_episode_changes = Prediction(
-    "first_episode_changes",
-    _first_episode_changes,
+@prediction(
     tol=0,
     explain=(
         "Inside the walk every reward is 0 and every value 0.5, so each TD error is "
@@ -218,6 +185,15 @@ first_episode_changes = Prediction(
         "(1 on the right, 0 on the left): one value moves, by α · (±0.5) = ±0.05."
     ),
 )
+def first_episode_changes() -> int:
+    """How many of the random walk's five values the first TD(0) episode changes."""
+    from ..envs import random_walk
+    from ..rollouts import rollouts
+
+    walk = random_walk()
+    episodes = rollouts(walk.mdp, {s: "walk" for s in "ABCDE"}, 1, rng=0)
+    _, values = td0_episode_values(episodes, 0.1, 1.0, states=list("ABCDE"), V0=WALK_V0)
+    return int(np.sum(values[1] != values[0]))
 
 
 EXERCISES = checkers(globals(), Exercise, Prediction, Choice)
