@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from rlnotes.exercises import CheckResult, Exercise, check
+from rlnotes.exercises import CheckResult, Exercise
 
 
 def td_update(v, r, v_next, alpha, gamma):
@@ -23,6 +23,11 @@ CASES = [
 ]
 HINT = "the TD target is r + gamma * V(s')"
 EX = Exercise("td_update", CASES, hint=HINT)
+
+
+def check(fn, cases, name, hint=None):
+    """A one-off exercise: ``Exercise(name, cases, hint=hint).check(fn)``."""
+    return Exercise(name, cases, hint=hint).check(fn)
 
 
 def test_all_passed(capsys):

@@ -41,6 +41,7 @@ from __future__ import annotations
 
 import copy
 import signal
+import textwrap
 import threading
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
@@ -55,7 +56,6 @@ __all__ = [
     "Choice",
     "Exercise",
     "Prediction",
-    "check",
     "checkers",
     "exercise",
     "prediction",
@@ -189,20 +189,6 @@ class Exercise:
         return "value", result
 
 
-def check(
-    student_fn: Callable[..., Any],
-    cases: Sequence[tuple[Any, ...]],
-    *,
-    name: str | None = None,
-    hint: str | None = None,
-    reference: Callable[..., Any] | None = None,
-    tol: float = 1e-9,
-) -> CheckResult:
-    """One-off check: ``Exercise(name or student_fn.__name__, cases, ...).check(student_fn)``."""
-    name = name or getattr(student_fn, "__name__", "function")
-    return Exercise(name, cases, reference=reference, hint=hint, tol=tol).check(student_fn)
-
-
 def exercise(
     cases: Sequence[tuple[Any, ...]], *, hint: str, tol: float = 1e-9
 ) -> Callable[[Callable[..., Any]], Exercise]:
@@ -261,15 +247,23 @@ class Prediction:
 class Choice:
     """A conceptual question with one correct option and feedback on every option.
 
-    ``options`` maps a letter to ``(text, feedback)``; ``check(letter)`` prints the feedback of
-    the chosen option and whether it is right. ``None`` prints "not attempted yet"; an unknown
-    letter lists the letters there are.
+    ``options`` maps a letter to ``(text, feedback)``, or is the quiz as text: a line
+    ``a) text`` per option, its feedback on the indented lines below it::
+
+        a) the action with the largest Q(s, a)
+            Not while some action is untried ...
+
+    ``check(letter)`` prints the feedback of the chosen option and whether it is right.
+    ``None`` prints "not attempted yet"; an unknown letter lists the letters there are.
     """
 
-    def __init__(self, name: str, options: Mapping[str, tuple[str, str]], correct: str) -> None:
+    def __init__(
+        self, name: str, options: Mapping[str, tuple[str, str]] | str, correct: str
+    ) -> None:
+        options = _parse_options(options) if isinstance(options, str) else dict(options)
         if correct not in options:
             raise ValueError(f"correct must be one of {sorted(options)}, got {correct!r}")
-        self.name, self.options, self.correct = name, dict(options), correct
+        self.name, self.options, self.correct = name, options, correct
 
     def check(self, answer: Any) -> CheckResult:
         """Print the feedback of option ``answer``."""
@@ -289,6 +283,21 @@ class Choice:
 
     def _letters(self) -> str:
         return ", ".join(repr(k) for k in self.options)
+
+
+def _parse_options(text: str) -> dict[str, tuple[str, str]]:
+    """``{letter: (text, feedback)}`` from the quiz text of :class:`Choice` (the feedback's
+    lines joined with spaces)."""
+    options: dict[str, tuple[str, list[str]]] = {}
+    feedback: list[str] = []
+    for line in textwrap.dedent(text).strip().splitlines():
+        if line[:1].isspace():
+            feedback.append(line.strip())
+        else:
+            letter, _, head = line.partition(") ")
+            feedback = []
+            options[letter] = (head, feedback)
+    return {letter: (head, " ".join(lines)) for letter, (head, lines) in options.items()}
 
 
 def checkers(namespace: Mapping[str, Any], *kinds: type) -> dict:

@@ -70,28 +70,20 @@ greedy_share = Prediction(
 
 drifting_arms = Choice(
     "drifting_arms",
-    {
-        "a": (
-            "epsilon-greedy with sample averages (step 1/n)",
-            "After n pulls a new reward moves the estimate by only 1/n: after 1000 pulls the "
-            "estimate hardly follows a drift. It explores, but it does not forget.",
-        ),
-        "b": (
-            "epsilon-greedy with a constant step alpha",
-            "A constant alpha weighs reward i by alpha (1 - alpha)^(n - i): old rewards fade, the "
-            "estimate follows q* as it moves (S&B 2.5), and epsilon keeps checking the others.",
-        ),
-        "c": (
-            "greedy with optimistic initial values Q_1 = 5",
-            "Optimism explores only at the start: once every estimate has dropped, greedy never "
-            "revisits an arm that has since become the best (S&B 2.6: 'not well suited to "
-            "nonstationary problems').",
-        ),
-        "d": (
-            "greedy with sample averages",
-            "Greedy sticks to one arm for ever: it never learns that another arm got better.",
-        ),
-    },
+    """
+    a) epsilon-greedy with sample averages (step 1/n)
+        After n pulls a new reward moves the estimate by only 1/n: after 1000 pulls the estimate
+        hardly follows a drift. It explores, but it does not forget.
+    b) epsilon-greedy with a constant step alpha
+        A constant alpha weighs reward i by alpha (1 - alpha)^(n - i): old rewards fade, the
+        estimate follows q* as it moves (S&B 2.5), and epsilon keeps checking the others.
+    c) greedy with optimistic initial values Q_1 = 5
+        Optimism explores only at the start: once every estimate has dropped, greedy never revisits
+        an arm that has since become the best (S&B 2.6: 'not well suited to nonstationary
+        problems').
+    d) greedy with sample averages
+        Greedy sticks to one arm for ever: it never learns that another arm got better.
+    """,
     correct="b",
 )
 

@@ -76,30 +76,22 @@ def tvr_sweeps() -> int:
 
 why_quadratic = Choice(
     "why_quadratic",
-    {
-        "a": (
-            "six features are too few to hold V*",
-            "They are enough: the best quadratic fit of V* has error 0 (printed above). The "
-            "problem is not what the quadratic can represent but where the iteration goes.",
-        ),
-        "b": (
-            "each fit moves every state at once, and the next targets bootstrap from it",
-            "The least-squares fit of one sweep's targets bends below 0 next to the goal; "
-            "those states now look cheaper than the goal, the min picks them in the next targets "
-            "(c + V(s') for a bump into the wall), and the next fit spreads the error further. "
-            "A table would have changed only the one state.",
-        ),
-        "c": (
-            "γ = 1: without discounting nothing converges",
-            "With a table γ = 1 is exact after 20 sweeps, and the quadratic still diverges at "
-            "γ = 0.99 (the table of runs above).",
-        ),
-        "d": (
-            "rounding errors of the least-squares solver",
-            "The first sweeps are already far off (error 13.9 at best, at sweep 16): the drift "
-            "is systematic, not round-off.",
-        ),
-    },
+    """
+    a) six features are too few to hold V*
+        They are enough: the best quadratic fit of V* has error 0 (printed above). The problem is
+        not what the quadratic can represent but where the iteration goes.
+    b) each fit moves every state at once, and the next targets bootstrap from it
+        The least-squares fit of one sweep's targets bends below 0 next to the goal; those states
+        now look cheaper than the goal, the min picks them in the next targets (c + V(s') for a bump
+        into the wall), and the next fit spreads the error further. A table would have changed only
+        the one state.
+    c) γ = 1: without discounting nothing converges
+        With a table γ = 1 is exact after 20 sweeps, and the quadratic still diverges at γ = 0.99
+        (the table of runs above).
+    d) rounding errors of the least-squares solver
+        The first sweeps are already far off (error 13.9 at best, at sweep 16): the drift is
+        systematic, not round-off.
+    """,
     correct="b",
 )
 
@@ -112,32 +104,21 @@ TRIAD_CASES = {
 
 triad = Choice(
     "triad",
-    {
-        "a": (
-            "tabular Q-learning from a replay buffer of old episodes",
-            "Bootstrapping and off-policy, but a table: every update changes one entry, and "
-            "Q-learning with a table converges when every pair keeps being updated and α is "
-            "annealed (notebook 05).",
-        ),
-        "b": (
-            "linear TD(0) on the data of the policy it evaluates",
-            "Function approximation and bootstrapping, but on-policy: linear TD(0) converges "
-            "there (Tsitsiklis & Van Roy 1997), as the on-policy runs of Baird's example stay "
-            "bounded.",
-        ),
-        "c": (
-            "a neural network fitted to Monte-Carlo returns from a replay buffer",
-            "Function approximation and off-policy data, but no bootstrapping: the targets are "
-            "actual returns, which the fit cannot change. A regression may be poor, it does not "
-            "feed on itself.",
-        ),
-        "d": (
-            "Q-learning with a neural network from a replay buffer (DQN, QT-Opt)",
-            "Function approximation + bootstrapping (the max/min over its own Q) + "
-            "off-policy data, the whole deadly triad. It works in practice with care (target "
-            "networks, lots of data), not by guarantee.",
-        ),
-    },
+    """
+    a) tabular Q-learning from a replay buffer of old episodes
+        Bootstrapping and off-policy, but a table: every update changes one entry, and Q-learning
+        with a table converges when every pair keeps being updated and α is annealed (notebook 05).
+    b) linear TD(0) on the data of the policy it evaluates
+        Function approximation and bootstrapping, but on-policy: linear TD(0) converges there
+        (Tsitsiklis & Van Roy 1997), as the on-policy runs of Baird's example stay bounded.
+    c) a neural network fitted to Monte-Carlo returns from a replay buffer
+        Function approximation and off-policy data, but no bootstrapping: the targets are actual
+        returns, which the fit cannot change. A regression may be poor, it does not feed on itself.
+    d) Q-learning with a neural network from a replay buffer (DQN, QT-Opt)
+        Function approximation + bootstrapping (the max/min over its own Q) + off-policy data, the
+        whole deadly triad. It works in practice with care (target networks, lots of data), not by
+        guarantee.
+    """,
     correct="d",
 )
 

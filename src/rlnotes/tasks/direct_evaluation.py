@@ -136,28 +136,20 @@ def v_32() -> float:
 
 m_and_n = Choice(
     "m_and_n",
-    {
-        "A": (
-            "N = M",
-            "Only for a state that every episode visits, such as the start (1, 1). In the A-E "
-            "example A is reached in one episode of four: N(A) = 1 < M = 4.",
-        ),
-        "B": (
-            "N <= M",
-            "First-visit MC takes at most one return per episode, and none from an episode that "
-            "never reaches the state: N(s) = the number of episodes through s <= M.",
-        ),
-        "C": (
-            "N >= M",
-            "That would need a return from every episode, but a state need not be visited in "
-            "every episode (A: N = 1, M = 4).",
-        ),
-        "D": (
-            "N has no relation to M",
-            "Right for every-visit MC (trial 1 alone gives N(1, 2) = 2 > M = 1), but first-visit "
-            "takes one return per episode at most, so N <= M.",
-        ),
-    },
+    """
+    A) N = M
+        Only for a state that every episode visits, such as the start (1, 1). In the A-E example A
+        is reached in one episode of four: N(A) = 1 < M = 4.
+    B) N <= M
+        First-visit MC takes at most one return per episode, and none from an episode that never
+        reaches the state: N(s) = the number of episodes through s <= M.
+    C) N >= M
+        That would need a return from every episode, but a state need not be visited in every
+        episode (A: N = 1, M = 4).
+    D) N has no relation to M
+        Right for every-visit MC (trial 1 alone gives N(1, 2) = 2 > M = 1), but first-visit takes
+        one return per episode at most, so N <= M.
+    """,
     correct="B",
 )
 

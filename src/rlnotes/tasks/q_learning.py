@@ -226,56 +226,40 @@ def q_after_two() -> float:
 
 untried_first = Choice(
     "untried_first",
-    {
-        "a": (
-            "the action with the largest Q(s, a)",
-            "Not while some action is untried: its n = 0 gives f = +inf, larger than any "
-            "u + k/n of a tried one.",
-        ),
-        "b": (
-            "every untried action once, before it repeats any",
-            "An untried action has f(u, 0) = +inf, so the greedy choice on f takes each "
-            "untried action first; afterwards the bonus k/n shrinks with every try.",
-        ),
-        "c": (
-            "a random action with probability ε",
-            "That is ε-greedy. The exploration function needs no random numbers: it is greedy "
-            "on the optimistic values f(u, n).",
-        ),
-        "d": (
-            "the action it has tried most often",
-            "The other way round: k/n is largest for the least tried actions.",
-        ),
-    },
+    """
+    a) the action with the largest Q(s, a)
+        Not while some action is untried: its n = 0 gives f = +inf, larger than any u + k/n of a
+        tried one.
+    b) every untried action once, before it repeats any
+        An untried action has f(u, 0) = +inf, so the greedy choice on f takes each untried action
+        first; afterwards the bonus k/n shrinks with every try.
+    c) a random action with probability ε
+        That is ε-greedy. The exploration function needs no random numbers: it is greedy on the
+        optimistic values f(u, n).
+    d) the action it has tried most often
+        The other way round: k/n is largest for the least tried actions.
+    """,
     correct="b",
 )
 
 cliff_online = Choice(
     "cliff_online",
-    {
-        "a": (
-            "Q-learning",
-            "Q-learning learns the values of the optimal path along the edge, but it still "
-            "explores with ε = 0.1 there, and an exploring step next to the edge falls in "
-            "(-100). Its return while learning is the worse one.",
-        ),
-        "b": (
-            "SARSA",
-            "SARSA's target uses the action it really takes next, exploration included, so it "
-            "learns that the edge is dangerous for an ε-greedy walker and takes the safer path "
-            "along the top: fewer falls, a better return while it explores.",
-        ),
-        "c": (
-            "both the same: they learn the same Q",
-            "They learn different things: Q-learning the optimal Q*, SARSA the Q of the "
-            "ε-greedy policy it follows. The paths differ, so do the returns.",
-        ),
-        "d": (
-            "neither learns anything with a fixed ε",
-            "Both learn good paths with a fixed ε; what a fixed ε prevents is the return "
-            "reaching the optimum -13 while exploring.",
-        ),
-    },
+    """
+    a) Q-learning
+        Q-learning learns the values of the optimal path along the edge, but it still explores with
+        ε = 0.1 there, and an exploring step next to the edge falls in (-100). Its return while
+        learning is the worse one.
+    b) SARSA
+        SARSA's target uses the action it really takes next, exploration included, so it learns that
+        the edge is dangerous for an ε-greedy walker and takes the safer path along the top: fewer
+        falls, a better return while it explores.
+    c) both the same: they learn the same Q
+        They learn different things: Q-learning the optimal Q*, SARSA the Q of the ε-greedy policy
+        it follows. The paths differ, so do the returns.
+    d) neither learns anything with a fixed ε
+        Both learn good paths with a fixed ε; what a fixed ε prevents is the return reaching the
+        optimum -13 while exploring.
+    """,
     correct="b",
 )
 

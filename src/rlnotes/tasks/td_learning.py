@@ -151,28 +151,20 @@ def ema_start_weight() -> int:
 
 incomplete_episodes = Choice(
     "incomplete_episodes",
-    {
-        "a": (
-            "first-visit Monte-Carlo",
-            "It needs the return G_t, the discounted sum of the rewards up to the end of the "
-            "episode. Without an end there is no G_t to average.",
-        ),
-        "b": (
-            "every-visit Monte-Carlo",
-            "Every visit still waits for G_t, and G_t needs the episode's end: same problem as "
-            "first-visit.",
-        ),
-        "c": (
-            "TD(0)",
-            "Each update needs only one step (s, r, s') and the current estimate V(s'): it "
-            "learns during the patrol, with γ < 1 so that the values stay finite.",
-        ),
-        "d": (
-            "neither: without episodes nothing can be learned",
-            "The Bellman equation relates V(s) to V(s') one step later; TD uses exactly that, "
-            "no episode end needed.",
-        ),
-    },
+    """
+    a) first-visit Monte-Carlo
+        It needs the return G_t, the discounted sum of the rewards up to the end of the episode.
+        Without an end there is no G_t to average.
+    b) every-visit Monte-Carlo
+        Every visit still waits for G_t, and G_t needs the episode's end: same problem as
+        first-visit.
+    c) TD(0)
+        Each update needs only one step (s, r, s') and the current estimate V(s'): it learns during
+        the patrol, with γ < 1 so that the values stay finite.
+    d) neither: without episodes nothing can be learned
+        The Bellman equation relates V(s) to V(s') one step later; TD uses exactly that, no episode
+        end needed.
+    """,
     correct="c",
 )
 
