@@ -1,15 +1,9 @@
 """Exercises of notebook 01, bandits (deck 000 "(Multi-armed) Bandits", deck 001 "Exploration
 vs Exploitation"; Sutton & Barto sections 2.4, 2.2-2.3 and 2.7).
 
-* :data:`incremental_average`: the sample average after each reward, without storing them;
-* :data:`greedy_share` (predict, then run): in what fraction of 100 000 epsilon-greedy picks
-  (``eps = 0.1``, ``k = 10``) is the greedy arm taken? The run draws them with
-  :func:`rlnotes.exploration.epsilon_greedy`; the answer is ``1 - eps + eps / k = 0.91``;
-* :data:`drifting_arms` (a choice): which method for arms whose ``q*`` drifts (S&B 2.5)?
-* :data:`ucb_score`: the UCB score of every arm.
-
-Check cell in the notebook (``from rlnotes.tasks import bandits as tasks``):
-``tasks.incremental_average.check(incremental_average)``, ``tasks.greedy_share.check(guess)``.
+:data:`incremental_average` and :data:`ucb_score`; :data:`greedy_share` (predict, then run: in
+what fraction of 100 000 epsilon-greedy picks, ``eps = 0.1``, ``k = 10``, is the greedy arm
+taken?); the choice :data:`drifting_arms` (which method for arms whose ``q*`` drifts, S&B 2.5).
 """
 
 from __future__ import annotations

@@ -1,20 +1,12 @@
 """Exercises of notebook 06: when function approximation meets bootstrapping.
 
-* :data:`tvr_update` - one least-squares sweep of Tsitsiklis & Van Roy's two-state example
-  (Sutton & Barto 2nd ed., Example 11.1) with the second state's feature ``phi`` instead of 2
-  (the student redoes the derivation).
-* :data:`tvr_sweeps` (predict, then run) - how many sweeps until ``w`` passes 10 from
-  ``w_0 = 1`` at ``gamma = 0.9``.
-* :data:`why_quadratic` (a choice) - why value iteration with a quadratic diverges although the
-  quadratic can represent ``V*`` exactly.
-* :data:`triad` (a choice) - which of four learning set-ups can diverge (the deadly triad,
-  S&B section 11.3)?
-
-Expected values come from the package: :func:`rlnotes.approx.tsitsiklis_van_roy` (which solves
-the least-squares problem with ``np.linalg.lstsq``, not with the closed form); the triad's
-answer agrees with the eight runs of :func:`rlnotes.baird.deadly_triad`
-(tests/test_tasks_bootstrapping.py checks :data:`TRIAD_CASES` against those runs). One checker
-API: ``tasks.<name>.check(answer)``.
+:data:`tvr_update` (the student redoes the derivation of one sweep of Tsitsiklis & Van Roy's
+two-state example); :data:`tvr_sweeps` (predict, then run); the choices :data:`why_quadratic`
+(why value iteration with a quadratic diverges although the quadratic can represent ``V*``
+exactly) and :data:`triad` (which of four learning set-ups can diverge: the deadly triad, S&B
+section 11.3). The triad's answer agrees with the eight runs of
+:func:`rlnotes.baird.deadly_triad` (tests/test_tasks_bootstrapping.py checks
+:data:`TRIAD_CASES` against those runs).
 """
 
 from __future__ import annotations

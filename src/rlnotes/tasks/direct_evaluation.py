@@ -1,11 +1,11 @@
-"""Exercises of notebook 03, direct (Monte-Carlo) evaluation.
+"""Exercises of notebook 03, direct (Monte-Carlo) evaluation (deck 000 "Direct evaluation
+algorithm", its first-visit version; deck 001's constant step): :data:`returns_backwards`,
+:data:`first_visit_mc`, :data:`constant_alpha_value` (expected values from :mod:`rlnotes.mc`),
+:data:`v_32` (predict, then run) and :data:`m_and_n` (the deck's quiz on ``N`` and ``M``).
 
-Each exercise's reference solution below says what it computes (deck 000 "Direct evaluation
-algorithm", its first-visit version, deck 001's constant step); the expected values come from
-:mod:`rlnotes.mc`. :data:`v_32` (predict, then run) and :data:`m_and_n` (the deck's quiz on ``N``
-and ``M``) ask without code. The checks show episodes by name (``AE_EPISODES``,
-``RN_EPISODES``: the decks' A-E episodes and Russell & Norvig's trials; ``SAMPLED_4X3``: 30
-seeded episodes of the deck's policy in the 4x3 world).
+The checks show episodes by name (``AE_EPISODES``, ``RN_EPISODES``: the decks' A-E episodes
+and Russell & Norvig's trials; ``SAMPLED_4X3``: 30 seeded episodes of the deck's policy in the
+4x3 world).
 """
 
 from __future__ import annotations

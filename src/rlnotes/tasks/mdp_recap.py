@@ -5,14 +5,12 @@ A model is ``{state: {action: [(p, s_next, r), ...]}}`` -- ``p = p(s'|s,a)``, ``
 values are ``{state: V(s)}``; Q-values ``{state: {action: Q(s, a)}}``. :func:`model_dict`,
 :func:`value_dict` and :func:`q_table` turn the package's arrays into these.
 
-Exercises (expected values from :mod:`rlnotes.mdp`, never typed in; the check cell is
-``tasks.bellman_backup.check(bellman_backup)``): :data:`bellman_backup` (cases from the
-BookGrid, gamma 0.9: ``V_2(3, 3) = 0.8 * 0.9 * 1 = 0.72``, CS188, and the 4x3 world, gamma 1:
-``V*`` is a fixed point, ``0.705`` at (1, 1), Russell & Norvig Fig. 17.3);
-:data:`greedy_policy_from_q` (``argmin`` of cost for the swamp; ties go to the first action in
-``Q[s]``); :data:`evaluation_sweep` (deck 000's policy on the 4x3 world and policy iteration's
-swamp policy, costs); :data:`v2_33` (predict, then run):
-``V_2(3, 3) = 0.8 (-0.04 + 1) + 0.1 (-0.04 - 0.04) + 0.1 (-0.04 - 0.04) = 0.752``.
+Exercises, their expected values from :mod:`rlnotes.mdp`, never typed in: :data:`bellman_backup`
+(on the BookGrid, gamma 0.9: ``V_2(3, 3) = 0.8 * 0.9 * 1 = 0.72``, CS188; on the 4x3 world,
+gamma 1: ``V*`` is a fixed point, ``0.705`` at (1, 1), Russell & Norvig Fig. 17.3);
+:data:`greedy_policy_from_q` (``argmin`` of cost for the swamp); :data:`evaluation_sweep`
+(deck 000's policy on the 4x3 world, policy iteration's swamp policy); :data:`v2_33` (predict,
+then run).
 """
 
 from __future__ import annotations

@@ -1,11 +1,8 @@
 """Exercises of notebook 02, model-based learning (deck 000 "(Transition) Model-based learning",
 "Learning transition model", "Learning reward function", "Model based vs model-free:
 Expected age"): :data:`t_hat`, :data:`r_hat`, :data:`expected_age_two_ways`, and
-:data:`learned_v_b` (predict, then run).
-
-Check cells (``from rlnotes.tasks import model_based as tasks``): ``tasks.t_hat.check(t_hat)``.
-The expected answers come from :mod:`rlnotes.model_based` (``estimate_model``,
-``expected_age``).
+:data:`learned_v_b` (predict, then run). The expected answers come from
+:mod:`rlnotes.model_based` (``estimate_model``, ``expected_age``).
 """
 
 from __future__ import annotations

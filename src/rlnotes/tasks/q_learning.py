@@ -1,23 +1,13 @@
-"""Exercises of notebook 05, Q-learning.
+"""Exercises of notebook 05, Q-learning (deck 000 "Q-learning (one episode of)", "How to
+explore?", "Q-learning: algorithm").
 
-* :data:`q_update`: one Q-learning update on a table ``Q[s][a]`` (deck 000 "Q-learning (one
-  episode of)"), expected answers by :func:`rlnotes.control_batch.q_learning_from_batch`.
-* :data:`epsilon_greedy_probs`: the probability of each action under epsilon-greedy (deck 000
-  "How to explore?"), the rule of :func:`rlnotes.exploration.epsilon_greedy` (checked against
-  its sampled frequencies in the tests).
-* :data:`q_learning_grid`: the whole Q-learning loop of deck 000's algorithm box, written by the
-  student over ``env.reset()`` / ``env.step()`` on the BookGrid without noise, with a stated
-  use of the random numbers; checked on seeded runs against a loop written the same way, which
-  reaches ``Q*`` of :func:`rlnotes.mdp.q_value_iteration` (tests/test_tasks_q_learning.py).
-* :data:`q_after_two` (predict, then run): ``Q(C, east)`` after the slides' episode twice.
-* :data:`untried_first` (a choice): what an exploration function ``f(u, n) = u + k / n`` does
-  first in a new state.
-* :data:`cliff_online` (a choice): which learner earns more while it explores on the cliff.
-
-One checker API: ``tasks.<name>.check(answer)``::
-
-    from rlnotes.tasks import q_learning as tasks
-    tasks.q_update.check(my_q_update)
+:data:`q_update` and :data:`epsilon_greedy_probs` (one update, one action's probability);
+:data:`q_learning_grid`, the whole loop over ``env.reset()`` / ``env.step()`` on the BookGrid
+without noise with a stated use of the random numbers, checked on seeded runs against a loop
+written the same way (which reaches ``Q*`` of :func:`rlnotes.mdp.q_value_iteration`, see
+tests/test_tasks_q_learning.py); :data:`q_after_two` (predict, then run); the choices
+:data:`untried_first` (what an exploration function ``f(u, n) = u + k / n`` does first in a new
+state) and :data:`cliff_online` (which learner earns more while it explores on the cliff).
 """
 
 from __future__ import annotations

@@ -1,20 +1,12 @@
-"""Exercises of notebook 04, TD value learning.
+"""Exercises of notebook 04, TD value learning (deck 000 "Example: TD Value learning", deck 001
+"TD learning").
 
-* :data:`td_update`: one TD(0) update on a dict of values (deck 000 "Example: TD Value
-  learning"; deck 001 "TD learning").
-* :data:`td0_random_walk`: the whole TD(0) loop of deck 000's algorithm box, written by the
-  student over ``env.reset()`` / ``env.step()`` on Sutton & Barto's random walk (Example 6.2);
-  checked on seeded episodes against :func:`rlnotes.td.td0_evaluate` run on the very same
-  episodes.
-* :data:`ema_start_weight` and :data:`first_episode_changes` (predict, then run), and
-  :data:`incomplete_episodes` (a choice): which method learns from episodes that never end
-  (deck 001 "Can we do better than Monte Carlo?").
-
-One checker API: ``tasks.<name>.check(answer)``::
-
-    from rlnotes.tasks import td_learning as tasks
-    tasks.td_update.check(my_td_update)
-    tasks.first_episode_changes.check(1)
+:data:`td_update` (one update on a dict of values); :data:`td0_random_walk`, the whole loop of
+deck 000's algorithm box over ``env.reset()`` / ``env.step()`` on Sutton & Barto's random walk
+(Example 6.2), checked against :func:`rlnotes.td.td0_evaluate` on the very same episodes;
+:data:`ema_start_weight` and :data:`first_episode_changes` (predict, then run); the choice
+:data:`incomplete_episodes` (which method learns from episodes that never end, deck 001 "Can we
+do better than Monte Carlo?").
 """
 
 from __future__ import annotations
