@@ -51,15 +51,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = [
-    "CheckResult",
-    "Choice",
-    "Exercise",
-    "Prediction",
-    "checkers",
-    "exercise",
-    "prediction",
-]
+__all__ = ["CheckResult", "Choice", "Exercise", "Prediction", "checkers", "exercise", "prediction"]
 
 MAX_SHOWN_FAILURES = 3
 MAX_REPR = 120
@@ -154,17 +146,13 @@ class Exercise:
             print(f"Hint: {self.hint}")
         return CheckResult(self.name, passed, total)
 
-    def _why(self, kind: str, got: Any, expected: Any, problem: str) -> list[str]:
-        """The indented lines under a FAILED case."""
-        if kind == "value":
-            lines = [f"expected {_show(expected)}", f"got      {_show(got)}"]
-            lines += [] if problem == "differs" else [f"({problem})"]
-        elif kind == "stub":
-            lines = ["raised NotImplementedError: this case is not done yet"]
-        elif kind == "timeout":
-            lines = [f"took longer than {self.timeout:g} s (an endless loop?)"]
-        else:
-            lines = [f"raised {got}"]
+    @staticmethod
+    def _why(kind: str, got: Any, expected: Any, problem: str) -> list[str]:
+        """The indented lines under a FAILED case (``got`` is the text of a non-value)."""
+        if kind != "value":
+            return [" " * 10 + got]
+        lines = [f"expected {_show(expected)}", f"got      {_show(got)}"]
+        lines += [] if problem == "differs" else [f"({problem})"]
         return [" " * 10 + line for line in lines]
 
     def _call_text(self, args: tuple[Any, ...], kwargs: Mapping[str, Any]) -> str:
@@ -172,21 +160,20 @@ class Exercise:
         return _shorten(f"{self.name}({', '.join(parts)})", MAX_REPR)
 
     def _run(self, fn: Callable[..., Any], args: tuple, kwargs: dict) -> tuple[str, Any]:
-        """('value', result) | ('stub', None) | ('error', 'Type: message') | ('timeout', None)"""
+        """``("value", result)``, or ``("stub" | "timeout" | "error", text for the report)``."""
+        stub = "stub", "raised NotImplementedError: this case is not done yet"
         args, kwargs = copy.deepcopy(args), copy.deepcopy(kwargs)
         try:
             with _time_limit(self.timeout):
                 result = fn(*args, **kwargs)
         except NotImplementedError:
-            return "stub", None
+            return stub
         except _Timeout:
-            return "timeout", None
+            return "timeout", f"took longer than {self.timeout:g} s (an endless loop?)"
         except Exception as exc:
-            message = str(exc)
-            return "error", f"{type(exc).__name__}: {message}" if message else type(exc).__name__
-        if result is Ellipsis:
-            return "stub", None
-        return "value", result
+            message = f": {exc}" if str(exc) else ""
+            return "error", f"raised {type(exc).__name__}{message}"
+        return stub if result is Ellipsis else ("value", result)
 
 
 def exercise(
