@@ -42,6 +42,7 @@ _CROSS_LATER = {
     "C": {"north": 0.0, "south": 0.0, "east": -0.5, "west": 0.0},
     "D": {"exit": 5.0},
 }
+_S_T = {"s": {"left": 1.0, "right": 2.0}, "t": {"left": -1.0, "right": 3.0, "up": 0.5}}
 
 
 @exercise(
@@ -52,16 +53,7 @@ _CROSS_LATER = {
         # the second episode: max_a Q(D, a) = 5 now
         ((_CROSS_LATER, "C", "east", -1.0, "D"), {"alpha": 0.5, "gamma": 1.0, "terminal": False}),
         # the max runs over all actions of s' (not the one taken, not the mean)
-        (
-            (
-                {"s": {"left": 1.0, "right": 2.0}, "t": {"left": -1.0, "right": 3.0, "up": 0.5}},
-                "s",
-                "right",
-                0.5,
-                "t",
-            ),
-            {"alpha": 0.1, "gamma": 0.9, "terminal": False},
-        ),
+        ((_S_T, "s", "right", 0.5, "t"), {"alpha": 0.1, "gamma": 0.9, "terminal": False}),
         # a self-loop: the max uses Q(s, .) before the update
         (({"s": {"stay": 2.0, "go": 3.0}}, "s", "stay", 1.0, "s"), {"alpha": 0.25, "gamma": 0.5}),
         # terminal: no bootstrapping, whatever Q says about s'
