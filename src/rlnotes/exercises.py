@@ -176,16 +176,12 @@ class Exercise:
         return stub if result is Ellipsis else ("value", result)
 
 
-def exercise(
-    cases: Sequence[tuple[Any, ...]], *, hint: str, tol: float = 1e-9
-) -> Callable[[Callable[..., Any]], Exercise]:
+def exercise(cases: Sequence[tuple[Any, ...]], *, hint: str) -> Callable[..., Exercise]:
     """Decorator: the reference solution below becomes the :class:`Exercise` of its name."""
-    return lambda reference: Exercise(
-        reference.__name__, cases, reference=reference, hint=hint, tol=tol
-    )
+    return lambda reference: Exercise(reference.__name__, cases, reference=reference, hint=hint)
 
 
-def prediction(*, tol: float, explain: str) -> Callable[[Callable[[], Any]], Prediction]:
+def prediction(*, tol: float, explain: str) -> Callable[..., Prediction]:
     """Decorator: the function below (it computes the true value) becomes the
     :class:`Prediction` of its name."""
     return lambda compute: Prediction(compute.__name__, compute, tol=tol, explain=explain)

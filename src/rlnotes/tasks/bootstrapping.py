@@ -90,9 +90,7 @@ why_quadratic = Choice(
 
 #: (function_approximation, bootstrapping, off_policy) -> can it diverge? In our Baird runs
 #: (rlnotes.baird.deadly_triad) exactly the cell with all three diverged.
-TRIAD_CASES = {
-    combo: bool(combo[0] and combo[1] and combo[2]) for combo in product((True, False), repeat=3)
-}
+TRIAD_CASES = {combo: all(combo) for combo in product((True, False), repeat=3)}
 
 triad = Choice(
     "triad",
