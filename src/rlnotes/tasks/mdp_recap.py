@@ -46,34 +46,28 @@ Model = dict[Hashable, dict[Hashable, list[tuple[float, Hashable, float]]]]
 
 
 # ----------------------------------------------------------------------------- arrays -> dicts
-def model_dict(mdp: TabularMDP, display: bool = True) -> Model:
-    """``{s: {a: [(p, s', r), ...]}}`` over the legal actions, outcomes with ``p > 0`` only.
-
-    ``display=True`` gives a cost world's ``r`` as the cost ``c = -r`` (the swamp pays 1 a
-    step). Terminal states map to ``{}``.
-    """
-    sign = -1.0 if (display and mdp.is_cost) else 1.0
-    out: Model = {}
-    for i, s in enumerate(mdp.states):
-        out[s] = {}
-        for j, a in enumerate(mdp.actions):
-            if not mdp.available[i, j]:
-                continue
-            out[s][a] = [
-                (float(mdp.P[i, j, k]), mdp.states[k], sign * float(mdp.R[i, j, k]) + 0.0)
-                for k in np.flatnonzero(mdp.P[i, j] > 0)
-            ]
+def model_dict(mdp: TabularMDP) -> Model:
+    """``{s: {a: [(p, s', r), ...]}}`` over the legal actions, outcomes with ``p > 0`` only; a
+    cost world's ``r`` is the cost ``c = -r`` (the swamp pays 1 a step). Terminal states map to
+    ``{}``."""
+    sign = -1.0 if mdp.is_cost else 1.0
+    out: Model = {s: {} for s in mdp.states}
+    for i, j in zip(*np.nonzero(mdp.available), strict=True):
+        out[mdp.states[i]][mdp.actions[j]] = [
+            (float(mdp.P[i, j, k]), mdp.states[k], sign * float(mdp.R[i, j, k]) + 0.0)
+            for k in np.flatnonzero(mdp.P[i, j] > 0)
+        ]
     return out
 
 
-def value_dict(mdp: TabularMDP, V: np.ndarray, display: bool = True) -> dict:
-    """``{s: V(s)}`` (costs for a cost world when ``display``; ``-0.0`` written as ``0.0``)."""
-    return {s: v + 0.0 for s, v in mdp.table(mdp.to_display(V) if display else V).items()}
+def value_dict(mdp: TabularMDP, V: np.ndarray) -> dict:
+    """``{s: V(s)}`` (costs for a cost world; ``-0.0`` written as ``0.0``)."""
+    return {s: v + 0.0 for s, v in mdp.table(mdp.to_display(V)).items()}
 
 
-def q_table(mdp: TabularMDP, Q: np.ndarray, display: bool = True) -> dict:
-    """``{s: {a: Q(s, a)}}`` over the legal actions (costs when ``display``); ``{}`` if none."""
-    shown = mdp.to_display(Q) if display else Q
+def q_table(mdp: TabularMDP, Q: np.ndarray) -> dict:
+    """``{s: {a: Q(s, a)}}`` over the legal actions (costs for a cost world); ``{}`` if none."""
+    shown = mdp.to_display(Q)
     return {
         s: {a: float(shown[i, j]) + 0.0 for j, a in enumerate(mdp.actions) if mdp.available[i, j]}
         for i, s in enumerate(mdp.states)
