@@ -15,9 +15,11 @@ from collections.abc import Hashable, Mapping
 
 import numpy as np
 
+from ..envs import random_walk
 from ..envs.tabular import TabularEnv
 from ..exercises import Choice, Exercise, Prediction, checkers, exercise, prediction
 from ..experience import Transition
+from ..rollouts import rollouts
 from ..td import ema_weights as _ema_weights
 from ..td import td0_episode_values, td0_evaluate
 
@@ -74,8 +76,6 @@ class RandomWalk(TabularEnv):
     0 = "walk") with a short ``repr`` for the checker's report."""
 
     def __init__(self) -> None:
-        from ..envs import random_walk
-
         super().__init__(random_walk().mdp)
 
     def __repr__(self) -> str:
@@ -171,11 +171,7 @@ incomplete_episodes = Choice(
 )
 def first_episode_changes() -> int:
     """How many of the random walk's five values the first TD(0) episode changes."""
-    from ..envs import random_walk
-    from ..rollouts import rollouts
-
-    walk = random_walk()
-    episodes = rollouts(walk.mdp, {s: "walk" for s in "ABCDE"}, 1, rng=0)
+    episodes = rollouts(random_walk().mdp, {s: "walk" for s in "ABCDE"}, 1, rng=0)
     _, values = td0_episode_values(episodes, 0.1, 1.0, states=list("ABCDE"), V0=WALK_V0)
     return int(np.sum(values[1] != values[0]))
 
