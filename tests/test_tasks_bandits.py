@@ -88,8 +88,8 @@ def test_stub_not_attempted(name, capsys):
 def test_greedy_share_prediction(capsys):
     """S&B p. 28: eps = 0.1, k = 10 takes the greedy arm with 0.9 + 0.1 / 10 = 0.91; the run of
     100 000 seeded picks agrees to 0.002. Forgetting eps / k (0.9) is outside the tolerance."""
-    assert tb.simulated_greedy_share() == pytest.approx(0.91, abs=0.002)
-    assert tb.simulated_greedy_share(1.0, 4) == pytest.approx(0.25, abs=0.005)
+    assert tb.greedy_share.compute() == pytest.approx(0.91, abs=0.002)
+    assert tb.greedy_share.compute(1.0, 4) == pytest.approx(0.25, abs=0.005)
     assert tb.greedy_share.check(0.91).ok
     assert not tb.greedy_share.check(0.9).ok
     out = capsys.readouterr().out

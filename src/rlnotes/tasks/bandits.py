@@ -13,7 +13,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from rlnotes.bandits import incremental_estimates, ucb_scores
-from rlnotes.exercises import Choice, Exercise, Prediction, checkers, exercise
+from rlnotes.exercises import Choice, Exercise, checkers, exercise, prediction
 from rlnotes.exploration import epsilon_greedy
 
 __all__ = ["EXERCISES", "drifting_arms", "greedy_share", "incremental_average", "ucb_score"]
@@ -42,17 +42,7 @@ def incremental_average(rewards: Sequence[float]) -> list[float]:
     return incremental_estimates(rewards).tolist()
 
 
-def simulated_greedy_share(epsilon: float = 0.1, k: int = 10, picks: int = 100_000) -> float:
-    """The fraction of ``picks`` epsilon-greedy choices (seed 0) that take the greedy arm:
-    arm 1 of ``k`` is the unique best estimate, the others tie below it."""
-    Q = np.zeros((picks, k))
-    Q[:, 0] = 1.0
-    return float(np.mean(epsilon_greedy(Q, epsilon, rng=0) == 0))
-
-
-greedy_share = Prediction(
-    "greedy_share",
-    simulated_greedy_share,
+@prediction(
     tol=0.005,
     explain=(
         "With probability 1 - eps = 0.9 it exploits and takes the greedy arm; with eps = 0.1 it "
@@ -61,6 +51,13 @@ greedy_share = Prediction(
         'action more than 91% of the time".'
     ),
 )
+def greedy_share(epsilon: float = 0.1, k: int = 10, picks: int = 100_000) -> float:
+    """The fraction of ``picks`` epsilon-greedy choices (seed 0) that take the greedy arm:
+    arm 1 of ``k`` is the unique best estimate, the others tie below it."""
+    Q = np.zeros((picks, k))
+    Q[:, 0] = 1.0
+    return float(np.mean(epsilon_greedy(Q, epsilon, rng=0) == 0))
+
 
 drifting_arms = Choice(
     "drifting_arms",
