@@ -12,10 +12,9 @@ Four live figures, each one call in the notebook:
 * :func:`finite_horizon_demo` -- the swamp with horizon ``T = 30``: ``V_t`` (cost with ``t``
   steps to go) and the greedy policy with ``t`` steps to go.
 
-The solvers run once per (world, gamma, noise) -- every sweep kept in ``history`` -- and are
-cached (``functools.lru_cache``); the iteration slider only selects a row. Redraws use the fast
-update protocol of :func:`rlnotes.widgets.live` (only the numbers, arrows and one title line are
-redrawn); each figure keeps the PNGs of its last settings and draws the next one ahead
+Each solver runs once per (world, gamma, noise), every sweep kept, and is cached; the step
+slider only selects a row. A move redraws only the numbers, arrows and one title line, and
+each figure keeps the PNGs of its last settings and draws the next one ahead
 (:data:`rlnotes.demos._common.AHEAD`).
 
 Also :func:`value_grid_text`, :func:`policy_grid_text` and :func:`layout_grid_text`, the printed
@@ -31,7 +30,7 @@ from typing import Any
 import numpy as np
 
 from rlnotes import plots, widgets
-from rlnotes._validate import check_gamma, check_int, check_probability
+from rlnotes._validate import check_int, check_probability
 from rlnotes.envs import GridWorld, aima_4x3, book_grid, swamp
 from rlnotes.mdp import (
     PlanResult,
@@ -89,36 +88,17 @@ def grid_world(world: str, noise: float) -> GridWorld:
 
 
 @functools.lru_cache(maxsize=1024)
-def value_iteration_run(world: str, gamma: float, noise: float) -> PlanResult:
-    """Value iteration to convergence (tol 1e-10); ``history[k]`` is ``V_k``."""
-    return value_iteration(grid_world(world, noise).mdp, check_gamma(gamma))
-
-
-@functools.lru_cache(maxsize=1024)
-def q_value_iteration_run(world: str, gamma: float, noise: float) -> PlanResult:
-    """Q-value iteration to convergence; ``extra["Q_history"][k]`` is ``Q_k``."""
-    return q_value_iteration(grid_world(world, noise).mdp, check_gamma(gamma))
-
-
-@functools.lru_cache(maxsize=1024)
-def policy_iteration_run(gamma: float, noise: float) -> PlanResult | None:
-    """Policy iteration on the swamp (exact evaluation); ``None`` when gamma = 1 (no answer)."""
-    gamma = check_gamma(gamma)
-    if gamma >= 1.0:
-        return None
-    return policy_iteration(grid_world("swamp", noise).mdp, gamma)
-
-
-@functools.lru_cache(maxsize=1024)
-def finite_horizon_run(horizon: int, gamma: float, noise: float) -> PlanResult:
-    """Finite-horizon value iteration on the swamp; ``history[t]`` is ``V_t``."""
-    return finite_horizon_value_iteration(grid_world("swamp", noise).mdp, horizon, gamma)
+def _plan(planner: Callable[..., PlanResult], world: str, gamma: float, noise: float, *args):
+    """``planner(mdp, *args, gamma)`` on the named world: value iteration (``history[k]`` is
+    ``V_k``), Q-value iteration (``extra["Q_history"][k]``), policy iteration (exact
+    evaluation) or the finite horizon (``args = (T,)``, ``history[t]`` is ``V_t``)."""
+    return planner(grid_world(world, noise).mdp, *args, gamma)
 
 
 @functools.lru_cache(maxsize=4096)
 def _vi_step(world: str, gamma: float, noise: float, k: int) -> tuple[dict, dict]:
     """``V_k`` as ``{state: value}`` and the greedy policy of ``V_k`` (all ties)."""
-    run = value_iteration_run(world, gamma, noise)
+    run = _plan(value_iteration, world, gamma, noise)
     mdp = run.mdp
     V = run.history[min(k, len(run.history) - 1)]
     return mdp.table(V), greedy_policy(mdp, q_from_v(mdp, V, gamma))
@@ -131,32 +111,41 @@ def _sweeps_text(run: PlanResult, k: int, gamma: float, noise: float) -> str:
     return f"k = {k} · {_settings(gamma, noise)} · {sweeps}"
 
 
-def _headline(ax, static: str, dynamic: str):
-    """A static headline (the figure's suptitle, drawn once in the background) over the Axes
-    title, a short line that changes with the sliders: only that line is redrawn on a move.
-    Returns the Axes title (an artist for ``update`` to return).
-    """
-    ax.get_figure(root=True).suptitle(static, fontsize=plots.TITLE_SIZE)
-    ax.set_title(dynamic, fontsize=plots.FONT_SIZE - 1)
-    return stamp_line(ax.title)
-
-
 def _settings(gamma: float, noise: float) -> str:
     return f"γ = {gamma:.2f} · noise {noise:.2f}"
 
 
-def _live(draw, figsize, step: tuple[str, Any], gamma: float, noise: float) -> widgets.LiveFigure:
-    """The live figure of a demo: its step slider (``(name, slider)``: k, Iter or t), then
-    ``gamma`` and ``noise``; the PNGs of the last settings kept, the next drawn ahead."""
+def _live(state, views, headline: str, figsize, step: tuple[str, Any], gamma, noise):
+    """The live figure of a demo: sliders ``step`` (``(name, slider)``: k, Iter or t), then
+    ``gamma`` and ``noise``. ``state(**values)`` gives the data to draw and the line that
+    changes with the sliders; ``views(ax, *data)`` draws the data once and returns
+    ``update(*data)``. The static ``headline`` (the figure's suptitle, drawn once in the
+    background) stands over that line (the Axes title): only the line is redrawn on a move.
+    """
+
+    def draw(ax, **values):
+        *data, text = state(**values)
+        update_views = views(ax, *data)
+        ax.get_figure(root=True).suptitle(headline, fontsize=plots.TITLE_SIZE)
+        ax.set_title(text, fontsize=plots.FONT_SIZE - 1)
+        line = stamp_line(ax.title)
+
+        def update(**values):
+            *data, text = state(**values)
+            line.set_text(text)
+            return [*update_views(*data), line]
+
+        return update
+
     gamma, noise = widgets.gamma_slider(gamma), widgets.noise_slider(noise)
     return widgets.live(draw, figsize=figsize, **AHEAD, **dict([step]), gamma=gamma, noise=noise)
 
 
-def _sweeps_live(draw, world, k, gamma, noise, figsize) -> widgets.LiveFigure:
+def _sweeps_live(state, views, headline, figsize, world, k, gamma, noise) -> widgets.LiveFigure:
     """The live figure of the value- and Q-value-iteration demos: sliders k, gamma, noise."""
     gamma = WORLDS[world][1] if gamma is None and world in WORLDS else gamma
     k_slider = widgets.int_slider("k", 0, K_MAX, check_int("k", k, 0, K_MAX), "k sweeps")
-    return _live(draw, figsize, ("k", k_slider), gamma, noise)
+    return _live(state, views, headline, figsize, ("k", k_slider), gamma, noise)
 
 
 # ----------------------------------------------------------------------------- 4x3: V_k
@@ -178,22 +167,15 @@ def value_iteration_demo(
     def state(k, gamma, noise):
         g, p = slider_key(gamma), slider_key(noise)
         V, pi = _vi_step(world, g, p, k)
-        return V, pi, _sweeps_text(value_iteration_run(world, g, p), k, gamma, noise)
+        return V, pi, _sweeps_text(_plan(value_iteration, world, g, p), k, gamma, noise)
 
-    def draw(ax, k, gamma, noise):
-        V, pi, text = state(k, gamma, noise)
+    def views(ax, V, pi):
         values = plots.grid_values(ax, V, walls=walls, vmin=-1.0, vmax=1.0, fmt="{:.2f}")
         policy = plots.grid_policy(ax, pi)
-        line = _headline(ax, "Vₖ after k sweeps and its greedy policy", text)
+        return lambda V, pi: [*values.update(V), *policy.update(pi)]
 
-        def update(k, gamma, noise):
-            V, pi, text = state(k, gamma, noise)
-            line.set_text(text)
-            return [*values.update(V), *policy.update(pi), line]
-
-        return update
-
-    return _sweeps_live(draw, world, k, gamma, noise, (8.0, 5.6))
+    headline = "Vₖ after k sweeps and its greedy policy"
+    return _sweeps_live(state, views, headline, (8.0, 5.6), world, k, gamma, noise)
 
 
 # ----------------------------------------------------------------------------- 4x3: Q_k
@@ -212,24 +194,15 @@ def q_value_iteration_demo(
     walls = grid_world(world, noise).walls
 
     def state(k, gamma, noise):
-        run = q_value_iteration_run(world, slider_key(gamma), slider_key(noise))
+        run = _plan(q_value_iteration, world, slider_key(gamma), slider_key(noise))
         qh = run.extra["Q_history"]
-        Q = plots.q_dict(run.mdp, qh[min(k, len(qh) - 1)])
-        return Q, _sweeps_text(run, k, gamma, noise)
+        return plots.q_dict(run.mdp, qh[min(k, len(qh) - 1)]), _sweeps_text(run, k, gamma, noise)
 
-    def draw(ax, k, gamma, noise):
-        Q, text = state(k, gamma, noise)
-        view = plots.grid_q_values(ax, Q, walls=walls, vmin=-1.0, vmax=1.0, fmt="{:.2f}")
-        line = _headline(ax, "Qₖ(s, a) after k sweeps (bold: the best action)", text)
+    def views(ax, Q):
+        return plots.grid_q_values(ax, Q, walls=walls, vmin=-1.0, vmax=1.0, fmt="{:.2f}").update
 
-        def update(k, gamma, noise):
-            Q, text = state(k, gamma, noise)
-            line.set_text(text)
-            return [*view.update(Q), line]
-
-        return update
-
-    return _sweeps_live(draw, world, k, gamma, noise, (8.5, 5.8))
+    headline = "Qₖ(s, a) after k sweeps (bold: the best action)"
+    return _sweeps_live(state, views, headline, (8.5, 5.8), world, k, gamma, noise)
 
 
 # ----------------------------------------------------------------------------- swamp
@@ -245,25 +218,6 @@ def _swamp_views(ax, env: GridWorld, costs: dict, pi: dict, vmax: float, cells=N
     values = plots.grid_values(ax, costs, walls=env.walls, cells=cells, cost=True, fmt="{:.1f}",
                                vmin=0.0, vmax=float(vmax), labels=names)  # fmt: skip
     return values, plots.grid_policy(ax, pi)
-
-
-def _policy_iteration_state(env: GridWorld, iteration: int, gamma: float, noise: float):
-    """``(costs, policy, headline)`` of "Iter: iteration"; ``None``s at gamma = 1."""
-    run = policy_iteration_run(slider_key(gamma), slider_key(noise))
-    if run is None:
-        return None, None, f"Iter: {iteration} · {_settings(gamma, noise)} · no answer"
-    pols, vals = run.extra["policies"], run.extra["values"]
-    last = len(pols) - 1
-    i = min(iteration, last)
-    costs = run.mdp.table(run.mdp.to_display(vals[i]))
-    if iteration < last:
-        status = "π+ ≠ π: go on"
-    elif iteration == last:
-        status = "π+ = π: done"
-    else:
-        status = f"done at Iter: {last}"
-    text = f"Iter: {iteration} · {_settings(gamma, noise)} · start cost {costs[(1, 2)]:.2f} · "
-    return costs, _moves_only(env, pols[i]), text + status
 
 
 def policy_iteration_demo(
@@ -283,29 +237,41 @@ def policy_iteration_demo(
     env = grid_world("swamp", noise)
     cells = [s for s in env.mdp.states if plots.is_cell(s)]
 
-    def draw(ax, iteration, gamma, noise):
-        costs, pi, text = _policy_iteration_state(env, iteration, gamma, noise)
+    def state(iteration, gamma, noise):
+        """``(costs, policy, line)`` of "Iter: iteration"; ``None``s at gamma = 1."""
+        if slider_key(gamma) >= 1.0:
+            return None, None, f"Iter: {iteration} · {_settings(gamma, noise)} · no answer"
+        run = _plan(policy_iteration, "swamp", slider_key(gamma), slider_key(noise))
+        pols, vals = run.extra["policies"], run.extra["values"]
+        last = len(pols) - 1
+        i = min(iteration, last)
+        costs = run.mdp.table(run.mdp.to_display(vals[i]))
+        if iteration < last:
+            status = "π+ ≠ π: go on"
+        elif iteration == last:
+            status = "π+ = π: done"
+        else:
+            status = f"done at Iter: {last}"
+        text = f"Iter: {iteration} · {_settings(gamma, noise)} · start cost {costs[(1, 2)]:.2f} · "
+        return costs, _moves_only(env, pols[i]), text + status
+
+    def views(ax, costs, pi):
         values, policy = _swamp_views(ax, env, costs or {}, pi or {}, 30.0, cells)
         message = plots.no_answer(ax, GAMMA_ONE_SWAMP)
-        line = _headline(ax, "Policy iteration: πᵢ and its cost Vπ(s) (min)", text)
 
-        def update(iteration, gamma, noise):
-            costs, pi, text = _policy_iteration_state(env, iteration, gamma, noise)
-            line.set_text(text)
-            ok = costs is not None
-            message.set_visible(not ok)
-            if ok:
-                values.set_visible(True)
-                changed = [*values.update(costs), *policy.update(pi)]
-            else:  # the numbers and corner names hidden: only the message
-                changed = [*values.set_visible(False), *policy.set_visible(False)]
-            return [*changed, message, line]
+        def update(costs, pi):
+            message.set_visible(costs is None)
+            if costs is None:  # the numbers and corner names hidden: only the message
+                return [*values.set_visible(False), *policy.set_visible(False), message]
+            values.set_visible(True)
+            return [*values.update(costs), *policy.update(pi), message]
 
         return update
 
     start = check_int("iteration", iteration, 0, MAX_SHOWN)
     step = ("iteration", widgets.int_slider("iteration", 0, MAX_SHOWN, start, "Iter"))
-    return _live(draw, (8.0, 4.6), step, gamma, noise)
+    headline = "Policy iteration: πᵢ and its cost Vπ(s) (min)"
+    return _live(state, views, headline, (8.0, 4.6), step, gamma, noise)
 
 
 def finite_horizon_demo(
@@ -325,26 +291,19 @@ def finite_horizon_demo(
     env = grid_world("swamp", noise)
 
     def state(t, gamma, noise):
-        run = finite_horizon_run(horizon, slider_key(gamma), slider_key(noise))
+        plan = finite_horizon_value_iteration
+        run = _plan(plan, "swamp", slider_key(gamma), slider_key(noise), horizon)
         costs = run.mdp.table(run.mdp.to_display(run.history[t]))
         pi = _moves_only(env, run.extra["policies"][t - 1]) if t > 0 else {}
-        text = f"t = {t} · {_settings(gamma, noise)} · start cost {costs[(1, 2)]:.2f}"
-        return costs, pi, text
+        return costs, pi, f"t = {t} · {_settings(gamma, noise)} · start cost {costs[(1, 2)]:.2f}"
 
-    def draw(ax, t, gamma, noise):
-        costs, pi, text = state(t, gamma, noise)
+    def views(ax, costs, pi):
         values, policy = _swamp_views(ax, env, costs, pi, horizon)
-        line = _headline(ax, f"Horizon T = {horizon}: Vₜ, cost (min) with t steps to go", text)
+        return lambda costs, pi: [*values.update(costs), *policy.update(pi)]
 
-        def update(t, gamma, noise):
-            costs, pi, text = state(t, gamma, noise)
-            line.set_text(text)
-            return [*values.update(costs), *policy.update(pi), line]
-
-        return update
-
-    return _live(draw, (8.0, 4.6), ("t", widgets.int_slider("t", 0, horizon, t, "t steps to go")),
-                 gamma, noise)  # fmt: skip
+    headline = f"Horizon T = {horizon}: Vₜ, cost (min) with t steps to go"
+    step = ("t", widgets.int_slider("t", 0, horizon, t, "t steps to go"))
+    return _live(state, views, headline, (8.0, 4.6), step, gamma, noise)
 
 
 DEMOS = {
@@ -389,10 +348,8 @@ def policy_grid_text(env: GridWorld, policy: Mapping[Any, Any], width: int = 8) 
     """
 
     def text(state, token):
-        if token == "G":
-            return "goal"
-        if token == "W":
-            return "swamp"
+        if token in ("G", "W"):
+            return CELL_NAMES[token]
         acts = policy.get(state, ())
         acts = (acts,) if isinstance(acts, str) else tuple(acts)
         if len(acts) == 1:
@@ -404,11 +361,11 @@ def policy_grid_text(env: GridWorld, policy: Mapping[Any, Any], width: int = 8) 
 
 def layout_grid_text(env: GridWorld, width: int = 8) -> str:
     """The layout as text: ``start``, ``goal``, ``swamp``, exits with their reward, ``.`` free."""
-    names = CELL_NAMES
 
     def text(state, token):
-        if token in names:
-            return names[token]
-        return f"{env.exits[env.positions[state]]:+g}" if env.positions[state] in env.exits else "."
+        if token in CELL_NAMES:
+            return CELL_NAMES[token]
+        cell = env.positions[state]
+        return f"{env.exits[cell]:+g}" if cell in env.exits else "."
 
     return _grid_rows(env, text, width)
