@@ -36,11 +36,30 @@ TD_EXAMPLE_V0 = {"A": 0.0, "B": 0.0, "C": 0.0, "D": 8.0, "E": 0.0}
 MARK_COLOR = plots.OKABE_ITO["orange"]
 
 
-def _mark(ax, corners: np.ndarray) -> Polygon:
-    patch = Polygon(corners, closed=True, fill=False, edgecolor=MARK_COLOR, lw=5, zorder=6)
-    patch.set_visible(False)
-    ax.add_patch(patch)
-    return patch
+def _marked_stepper(view, values: list, corners, headline, explain, stamp: bool, **options):
+    """A :class:`rlnotes.widgets.Stepper` over ``len(values) - 1`` updates: ``view(ax,
+    values[k])`` draws the values after ``k`` updates (a view with ``update(values, title=)``),
+    the part update ``i`` changed (``corners(i)``) outlined, ``headline(k)`` the title (drawn
+    from cached words with ``stamp``), ``explain(i)`` update ``i`` written out."""
+
+    def draw(ax, k):
+        shown = view(ax, values[k])
+        mark = Polygon(corners(0), closed=True, fill=False, edgecolor=MARK_COLOR, lw=5, zorder=6)
+        mark.set_visible(False)
+        ax.add_patch(mark)
+        title = ax.set_title(headline(k), fontsize=plots.TITLE_SIZE)
+        if stamp:
+            stamp_line(title)  # changed words only
+
+        def update(k):
+            if k:
+                mark.set_xy(corners(k - 1))
+            mark.set_visible(k > 0)
+            return [*shown.update(values[k], title=headline(k)), mark]
+
+        return update
+
+    return widgets.stepper(draw, len(values) - 1, explain, **options)
 
 
 def _square(cell: tuple[float, float], half: float = 0.47) -> np.ndarray:
@@ -79,7 +98,8 @@ def td_step_demo(
     updated outlined, the update written out above the figure and below it."""
     res = td0_evaluate(experience, alpha, gamma, V0=TD_EXAMPLE_V0 if V0 is None else V0)
     positions = dict(plots.CROSS_POSITIONS if positions is None else positions)
-    lim = max(1.0, *(abs(v) for k in range(len(res.trace) + 1) for v in res.values_at(k).values()))
+    values = [res.values_at(k) for k in range(len(res.trace) + 1)]
+    lim = max(1.0, *(abs(v) for V in values for v in V.values()))
 
     def headline(k: int) -> str:
         if k == 0:
@@ -88,25 +108,13 @@ def td_step_demo(
             f"update {k} of {len(res.trace)}: V({res.trace[k - 1].s}) = {num(res.trace[k - 1].new)}"
         )
 
-    def draw(ax, k):
-        view = plots.named_values(
-            ax, res.values_at(k), positions, vmin=-lim, vmax=lim, fmt="{:+.1f}"
-        )
-        mark = _mark(ax, _square(positions[res.trace[0].s]))
-        ax.set_title(headline(k), fontsize=plots.TITLE_SIZE)
-
-        def update(k):
-            if k:
-                mark.set_xy(_square(positions[res.trace[k - 1].s]))
-            mark.set_visible(k > 0)
-            return [*view.update(res.values_at(k), title=headline(k)), mark]
-
-        return update
-
-    return widgets.stepper(
-        draw,
-        len(res.trace),
+    return _marked_stepper(
+        lambda ax, V: plots.named_values(ax, V, positions, vmin=-lim, vmax=lim, fmt="{:+.1f}"),
+        values,
+        lambda i: _square(positions[res.trace[i].s]),
+        headline,
         lambda i: td_explain(res, i),
+        stamp=False,
         figsize=(6.5, 5.2),
         title="TD(0): V(S) ← V(S) + α [R + γ V(S') − V(S)]",
     )
@@ -131,18 +139,18 @@ def q_episode_trace(
 def q_explain(step: Any, alpha: float, gamma: float, terminal: bool) -> str:
     """One Q-learning update record written out: old value, sample (the target), new value."""
     s, a = step.s, step.a
+    old, sample, new = (num(round(x, 6)) for x in (step.old, step.sample, step.new))
     if terminal:
         target = f"{step.s_next} is terminal: sample = r = {num(step.r)}"
     else:
         boot = (step.sample - step.r) / gamma if gamma else 0.0
         target = (
             f"sample = r + γ max Q({step.s_next}, ·) = {num(step.r)} + {num(gamma)} · "
-            f"{num(round(boot, 6))} = {num(round(step.sample, 6))}"
+            f"{num(round(boot, 6))} = {sample}"
         )
     return (
-        f"{s}, {a}, {step.s_next}, {num(step.r)}: old Q({s}, {a}) = {num(round(step.old, 6))}; "
-        f"{target}; new Q = {num(round(step.old, 6))} + {num(alpha)} "
-        f"({num(round(step.sample, 6))} − {num(round(step.old, 6))}) = {num(round(step.new, 6))}"
+        f"{s}, {a}, {step.s_next}, {num(step.r)}: old Q({s}, {a}) = {old}; {target}; "
+        f"new Q = {old} + {num(alpha)} ({sample} − {old}) = {new}"
     )
 
 
@@ -189,7 +197,6 @@ def q_step_demo(
     if not steps:
         raise ValueError("steps must hold at least one update, got none")
     terminal = {s for s, t in zip(env.mdp.states, env.mdp.terminal, strict=True) if t}
-    tables = _q_tables(env, steps)
     lim = max(1.0, float(np.abs(env.mdp.R).max()))
 
     def headline(k: int) -> str:
@@ -198,26 +205,20 @@ def q_step_demo(
         st = steps[k - 1]
         return f"update {k} of {len(steps)}: Q({st.s}, {st.a}) = {num(round(st.new, 4))}"
 
-    def draw(ax, k):
-        view = plots.grid_q_values(ax, tables[k], env.walls, vmin=-lim, vmax=lim, fmt="{:.2f}",
-                                   colorbar=False)  # fmt: skip
-        mark = _mark(ax, _q_triangle(env, steps[0]))
+    def view(ax, table):
+        q_view = plots.grid_q_values(ax, table, env.walls, vmin=-lim, vmax=lim, fmt="{:.2f}",
+                                     colorbar=False)  # fmt: skip
         ax.set_xticks([])
         ax.set_yticks([])
-        stamp_line(ax.set_title(headline(k), fontsize=plots.TITLE_SIZE))  # changed words only
+        return q_view
 
-        def update(k):
-            if k:
-                mark.set_xy(_q_triangle(env, steps[k - 1]))
-            mark.set_visible(k > 0)
-            return [*view.update(tables[k], title=headline(k)), mark]
-
-        return update
-
-    return widgets.stepper(
-        draw,
-        len(steps),
+    return _marked_stepper(
+        view,
+        _q_tables(env, steps),
+        lambda i: _q_triangle(env, steps[i]),
+        headline,
         lambda i: q_explain(steps[i], alpha, gamma, steps[i].s_next in terminal),
+        stamp=True,
         figsize=(8.0, 5.6),
         title="Q-learning: sample = r + γ max_a' Q(s', a');  "
         "Q(s, a) ← Q(s, a) + α (sample − Q(s, a))",
