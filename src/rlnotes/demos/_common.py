@@ -9,7 +9,7 @@ One home each (issue #12): the text grids of notebooks 00, 04 and 05 walk the la
 from __future__ import annotations
 
 import functools
-from collections.abc import Callable, Hashable, Mapping
+from collections.abc import Callable, Mapping
 from typing import Any
 
 import numpy as np
@@ -18,26 +18,6 @@ from .. import plots
 from ..envs import GridWorld, book_grid, cross_grid, discount_grid
 from ..envs.gridworld import ARROWS as GRID_ARROWS
 from ..plots import FONT_SIZE, LABEL_SIZE, SMALL_SIZE, TITLE_SIZE
-
-__all__ = [
-    "AHEAD",
-    "ARROWS",
-    "BLUE",
-    "GREY",
-    "ORANGE",
-    "RED",
-    "CELL_NAMES",
-    "cell_labels",
-    "grid_cells",
-    "label_axes",
-    "lookup",
-    "named_world",
-    "note",
-    "num",
-    "run_streams",
-    "style",
-    "values_text",
-]
 
 #: The live figures' options (:func:`rlnotes.widgets.live`): the PNGs of the last 128 settings
 #: kept (moving back costs no drawing), and the next setting in the direction of a move drawn
@@ -54,19 +34,12 @@ ARROWS = {**GRID_ARROWS, "up": "^", "down": "v", "right": ">", "left": "<"}
 #: The names of the marked cells of a layout (start, goal, swamp), as figures and tables write them.
 CELL_NAMES = {"S": "start", "G": "goal", "W": "swamp"}
 
-#: ``cell_text((x, y), token, label)``: the text of one cell (``label`` is the state there,
-#: ``None`` for a wall).
-CellText = Callable[[tuple[int, int], str, Any], str]
 
-
-def cell_labels(env: GridWorld) -> dict[tuple[int, int], Hashable]:
-    """``{(x, y): state label}`` (the cross grid's cells are named "A".."E")."""
-    return {tuple(c): s for s, c in env.positions.items()}
-
-
-def grid_cells(env: GridWorld, cell_text: CellText) -> list[list[str]]:
-    """The text of every cell, rows top first (as on the slides), columns left to right."""
-    labels = cell_labels(env)
+def grid_cells(env: GridWorld, cell_text: Callable[[tuple[int, int], str, Any], str]) -> list:
+    """The text of every cell, rows top first (as on the slides), columns left to right:
+    ``cell_text((x, y), token, label)``, ``label`` the state there (the cross grid's cells are
+    named "A".."E"), ``None`` for a wall."""
+    labels = {tuple(c): s for s, c in env.positions.items()}
     return [
         [
             cell_text((x, y), env.layout_cells[(x, y)], labels.get((x, y)))

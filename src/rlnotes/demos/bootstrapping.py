@@ -30,19 +30,16 @@ from rlnotes import approx, baird, envs, plots, widgets
 from rlnotes.fast.baird import baird_fast
 from rlnotes.mdp import TabularMDP
 
-from ._common import AHEAD, note, style
+from ._common import AHEAD, BLUE, ORANGE, RED, note, style
 
 __all__ = ["DEMOS", "baird_demo", "baird_runs", "fvi_demo", "fvi_outcome", "fvi_runs"]
 __all__ += ["tvr_demo", "tvr_run"]
 
-TAB_COLOR = plots.OKABE_ITO["blue"]
-QUAD_COLOR = plots.OKABE_ITO["vermillion"]
-ONP_COLOR = plots.OKABE_ITO["bluish green"]
+#: The two runs of the fitted-value-iteration figure, in their colours.
+FVI_COLORS = {"tabular": BLUE, "quadratic": RED}
 
 
-# ============================================================================================
-# Fitted value iteration on the grid: tabular vs quadratic
-# ============================================================================================
+# ----------------------------------------------------------------------------- fitted VI
 @functools.lru_cache(maxsize=8)
 def fvi_runs(
     n: int = 11, gamma: float = 1.0, sweeps: int = 200
@@ -216,14 +213,13 @@ def fvi_demo(n: int = 11, gamma: float = 1.0, sweeps: int = 200, k: int = 16) ->
     imgs = {name: _images(mdp, res.values, n) for name, res in runs.items()}
     nt = ~mdp.terminal
     exact = mdp.to_display(tab.V_exact)[nt]
-    colors = {"tabular": TAB_COLOR, "quadratic": QUAD_COLOR}
     vmax = float(np.max(exact))
 
     def draw(axes: Any, k: int) -> Any:
         panels = dict(zip(runs, axes[0], strict=True))
         heat, goal = _draw_heat(panels, imgs, n, vmax)
-        dots, off = _draw_fit(axes[1][0], exact, vmax, colors)
-        marks, vline = _draw_errors(axes[1][1], runs, sweeps, colors)
+        dots, off = _draw_fit(axes[1][0], exact, vmax, FVI_COLORS)
+        marks, vline = _draw_errors(axes[1][1], runs, sweeps, FVI_COLORS)
         title = f"value iteration with features on the {n}x{n} cost grid (γ = {gamma:g}, w_0 = 0)"
         for ax in panels.values():  # the style once: a move only sets the text (7 ms less)
             ax.set_title("", fontsize=plots.FONT_SIZE - 1)
@@ -253,9 +249,7 @@ def fvi_demo(n: int = 11, gamma: float = 1.0, sweeps: int = 200, k: int = 16) ->
     return widgets.live(draw, figsize=(10.0, 8.0), subplots=(2, 2), **AHEAD, k=k_slider)
 
 
-# ============================================================================================
-# Tsitsiklis & Van Roy
-# ============================================================================================
+# ----------------------------------------------------------------------------- Tsitsiklis & Van Roy
 TVR_SWEEPS = 100
 
 
@@ -275,8 +269,8 @@ def _tvr_weights_panel(ax) -> Any:
     """``|w_k|`` on a log scale up to the divergence or sweep 100; returns ``update``."""
     _threshold(ax, 1, 1.6e6)
     ax.axhline(1.0, color="grey", lw=1)
-    (line,) = ax.semilogy([0], [1.0], color=QUAD_COLOR, lw=2.5)
-    (end,) = ax.plot([0], [1.0], "o", ms=8, color=QUAD_COLOR)
+    (line,) = ax.semilogy([0], [1.0], color=RED, lw=2.5)
+    (end,) = ax.plot([0], [1.0], "o", ms=8, color=RED)
     fate = note(ax, 0.5, 0.35, ha="center", va="baseline")
     ax.set_ylim(1e-8, 1e8)
     ax.yaxis.set_minor_locator(NullLocator())
@@ -306,12 +300,12 @@ def _tvr_factor_panel(ax, gamma: float) -> Any:
     """The factor ``(6 - 4ε)/5 · γ`` over γ, the threshold ``γ*`` and the chosen γ; returns
     ``update``."""
     gammas = np.linspace(0.0, 1.0, 101)
-    ax.axhspan(1.0, 1.3, color=QUAD_COLOR, alpha=0.08)
+    ax.axhspan(1.0, 1.3, color=RED, alpha=0.08)
     ax.axhline(1.0, color="black", lw=1)
     ax.text(0.02, 1.22, "factor > 1: w_k grows", fontsize=plots.FONT_SIZE - 2)
-    (curve,) = ax.plot(gammas, gammas, color=TAB_COLOR, lw=2.5)
-    thresh = ax.axvline(0.5, color=TAB_COLOR, ls="--", lw=1.5)
-    (point,) = ax.plot([gamma], [0.0], "o", ms=10, color=QUAD_COLOR)
+    (curve,) = ax.plot(gammas, gammas, color=BLUE, lw=2.5)
+    thresh = ax.axvline(0.5, color=BLUE, ls="--", lw=1.5)
+    (point,) = ax.plot([gamma], [0.0], "o", ms=10, color=RED)
     star = ax.text(0.02, 0.95, "", va="top", fontsize=plots.FONT_SIZE - 1)
     ax.set_xlim(0, 1)
     ax.set_ylim(0, 1.3)
@@ -351,32 +345,19 @@ def tvr_demo(gamma: float = 0.9, epsilon: float = 0.0) -> Any:
         update(gamma, epsilon)
         return update
 
-    sliders = {"gamma": widgets.gamma_slider(gamma), "epsilon": _termination_slider(epsilon)}
+    eps_slider = widgets.epsilon_slider(epsilon)
+    eps_slider.description = "ε terminate"  # what epsilon is here: a termination chance
+    sliders = {"gamma": widgets.gamma_slider(gamma), "epsilon": eps_slider}
     return widgets.live(draw, figsize=(11.5, 4.8), subplots=(1, 2), **AHEAD, **sliders)
 
 
-def _termination_slider(epsilon: float) -> Any:
-    """The shared epsilon slider, described as what epsilon is here: a termination chance."""
-    slider = widgets.epsilon_slider(epsilon)
-    slider.description = "ε terminate"
-    return slider
-
-
-# ============================================================================================
-# Baird's counterexample
-# ============================================================================================
+# ----------------------------------------------------------------------------- Baird
 BAIRD_STEPS = 5000
 BAIRD_RUNS = {
     "off-policy TD(0), sampled (seed 0)": "td",
     "off-policy DP, expected": "dp",
     "on-policy DP, expected": "on-policy-dp",
 }
-
-
-def _decimated(n: int, every: int = 5) -> np.ndarray:
-    """Indices ``0, every, 2 every, ..., n - 1`` (the last one always): 5000 steps drawn with
-    1001 points, about one per pixel, and a truncated run still ends at its divergence."""
-    return np.unique(np.r_[np.arange(0, n, every), n - 1])
 
 
 @functools.lru_cache(maxsize=256)
@@ -414,7 +395,7 @@ def baird_demo(alpha: float = 0.01) -> Any:
     expected sweep per step) grow until they pass 1e6, where the run stops and a cross says
     "diverged at iteration k"; on-policy DP stays bounded for every alpha.
     """
-    colors = dict(zip(BAIRD_RUNS, (QUAD_COLOR, plots.OKABE_ITO["orange"], ONP_COLOR)))
+    colors = dict(zip(BAIRD_RUNS, (RED, ORANGE, plots.OKABE_ITO["bluish green"])))
     styles = dict(zip(BAIRD_RUNS, ("-", "--", "-")))
 
     def draw(ax: Any, alpha: float) -> Any:
@@ -424,7 +405,9 @@ def baird_demo(alpha: float = 0.01) -> Any:
         def update(alpha: float) -> list:
             runs = baird_runs(round(alpha, 6))
             for name, res in runs.items():
-                k = _decimated(res.norms.size)
+                # every 5th step and the last: 5000 steps drawn with 1001 points, about one
+                # per pixel, and a truncated run still ends at its divergence
+                k = np.unique(np.r_[np.arange(0, res.norms.size, 5), res.norms.size - 1])
                 lines[name].set_data(k, res.norms[k])
                 short = name.split(",")[0]
                 if res.diverged:
