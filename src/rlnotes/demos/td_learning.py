@@ -176,10 +176,7 @@ def _gridworld_td(gamma: float, alpha: float, n_episodes: int, rng: int):
         values = _td_gamma_line(alpha, n_episodes, rng)[int(round(gamma * 100))]
     else:
         values = td0_episode_values(episodes, alpha, gamma, env.mdp.states)[1]
-    try:
-        exact = policy_evaluation(env.mdp, policy, gamma, method="exact").V
-    except ValueError as err:  # gamma = 1 with a policy that need not end (not this one)
-        return values, str(err), None
+    exact = policy_evaluation(env.mdp, policy, gamma, method="exact").V  # the policy ends
     cells = [i for i, s in enumerate(env.mdp.states) if plots.is_cell(s)]
     rms = np.sqrt(np.mean((values[:, cells] - exact[cells]) ** 2, axis=1))
     return values, exact, rms
@@ -187,12 +184,13 @@ def _gridworld_td(gamma: float, alpha: float, n_episodes: int, rng: int):
 
 def gridworld_td(
     gamma: float, alpha: float = 0.1, n_episodes: int = 500, rng: int = 0
-) -> tuple[np.ndarray, np.ndarray | str, np.ndarray | None]:
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """TD(0) on :func:`gridworld_setup`'s episodes for γ, cached per (γ, α).
 
     Returns ``(values, exact, rms)``: the TD values after every episode (``(n_episodes + 1, S)``,
-    states ``env.mdp.states``), the exact ``v_π`` (or the reason there is none, then ``rms`` is
-    None) and the RMS error over the grid cells after every episode.
+    states ``env.mdp.states``), the exact ``v_π`` (the policy reaches an exit from every cell,
+    so it exists for every γ, 1 included) and the RMS error over the grid cells after every
+    episode.
     """
     gamma, alpha = check_gamma(gamma), check_alpha(alpha)
     return _gridworld_td(slider_key(gamma), slider_key(alpha), n_episodes, rng)
@@ -226,17 +224,16 @@ def _td_grid_panel(ax, env, policy, alpha: float):
     def update(row: np.ndarray, exact, gamma: float, episodes: int) -> list:
         changed = view.update({s: float(row[i]) for s, i in zip(cells, index, strict=True)})
         below.set_text(f"γ = {gamma:.2f}, after {episodes} episodes")
-        if not isinstance(exact, str):
-            for s, i in zip(cells, index, strict=True):  # TD value, and v_pi in brackets
-                view.texts[s].set_text(f"{row[i] + 0.0:+.2f}\n({exact[i] + 0.0:+.2f})")
+        for s, i in zip(cells, index, strict=True):  # TD value, and v_pi in brackets
+            view.texts[s].set_text(f"{row[i] + 0.0:+.2f}\n({exact[i] + 0.0:+.2f})")
         return [*changed, *arrows, below]
 
     return update
 
 
 def _rms_panel(ax, n_episodes: int):
-    """The RMS error against ``v_π`` after every episode, the current episode marked (or why
-    there is no exact answer); returns ``update``."""
+    """The RMS error against ``v_π`` after every episode, the current episode marked; returns
+    ``update``."""
     x = np.arange(n_episodes + 1)
     (curve,) = ax.plot(x, np.zeros_like(x, dtype=float), color=BLUE, lw=2)
     (mark,) = ax.plot([0], [0.0], "o", color=RED, ms=9)
@@ -245,18 +242,12 @@ def _rms_panel(ax, n_episodes: int):
     ax.set_ylim(0, 1.0)
     style(ax, "episodes", "RMS error")
     ax.set_title("RMS error of TD(0) vs exact vπ", fontsize=plots.TITLE_SIZE)
-    message = plots.no_answer(ax, "")
 
-    def update(rms, why: str, episodes: int) -> list:
-        message.set_text(why)
-        message.set_visible(rms is None)  # no exact answer: say why instead of numbers
-        curve.set_visible(rms is not None)
-        mark.set_visible(rms is not None)
-        corner.set_text("" if rms is None else f"after {episodes} episodes: {rms[episodes]:.3f}")
-        if rms is not None:
-            curve.set_ydata(rms)
-            mark.set_data([episodes], [rms[episodes]])
-        return [curve, mark, corner, message]
+    def update(rms, episodes: int) -> list:
+        corner.set_text(f"after {episodes} episodes: {rms[episodes]:.3f}")
+        curve.set_ydata(rms)
+        mark.set_data([episodes], [rms[episodes]])
+        return [curve, mark, corner]
 
     return update
 
@@ -282,8 +273,7 @@ def td_gridworld_demo(
 
         def update(gamma, episodes):
             values, exact, rms = gridworld_td(gamma, alpha, n_episodes, rng)
-            why = exact if rms is None else ""
-            return [*grid(values[episodes], exact, gamma, episodes), *errors(rms, why, episodes)]
+            return [*grid(values[episodes], exact, gamma, episodes), *errors(rms, episodes)]
 
         return update
 
@@ -298,18 +288,11 @@ def td_gridworld_demo(
 
 
 # ----------------------------------------------------------------------------- random walk
-@functools.lru_cache(maxsize=2)
-def _rms_grid(runs: int, episodes: int, rng: int):
-    cmp = mc_vs_td_random_walk(ALPHA_GRID, ALPHA_GRID, runs=runs, episodes=episodes, rng=rng)
-    rows = {(m, slider_key(a)): cmp.rms[(m, float(a))] for m in ("TD", "MC") for a in ALPHA_GRID}
-    return cmp.episodes, rows
-
-
 @functools.lru_cache(maxsize=64)
-def _rms_single(method: str, alpha: float, runs: int, episodes: int, rng: int) -> np.ndarray:
-    td, mc = ((alpha,), ()) if method == "TD" else ((), (alpha,))
-    cmp = mc_vs_td_random_walk(td, mc, runs=runs, episodes=episodes, rng=rng)
-    return cmp.rms[(method, alpha)]
+def _rms_curves(alphas: tuple[float, ...], runs: int, episodes: int, rng: int):
+    """``(episodes, {(method, α): rms})``: both methods for every α of ``alphas``, one call."""
+    cmp = mc_vs_td_random_walk(alphas, alphas, runs=runs, episodes=episodes, rng=rng)
+    return cmp.episodes, {(m, slider_key(a)): cmp.rms[(m, a)] for m in ("TD", "MC") for a in alphas}
 
 
 def random_walk_rms(
@@ -324,10 +307,10 @@ def random_walk_rms(
     if method not in ("TD", "MC"):
         raise ValueError(f"method must be 'TD' or 'MC', got {method!r}")
     alpha = slider_key(check_alpha(alpha))
-    x, rows = _rms_grid(runs, episodes, rng)
-    if (method, alpha) in rows:
-        return x, rows[(method, alpha)]
-    return x, _rms_single(method, alpha, runs, episodes, rng)
+    x, rows = _rms_curves(tuple(ALPHA_GRID.tolist()), runs, episodes, rng)
+    if (method, alpha) not in rows:  # off the slider's grid: computed alone
+        x, rows = _rms_curves((alpha,), runs, episodes, rng)
+    return x, rows[(method, alpha)]
 
 
 @functools.lru_cache(maxsize=2)
