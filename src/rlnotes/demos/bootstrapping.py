@@ -121,17 +121,17 @@ def _off_scale(name: str, fitted: np.ndarray, vmax: float) -> str:
     return f"{name}: {out} states off the scale\n(farthest {_num(worst)})"
 
 
-def _draw_fit(ax, exact: np.ndarray, vmax: float, colors: dict) -> tuple[dict, dict]:
+def _draw_fit(ax, exact: np.ndarray, vmax: float) -> tuple[dict, dict]:
     """Fitted against exact cost, one dot per state (linear axes); returns the dots and
     the texts that count the states off the scale."""
     ax.plot([0, vmax], [0, vmax], ls="--", color="grey", lw=1.5, label="exact: V_k = V*")
     dots, off = {}, {}
     for i, (name, shift) in enumerate((("tabular", -0.18), ("quadratic", 0.18))):
         (dots[name],) = ax.plot(
-            exact + shift, exact, "o", ms=4.5, color=colors[name], alpha=0.8, label=name
+            exact + shift, exact, "o", ms=4.5, color=FVI_COLORS[name], alpha=0.8, label=name
         )
         off[name] = note(ax, 0.03, 0.4 - 0.15 * i, ha="left", fontsize=plots.FONT_SIZE - 2,
-                         color=colors[name])  # fmt: skip
+                         color=FVI_COLORS[name])  # fmt: skip
     ax.set_ylim(*_fit_ylim(vmax))
     ax.set_xlim(-1, vmax + 1)
     style(ax, "exact cost V*(s) (min)", "fitted cost V_k(s)", ticks=plots.FONT_SIZE - 1)
@@ -149,14 +149,14 @@ def _power_of_ten(y: float, _pos: int) -> str:
 _SUPERSCRIPT = str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")
 
 
-def _draw_errors(ax, runs: dict, sweeps: int, colors: dict) -> tuple[dict, Any]:
+def _draw_errors(ax, runs: dict, sweeps: int) -> tuple[dict, Any]:
     """``max_s |V_k(s) - V*(s)|`` over the sweeps on a log axis (static lines); returns the
     moving markers and the vertical line at ``k``."""
     marks = {}
     for name, res in runs.items():
         errors = np.maximum(_errors_to(res, sweeps), 1e-3)  # log axis: 0 drawn at its floor
-        ax.plot(np.arange(errors.size), errors, color=colors[name], lw=2.2, label=name)
-        (marks[name],) = ax.plot([0], [max(res.errors[0], 1e-3)], "o", ms=9, color=colors[name])
+        ax.plot(np.arange(errors.size), errors, color=FVI_COLORS[name], lw=2.2, label=name)
+        (marks[name],) = ax.plot([0], [max(res.errors[0], 1e-3)], "o", ms=9, color=FVI_COLORS[name])
     quad = runs["quadratic"]
     if quad.diverged:
         ax.plot([quad.diverged_at], [quad.errors[-1]], "x", ms=12, mew=3, color="black")
@@ -218,8 +218,8 @@ def fvi_demo(n: int = 11, gamma: float = 1.0, sweeps: int = 200, k: int = 16) ->
     def draw(axes: Any, k: int) -> Any:
         panels = dict(zip(runs, axes[0], strict=True))
         heat, goal = _draw_heat(panels, imgs, n, vmax)
-        dots, off = _draw_fit(axes[1][0], exact, vmax, FVI_COLORS)
-        marks, vline = _draw_errors(axes[1][1], runs, sweeps, FVI_COLORS)
+        dots, off = _draw_fit(axes[1][0], exact, vmax)
+        marks, vline = _draw_errors(axes[1][1], runs, sweeps)
         title = f"value iteration with features on the {n}x{n} cost grid (γ = {gamma:g}, w_0 = 0)"
         for ax in panels.values():  # the style once: a move only sets the text (7 ms less)
             ax.set_title("", fontsize=plots.FONT_SIZE - 1)
@@ -353,10 +353,11 @@ def tvr_demo(gamma: float = 0.9, epsilon: float = 0.0) -> Any:
 
 # ----------------------------------------------------------------------------- Baird
 BAIRD_STEPS = 5000
+#: The three runs: label -> (method of :func:`rlnotes.fast.baird.baird_fast`, colour, style).
 BAIRD_RUNS = {
-    "off-policy TD(0), sampled (seed 0)": "td",
-    "off-policy DP, expected": "dp",
-    "on-policy DP, expected": "on-policy-dp",
+    "off-policy TD(0), sampled (seed 0)": ("td", RED, "-"),
+    "off-policy DP, expected": ("dp", ORANGE, "--"),
+    "on-policy DP, expected": ("on-policy-dp", plots.OKABE_ITO["bluish green"], "-"),
 }
 
 
@@ -364,19 +365,19 @@ BAIRD_RUNS = {
 def baird_runs(alpha: float, steps: int = BAIRD_STEPS) -> dict[str, baird.BairdResult]:
     """The three runs of :func:`baird_demo` for one ``alpha`` (gamma = 0.99, cached)."""
     return {
-        label: baird_fast(method, steps, alpha, 0.99, rng=0) for label, method in BAIRD_RUNS.items()
+        label: baird_fast(run[0], steps, alpha, 0.99, rng=0) for label, run in BAIRD_RUNS.items()
     }
 
 
-def _draw_baird(ax, colors: dict, styles: dict) -> tuple[dict, dict, dict]:
-    """The threshold, an empty line, end cross and label per run, the axes; returns them."""
+def _baird_panel(ax) -> Any:
+    """The threshold, an empty line, end cross and label per run, the axes; returns
+    ``update(alpha)``."""
     _threshold(ax, BAIRD_STEPS * 0.06, 6e5, va="top")
     lines, ends, labels = {}, {}, {}
-    for i, name in enumerate(BAIRD_RUNS):
-        (lines[name],) = ax.semilogy([0], [1.0], color=colors[name], ls=styles[name], lw=2.3,
-                                     label=name)  # fmt: skip
-        (ends[name],) = ax.plot([0], [1.0], "x", ms=12, mew=3, color=colors[name])
-        labels[name] = note(ax, 0.98, 0.95 - 0.07 * i, color=colors[name])
+    for i, (name, (_, color, ls)) in enumerate(BAIRD_RUNS.items()):
+        (lines[name],) = ax.semilogy([0], [1.0], color=color, ls=ls, lw=2.3, label=name)
+        (ends[name],) = ax.plot([0], [1.0], "x", ms=12, mew=3, color=color)
+        labels[name] = note(ax, 0.98, 0.95 - 0.07 * i, color=color)
     ax.set_ylim(3, 1e8)
     ax.yaxis.set_minor_locator(NullLocator())
     ax.set_xlim(0, BAIRD_STEPS)
@@ -385,7 +386,29 @@ def _draw_baird(ax, colors: dict, styles: dict) -> tuple[dict, dict, dict]:
     ax.xaxis.label.set_fontsize(14)
     ax.legend(fontsize=plots.FONT_SIZE - 2, loc="lower right", bbox_to_anchor=(1.0, 0.1),
               frameon=False)  # fmt: skip
-    return lines, ends, labels
+    ax.set_title("", fontsize=plots.FONT_SIZE)  # a move sets only the text
+
+    def update(alpha: float) -> list:
+        runs = baird_runs(round(alpha, 6))
+        for name, res in runs.items():
+            # every 5th step and the last: 5000 steps drawn with 1001 points, about one per
+            # pixel, and a truncated run still ends at its divergence
+            k = np.unique(np.r_[np.arange(0, res.norms.size, 5), res.norms.size - 1])
+            lines[name].set_data(k, res.norms[k])
+            short = name.split(",")[0]
+            if res.diverged:
+                ends[name].set_data([res.diverged_at], [res.norms[-1]])
+                labels[name].set_text(f"{short}: diverged at iteration {res.diverged_at}")
+            else:
+                ends[name].set_data([], [])
+                labels[name].set_text(
+                    f"{short}: bounded, ||w_{BAIRD_STEPS}|| = {res.norms[-1]:.3g}"
+                )
+        rho = runs["off-policy DP, expected"].spectral_radius
+        ax.title.set_text(f"α = {alpha:.2f}: spectral radius of off-policy DP's w ← M w: {rho:.4f}")
+        return [*(a for n in runs for a in (lines[n], ends[n], labels[n])), ax.title]
+
+    return update
 
 
 def baird_demo(alpha: float = 0.01) -> Any:
@@ -395,35 +418,10 @@ def baird_demo(alpha: float = 0.01) -> Any:
     expected sweep per step) grow until they pass 1e6, where the run stops and a cross says
     "diverged at iteration k"; on-policy DP stays bounded for every alpha.
     """
-    colors = dict(zip(BAIRD_RUNS, (RED, ORANGE, plots.OKABE_ITO["bluish green"])))
-    styles = dict(zip(BAIRD_RUNS, ("-", "--", "-")))
 
     def draw(ax: Any, alpha: float) -> Any:
-        lines, ends, labels = _draw_baird(ax, colors, styles)
-        ax.set_title("", fontsize=plots.FONT_SIZE)  # a move sets only the text
-
-        def update(alpha: float) -> list:
-            runs = baird_runs(round(alpha, 6))
-            for name, res in runs.items():
-                # every 5th step and the last: 5000 steps drawn with 1001 points, about one
-                # per pixel, and a truncated run still ends at its divergence
-                k = np.unique(np.r_[np.arange(0, res.norms.size, 5), res.norms.size - 1])
-                lines[name].set_data(k, res.norms[k])
-                short = name.split(",")[0]
-                if res.diverged:
-                    ends[name].set_data([res.diverged_at], [res.norms[-1]])
-                    labels[name].set_text(f"{short}: diverged at iteration {res.diverged_at}")
-                else:
-                    ends[name].set_data([], [])
-                    labels[name].set_text(
-                        f"{short}: bounded, ||w_{BAIRD_STEPS}|| = {res.norms[-1]:.3g}"
-                    )
-            rho = runs["off-policy DP, expected"].spectral_radius
-            title = f"α = {alpha:.2f}: spectral radius of off-policy DP's w ← M w: {rho:.4f}"
-            ax.title.set_text(title)
-            return [*(a for n in runs for a in (lines[n], ends[n], labels[n])), ax.title]
-
-        update(alpha)
+        update = _baird_panel(ax)
+        update(alpha)  # the title in place before the layout is frozen
         return update
 
     return widgets.live(draw, figsize=(10, 5.4), **AHEAD, alpha=widgets.alpha_slider(alpha))

@@ -87,7 +87,7 @@ def grid_world(world: str, noise: float) -> GridWorld:
     return WORLDS[world][0](noise=noise)
 
 
-@functools.lru_cache(maxsize=1024)
+@functools.lru_cache(maxsize=4096)  # 1024 settings for each of the four planners
 def _plan(planner: Callable[..., PlanResult], world: str, gamma: float, noise: float, *args):
     """``planner(mdp, *args, gamma)`` on the named world: value iteration (``history[k]`` is
     ``V_k``), Q-value iteration (``extra["Q_history"][k]``), policy iteration (exact

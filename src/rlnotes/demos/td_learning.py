@@ -424,8 +424,4 @@ def mc_vs_td_demo(
     )
 
 
-DEMOS = {
-    "ema": ema_demo,
-    "td_gridworld": td_gridworld_demo,
-    "mc_vs_td": mc_vs_td_demo,
-}
+DEMOS = {"ema": ema_demo, "td_gridworld": td_gridworld_demo, "mc_vs_td": mc_vs_td_demo}
