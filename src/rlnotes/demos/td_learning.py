@@ -337,13 +337,13 @@ SNAPSHOTS = (0, 1, 10, 100)
 RMS_TOP = 0.3
 
 
-def _walk_values_panel(ax, snaps: list[int]):
+def _walk_values_panel(ax):
     """One TD(0) run's values after 0, 1, 10, 100 episodes against the true values 1/6 .. 5/6;
     returns ``update(values)``."""
     xs = np.arange(1, 6)
     colors = [GREY, ORANGE, plots.OKABE_ITO["bluish green"], BLUE]
     lines = [ax.plot(xs, np.full(5, 0.5), "o-", color=c, lw=2, ms=6, label=f"{e}")[0]
-             for e, c in zip(snaps, colors, strict=False)]  # fmt: skip
+             for e, c in zip(SNAPSHOTS, colors, strict=True)]  # fmt: skip
     ax.plot(xs, xs / 6, "s--", color="black", lw=1.5, ms=5, label="true vπ")
     ax.set_xticks(xs, ["A", "B", "C", "D", "E"])
     ax.set_ylim(0, 1)
@@ -354,7 +354,7 @@ def _walk_values_panel(ax, snaps: list[int]):
     ax.set_title("one TD(0) run (α of TD, V0 = 0.5)", fontsize=plots.TITLE_SIZE)
 
     def update(values: np.ndarray) -> list:
-        for e, line in zip(snaps, lines, strict=True):
+        for e, line in zip(SNAPSHOTS, lines, strict=True):
             line.set_ydata(values[e])
         return lines  # the legend (lower right) is static
 
@@ -401,11 +401,10 @@ def mc_vs_td_demo(
     values 1/6 .. 5/6. Right: RMS error (over the 5 states, averaged over ``runs`` runs) after
     each episode, TD(0) and constant-α Monte-Carlo (first visit), each with its own α.
     """
-    episodes = check_int("episodes", episodes, max(SNAPSHOTS), 1000)
-    snaps = [e for e in SNAPSHOTS if e <= episodes]
+    episodes = check_int("episodes", episodes, max(SNAPSHOTS), 1000)  # every snapshot shown
 
     def draw(axes, td_alpha, mc_alpha):
-        values = _walk_values_panel(axes[0], snaps)
+        values = _walk_values_panel(axes[0])
         x, _ = random_walk_rms("TD", td_alpha, runs, episodes, rng)
         errors = _walk_rms_panel(axes[1], x, runs, episodes)
 
