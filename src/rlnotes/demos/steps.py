@@ -156,9 +156,7 @@ def q_explain(step: Any, alpha: float, gamma: float, terminal: bool) -> str:
 
 def _q_tables(env: GridWorld, steps: Sequence[Any]) -> list[dict]:
     """``{(s, a): q}`` after each number of updates (0 .. len(steps)), legal actions only."""
-    mdp = env.mdp
-    table = {(s, a): 0.0 for i, s in enumerate(mdp.states) for j, a in enumerate(mdp.actions)
-             if mdp.available[i, j]}  # fmt: skip
+    table = plots.q_dict(env.mdp, np.zeros((env.mdp.n_states, env.mdp.n_actions)), display=False)
     out = [dict(table)]
     for st in steps:
         table[(st.s, st.a)] = float(st.new)
