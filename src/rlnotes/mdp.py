@@ -121,7 +121,23 @@ def greedy_policy(mdp: TabularMDP, Q: np.ndarray, atol: float = 1e-9) -> dict:
     return policy_of(Q, mdp.available, mdp.states, mdp.actions, atol)[1]
 
 
-def _warn_not_converged(what: str, k: int, delta: float, gamma: float) -> str:
+def _sweep(what: str, backup, x: np.ndarray, gamma: float, tol, max_iterations, live=...):
+    """Repeat ``x <- backup(x)`` until ``max |change| < tol`` over the ``live`` entries
+    (converged), ``|x| > 1e12`` (diverging) or ``max_iterations`` sweeps (then a
+    ``UserWarning``). Returns ``(x, history, sweeps, converged, message)``."""
+    tol = check_positive("tol", tol)
+    max_iterations = check_int("max_iterations", max_iterations, 1)
+    hist = [x.copy()]
+    delta, k = np.inf, 0
+    for k in range(1, max_iterations + 1):
+        x_new = backup(x)
+        delta = float(np.max(np.abs(x_new[live] - x[live]), initial=0.0))
+        x = x_new
+        hist.append(x.copy())
+        if not np.all(np.isfinite(x[live])) or np.max(np.abs(x[live]), initial=0.0) > 1e12:
+            break
+        if delta < tol:
+            return x, hist, k, True, "converged"
     why = (
         "with gamma = 1 values may grow without bound when episodes need not end"
         if gamma == 1
@@ -132,7 +148,7 @@ def _warn_not_converged(what: str, k: int, delta: float, gamma: float) -> str:
         f"(last change {delta:.3g}); {why}"
     )
     warnings.warn(msg, UserWarning, stacklevel=3)
-    return msg
+    return x, hist, k, False, msg
 
 
 def value_iteration(
@@ -149,23 +165,13 @@ def value_iteration(
     ``converged=False`` and a ``UserWarning``). Terminal states keep ``V = 0``.
     """
     mdp, gamma = as_mdp(mdp), check_gamma(gamma)
-    tol = check_positive("tol", tol)
-    max_iterations = check_int("max_iterations", max_iterations, 1)
     V = np.zeros(mdp.n_states) if V0 is None else check_values("V0", V0, mdp.n_states)
     V[mdp.terminal] = 0.0
-    hist = [V.copy()]
-    converged, delta, k = False, np.inf, 0
-    for k in range(1, max_iterations + 1):
-        V_new = _max_q(mdp, q_from_v(mdp, V, gamma))
-        delta = float(np.max(np.abs(V_new - V)))
-        V = V_new
-        hist.append(V.copy())
-        if not np.all(np.isfinite(V)) or np.max(np.abs(V)) > 1e12:
-            break
-        if delta < tol:
-            converged = True
-            break
-    msg = "converged" if converged else _warn_not_converged("value_iteration", k, delta, gamma)
+
+    def backup(V: np.ndarray) -> np.ndarray:  # V_{k+1} = max_a sum_s' p [r + gamma V_k(s')]
+        return _max_q(mdp, q_from_v(mdp, V, gamma))
+
+    V, hist, k, converged, msg = _sweep("value_iteration", backup, V, gamma, tol, max_iterations)
     Q = q_from_v(mdp, V, gamma)
     return PlanResult(mdp, V, Q, greedy_policy(mdp, Q), k, converged, np.array(hist), msg)
 
@@ -182,23 +188,14 @@ def q_value_iteration(
     ``history`` holds ``V_k = max_a Q_k`` per sweep; ``extra["Q_history"]`` the Q tables.
     """
     mdp, gamma = as_mdp(mdp), check_gamma(gamma)
-    tol = check_positive("tol", tol)
-    max_iterations = check_int("max_iterations", max_iterations, 1)
     Q = np.where(mdp.available, 0.0, -np.inf)
-    qh = [Q.copy()]
-    converged, delta, k = False, np.inf, 0
-    for k in range(1, max_iterations + 1):
-        Q_new = q_from_v(mdp, _max_q(mdp, Q), gamma)
-        finite = mdp.available
-        delta = float(np.max(np.abs(Q_new[finite] - Q[finite]))) if finite.any() else 0.0
-        Q = Q_new
-        qh.append(Q.copy())
-        if np.any(np.abs(Q[finite]) > 1e12):
-            break
-        if delta < tol:
-            converged = True
-            break
-    msg = "converged" if converged else _warn_not_converged("q_value_iteration", k, delta, gamma)
+
+    def backup(Q: np.ndarray) -> np.ndarray:  # Q_{k+1} = sum_s' p [r + gamma max_a' Q_k(s', a')]
+        return q_from_v(mdp, _max_q(mdp, Q), gamma)
+
+    Q, qh, k, converged, msg = _sweep(
+        "q_value_iteration", backup, Q, gamma, tol, max_iterations, mdp.available
+    )
     hist = np.array([_max_q(mdp, q) for q in qh])
     return PlanResult(
         mdp, hist[-1], Q, greedy_policy(mdp, Q), k, converged, hist, msg, {"Q_history": qh}
@@ -298,24 +295,14 @@ def policy_evaluation(
         V[nt] = np.linalg.solve(M, r_pi[nt])
         hist, k, converged, msg = V[None].copy(), 0, True, "solved exactly"
     else:
-        tol = check_positive("tol", tol)
-        max_iterations = check_int("max_iterations", max_iterations, 1)
-        V = np.zeros(mdp.n_states)
-        hist = [V.copy()]
-        converged, delta, k = False, np.inf, 0
-        for k in range(1, max_iterations + 1):
+
+        def backup(V: np.ndarray) -> np.ndarray:
             PV = _successors.expected_next(mdp.successors, pi, V)  # sum_s' P_pi(s, s') V(s')
-            V_new = np.where(nt, r_pi + gamma * PV, 0.0)
-            delta = float(np.max(np.abs(V_new - V)))
-            V = V_new
-            hist.append(V.copy())
-            if np.max(np.abs(V)) > 1e12:
-                break
-            if delta < tol:
-                converged = True
-                break
-        msg = (
-            "converged" if converged else _warn_not_converged("policy_evaluation", k, delta, gamma)
+            return np.where(nt, r_pi + gamma * PV, 0.0)
+
+        V = np.zeros(mdp.n_states)
+        V, hist, k, converged, msg = _sweep(
+            "policy_evaluation", backup, V, gamma, tol, max_iterations
         )
         hist = np.array(hist)
     Q = q_from_v(mdp, V, gamma)
@@ -349,16 +336,13 @@ def policy_iteration(
         has = pm.sum(axis=1) > 0
         act[has] = pm[has].argmax(axis=1)
 
-    def as_dict(a: np.ndarray) -> dict:
-        return {s: mdp.actions[a[i]] for i, s in enumerate(mdp.states) if a[i] >= 0}
-
     policies, values = [], []
     converged, k = False, 0
     for k in range(max_iterations):
-        ev = _evaluate_for_iteration(mdp, as_dict(act), gamma, k, policy0 is None)
-        policies.append(as_dict(act))
-        values.append(ev.V.copy())
-        Q = q_from_v(mdp, ev.V, gamma)
+        policies.append({s: mdp.actions[act[i]] for i, s in enumerate(mdp.states) if act[i] >= 0})
+        V = _evaluate_for_iteration(mdp, policies[-1], gamma, k, policy0 is None).V
+        values.append(V.copy())
+        Q = q_from_v(mdp, V, gamma)
         best = _max_q(mdp, Q)
         cur = np.where(act >= 0, Q[np.arange(mdp.n_states), np.maximum(act, 0)], 0.0)
         improve = (act >= 0) & (best > cur + 1e-9 * np.maximum(1.0, np.abs(best)))
@@ -366,20 +350,9 @@ def policy_iteration(
             converged = True
             break
         act = np.where(improve, Q.argmax(axis=1), act)
-    V = values[-1]
-    Q = q_from_v(mdp, V, gamma)
     msg = "policy stable" if converged else f"stopped at its bound of {max_iterations} iterations"
-    return PlanResult(
-        mdp,
-        V,
-        Q,
-        greedy_policy(mdp, Q),
-        k,
-        converged,
-        np.array(values),
-        msg,
-        {"policies": policies, "values": values},
-    )
+    extra = {"policies": policies, "values": values}
+    return PlanResult(mdp, V, Q, greedy_policy(mdp, Q), k, converged, np.array(values), msg, extra)
 
 
 def _evaluate_for_iteration(mdp, policy: dict, gamma: float, k: int, default: bool) -> PlanResult:
@@ -415,18 +388,8 @@ def finite_horizon_value_iteration(mdp: TabularMDP, horizon: int, gamma: float =
         pols.append(greedy_policy(mdp, Q))
         V = _max_q(mdp, Q)
         hist.append(V.copy())
-    Q = q_from_v(mdp, V, gamma)
-    return PlanResult(
-        mdp,
-        V,
-        Q,
-        pols[-1],
-        horizon,
-        True,
-        np.array(hist),
-        f"horizon T = {horizon}",
-        {"policies": pols},
-    )
+    Q, msg = q_from_v(mdp, V, gamma), f"horizon T = {horizon}"
+    return PlanResult(mdp, V, Q, pols[-1], horizon, True, np.array(hist), msg, {"policies": pols})
 
 
 def bellman_residual(mdp: TabularMDP, V: np.ndarray, gamma: float) -> float:
