@@ -205,100 +205,74 @@ def fitted_value_iteration(
     ``V*`` ranges over [-20, 0]), the fit bends above 0 next to the goal so the greedy policy
     bumps into walls, and it diverges at sweep 194 (56 of 120 greedy actions wrong then).
     """
-    mdp = as_mdp(mdp)
-    X, w, log = _FVILog.start(
-        mdp, features, gamma, iterations, V_exact, divergence_threshold, tol, w0
-    )
-    gamma, nt = log.gamma, ~mdp.terminal
-    V = np.where(nt, X @ w, 0.0)
+    mdp, gamma = as_mdp(mdp), check_gamma(gamma)
+    check_int("iterations", iterations, 1)
+    threshold = check_threshold(divergence_threshold)
+    tol = check_positive("tol", tol)
+    X, w, V_exact = _check_fvi(mdp, features, gamma, V_exact, w0)
+    nt = ~mdp.terminal
+    W, Vs, diverged_at = [w], [np.where(nt, X @ w, 0.0)], None
     for k in range(1, iterations + 1):
-        y = max_q(q_from_v(mdp, V, gamma), mdp.available)  # back up every state
+        y = max_q(q_from_v(mdp, Vs[-1], gamma), mdp.available)  # back up every state
         w = np.linalg.lstsq(X[nt], y[nt], rcond=None)[0]  # refit: least squares
-        V_new = np.where(nt, X @ w, 0.0)  # V_{k+1} = X w_{k+1}
-        if log.sweep(k, V, w, V_new):  # diverged: stop
+        W.append(w)
+        Vs.append(np.where(nt, X @ w, 0.0))  # V_{k+1} = X w_{k+1}
+        if not np.all(np.isfinite(Vs[-1])) or np.max(np.abs(Vs[-1])) > threshold:
+            diverged_at = k  # diverged: stop
             break
-        V = V_new
-    return log.result()
+    return _fvi_result(mdp, gamma, np.array(W), np.array(Vs), V_exact, diverged_at, threshold, tol)
 
 
-class _FVILog:
-    """The record of a fitted value iteration: weights, values, errors, wrong greedy actions."""
+def _check_fvi(mdp, features, gamma, V_exact, w0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(X, w0, V_exact)`` of :func:`fitted_value_iteration`, checked."""
+    X = np.asarray(features, dtype=float)
+    if X.ndim != 2 or X.shape[0] != mdp.n_states:
+        raise ValueError(f"features must have shape (S, d) = ({mdp.n_states}, d), got {X.shape}")
+    if not np.all(np.isfinite(X)):
+        raise ValueError("features must be finite")
+    V_exact = value_iteration(mdp, gamma).V if V_exact is None else V_exact
+    V_exact = np.asarray(V_exact, dtype=float)
+    if V_exact.shape != (mdp.n_states,):
+        raise ValueError(f"V_exact must have shape ({mdp.n_states},), got {V_exact.shape}")
+    w = np.zeros(X.shape[1]) if w0 is None else np.array(w0, dtype=float)
+    if w.shape != (X.shape[1],) or not np.all(np.isfinite(w)):
+        raise ValueError(f"w0 must be finite with shape ({X.shape[1]},), got shape {w.shape}")
+    return X, w, V_exact
 
-    @classmethod
-    def start(cls, mdp, features, gamma, iterations, V_exact, threshold, tol, w0):
-        log = cls()
-        log.mdp, log.gamma = mdp, check_gamma(gamma)
-        check_int("iterations", iterations, 1)
-        log.threshold = check_threshold(threshold)
-        log.tol = check_positive("tol", tol)
-        X = np.asarray(features, dtype=float)
-        if X.ndim != 2 or X.shape[0] != mdp.n_states:
-            raise ValueError(
-                f"features must have shape (S, d) = ({mdp.n_states}, d), got {X.shape}"
-            )
-        if not np.all(np.isfinite(X)):
-            raise ValueError("features must be finite")
-        V_exact = value_iteration(mdp, log.gamma).V if V_exact is None else V_exact
-        log.V_exact = np.asarray(V_exact, dtype=float)
-        if log.V_exact.shape != (mdp.n_states,):
-            raise ValueError(f"V_exact must have shape ({mdp.n_states},), got {log.V_exact.shape}")
-        log.optimal = greedy_mask(q_from_v(mdp, log.V_exact, log.gamma), mdp.available)
-        w = np.zeros(X.shape[1]) if w0 is None else np.array(w0, dtype=float)
-        if w.shape != (X.shape[1],) or not np.all(np.isfinite(w)):
-            raise ValueError(f"w0 must be finite with shape ({X.shape[1]},), got shape {w.shape}")
-        V0 = np.where(~mdp.terminal, X @ w, 0.0)
-        log.W, log.Vs, log.wrong, log.changes, log.diverged_at = [w], [V0], [], [], None
-        return X, w, log
 
-    def n_wrong(self, V: np.ndarray) -> int:
-        """Non-terminal states where some action greedy for ``V`` is not optimal."""
-        Q = q_from_v(self.mdp, V, self.gamma)
-        finite = np.isfinite(Q) | ~self.mdp.available
-        greedy = greedy_mask(np.where(finite, Q, 0.0), self.mdp.available)
-        return int(np.sum(~self.mdp.terminal & np.any(greedy & ~self.optimal, axis=1)))
+def _n_wrong(mdp: TabularMDP, V: np.ndarray, gamma: float, optimal: np.ndarray) -> int:
+    """Non-terminal states where some action greedy for ``V`` is not optimal."""
+    Q = q_from_v(mdp, V, gamma)
+    greedy = greedy_mask(np.where(np.isfinite(Q) | ~mdp.available, Q, 0.0), mdp.available)
+    return int(np.sum(~mdp.terminal & np.any(greedy & ~optimal, axis=1)))
 
-    def sweep(self, k: int, V: np.ndarray, w: np.ndarray, V_new: np.ndarray) -> bool:
-        """Record sweep ``k``; True when ``V_new`` diverged."""
-        self.wrong.append(self.n_wrong(V))
-        self.W.append(w)
-        self.Vs.append(V_new)
-        if not np.all(np.isfinite(V_new)) or np.max(np.abs(V_new)) > self.threshold:
-            self.diverged_at = k
-            return True
-        self.changes.append(float(np.max(np.abs(V_new - V))))
-        return False
 
-    def result(self) -> FVIResult:
-        last = self.Vs[-1]
-        if self.diverged_at is None:
-            self.wrong.append(self.n_wrong(last))
-        elif np.all(np.isfinite(last)):  # below overflow: the threshold stopped it in time
-            self.wrong.append(self.n_wrong(last))
-            self.changes.append(float(np.max(np.abs(last - self.Vs[-2]))))
-        else:
-            self.wrong.append(-1)
-            self.changes.append(float("inf"))
-        values = np.array(self.Vs)
-        errors = np.max(np.abs(values - self.V_exact), axis=1)
-        K, at = len(self.Vs) - 1, self.diverged_at
-        converged = at is None and self.changes[-1] < self.tol
-        if at is not None:
-            msg = (
-                f"diverged at iteration {at}: max|V| = {np.max(np.abs(last)):.3g} > "
-                f"{self.threshold:g} (smallest error to V* on the way: {errors.min():.3g})"
-            )
-        elif converged:
-            msg = (
-                f"converged: last change {self.changes[-1]:.2g} < {self.tol:g}; "
-                f"max|V - V*| = {errors[-1]:.3g}"
-            )
-        else:
-            msg = (
-                f"not converged after {K} sweeps: last change {self.changes[-1]:.3g}; "
-                f"max|V - V*| = {errors[-1]:.3g}"
-            )
-        arrays = (np.array(self.W), values, errors, np.array(self.wrong), np.array(self.changes))
-        return FVIResult(self.mdp, *arrays, self.V_exact, converged, at is not None, at, K, msg)
+def _fvi_result(mdp, gamma, W, values, V_exact, at, threshold, tol) -> FVIResult:
+    """The record of a run (``values[k] = V_k``, stopped at sweep ``at`` or not): errors to
+    ``V*``, wrong greedy actions, changes and the message."""
+    optimal = greedy_mask(q_from_v(mdp, V_exact, gamma), mdp.available)
+    last_finite = bool(np.all(np.isfinite(values[-1])))  # below overflow: stopped in time
+    wrong = [_n_wrong(mdp, V, gamma, optimal) for V in values[:-1]]
+    wrong.append(_n_wrong(mdp, values[-1], gamma, optimal) if last_finite else -1)
+    changes = np.max(np.abs(np.diff(values, axis=0)), axis=1)
+    if not last_finite:
+        changes[-1] = np.inf
+    errors = np.max(np.abs(values - V_exact), axis=1)
+    K, converged = len(values) - 1, at is None and changes[-1] < tol
+    if at is not None:
+        msg = (
+            f"diverged at iteration {at}: max|V| = {np.max(np.abs(values[-1])):.3g} > "
+            f"{threshold:g} (smallest error to V* on the way: {errors.min():.3g})"
+        )
+    elif converged:
+        msg = f"converged: last change {changes[-1]:.2g} < {tol:g}; max|V - V*| = {errors[-1]:.3g}"
+    else:
+        msg = (
+            f"not converged after {K} sweeps: last change {changes[-1]:.3g}; "
+            f"max|V - V*| = {errors[-1]:.3g}"
+        )
+    arrays = (W, values, errors, np.array(wrong), changes)
+    return FVIResult(mdp, *arrays, V_exact, bool(converged), at is not None, at, K, msg)
 
 
 # ============================================================================================
