@@ -49,9 +49,7 @@ __all__ = [
 ]
 
 
-# ============================================================================================
-# Features: an (S, d) matrix X, V = X w; terminal rows are 0 so V(terminal) = 0 by construction
-# ============================================================================================
+# ------------------------------------------------------ features X (S, d), V = X w; terminal rows 0
 def tabular_features(mdp: TabularMDP) -> np.ndarray:
     """One-hot features over the non-terminal states: ``(S, d)`` with ``d`` = #non-terminal.
 
@@ -64,29 +62,6 @@ def tabular_features(mdp: TabularMDP) -> np.ndarray:
     return X
 
 
-def _coordinates(mdp: TabularMDP) -> np.ndarray:
-    """``(S, c)`` coordinates scaled to [-1, 1] over the non-terminal states (c = 2 or 1).
-
-    Grid states ``(x, y)`` give both coordinates; any other labels (a chain) give the state's
-    index. Terminal rows are 0 (they are never used).
-    """
-    nt = ~mdp.terminal
-    labels = [s for s, t in zip(mdp.states, mdp.terminal) if not t]
-
-    def is_cell(s: object) -> bool:
-        return isinstance(s, tuple) and len(s) == 2 and all(isinstance(c, Real) for c in s)
-
-    C = np.zeros((mdp.n_states, 2 if labels and all(map(is_cell, labels)) else 1))
-    if C.shape[1] == 2:
-        C[nt] = np.array(labels, dtype=float)
-    else:
-        C[nt, 0] = np.flatnonzero(nt)
-    lo, hi = C[nt].min(axis=0), C[nt].max(axis=0)
-    span = np.where(hi > lo, hi - lo, 1.0)
-    C[nt] = 2.0 * (C[nt] - lo) / span - 1.0
-    return C
-
-
 def polynomial_features(mdp: TabularMDP, degree: int) -> np.ndarray:
     """Polynomial features of the state's coordinates, scaled to [-1, 1].
 
@@ -97,16 +72,25 @@ def polynomial_features(mdp: TabularMDP, degree: int) -> np.ndarray:
     and does not change the span. Terminal rows are 0.
     """
     degree = check_int("degree", degree, 0)
-    C = _coordinates(mdp)
-    cols = [np.ones(mdp.n_states)]
+    nt = ~mdp.terminal
+    labels = [s for s, t in zip(mdp.states, mdp.terminal) if not t]
+    cells = bool(labels) and all(_is_cell(s) for s in labels)
+    C = np.array(labels, dtype=float) if cells else np.flatnonzero(nt)[:, None].astype(float)
+    lo, hi = C.min(axis=0), C.max(axis=0)
+    C = 2.0 * (C - lo) / np.where(hi > lo, hi - lo, 1.0) - 1.0  # non-terminal states, in [-1, 1]
+    cols = [np.ones(len(C))]
     for d in range(1, degree + 1):
-        if C.shape[1] == 2:
+        if cells:
             cols += [C[:, 0] ** (d - j) * C[:, 1] ** j for j in range(d + 1)]
         else:
             cols.append(C[:, 0] ** d)
-    X = np.stack(cols, axis=1)
-    X[mdp.terminal] = 0.0
+    X = np.zeros((mdp.n_states, len(cols)))
+    X[nt] = np.stack(cols, axis=1)
     return X
+
+
+def _is_cell(s: object) -> bool:
+    return isinstance(s, tuple) and len(s) == 2 and all(isinstance(c, Real) for c in s)
 
 
 def aggregation_features(
@@ -131,20 +115,14 @@ def aggregation_features(
             raise ValueError(
                 f"groups must have one label per state ({mdp.n_states}), got {len(labels)}"
             )
-    order: dict = {}
-    for lab, t in zip(labels, mdp.terminal):
-        if not t:
-            order.setdefault(lab, len(order))
+    rows = np.flatnonzero(~mdp.terminal)
+    order = {lab: j for j, lab in enumerate(dict.fromkeys(labels[i] for i in rows))}
     X = np.zeros((mdp.n_states, len(order)))
-    for i, (lab, t) in enumerate(zip(labels, mdp.terminal)):
-        if not t:
-            X[i, order[lab]] = 1.0
+    X[rows, [order[labels[i]] for i in rows]] = 1.0
     return X
 
 
-# ============================================================================================
-# Fitted value iteration
-# ============================================================================================
+# --------------------------------------------------------------------------- fitted value iteration
 @dataclass
 class FVIResult:
     """What :func:`fitted_value_iteration` returns (values in the reward convention).
@@ -275,9 +253,7 @@ def _fvi_result(mdp, gamma, W, values, V_exact, at, threshold, tol) -> FVIResult
     return FVIResult(mdp, *arrays, V_exact, bool(converged), at is not None, at, K, msg)
 
 
-# ============================================================================================
-# Tsitsiklis & Van Roy's two-state example
-# ============================================================================================
+# --------------------------------------------------------- Tsitsiklis & Van Roy's two-state example
 @dataclass
 class TvRResult:
     """What :func:`tsitsiklis_van_roy` returns.

@@ -21,6 +21,7 @@ move), nor does "on-policy-td" (seeds 0-2, 1000 steps), and both tend to the pro
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -55,9 +56,7 @@ def check_choice(name: str, value: object, allowed: Sequence[str]) -> str:
     return str(value)
 
 
-# ============================================================================================
-# Baird's counterexample
-# ============================================================================================
+# --------------------------------------------------------------------------- Baird's counterexample
 BAIRD_W0 = np.array([1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 10.0, 1.0])
 BAIRD_METHODS = ("td", "dp", "on-policy-td", "on-policy-dp")
 _LOWER = 6  # index of the lower state
@@ -238,9 +237,7 @@ def baird_result(
     return BairdResult(*fields, len(W) - 1, alpha, gamma, msg)
 
 
-# ============================================================================================
-# The deadly triad
-# ============================================================================================
+# --------------------------------------------------------------------------------- the deadly triad
 @dataclass
 class TriadCell:
     """One run of :func:`deadly_triad`: which of the three ingredients it has, and the result.
@@ -295,9 +292,7 @@ def deadly_triad(
     """
     steps = check_int("steps", steps, 1)
     g = as_rng(rng) if sampled else None
-    combos = [
-        (fa, boot, off) for fa in (True, False) for boot in (True, False) for off in (True, False)
-    ]
+    combos = itertools.product((True, False), repeat=3)  # (fa, boot, off), each True first
     return [_triad_cell(*c, sampled, steps, alpha, gamma, g) for c in combos]
 
 

@@ -11,15 +11,10 @@ Action values are estimated incrementally (S&B eqs. 2.3-2.5)::
     N(A) <- N(A) + 1
     Q(A) <- Q(A) + step [R - Q(A)],   step = 1 / N(A) (sample average) or a constant alpha
 
-starting from ``Q(a) = Q0`` (``Q0 > 0``: optimistic initial values, S&B 2.6). Actions:
-
-- epsilon-greedy: with probability ``1 - eps`` the greedy ``A = argmax_a Q(a)``, otherwise an
-  arm uniformly at random, so the greedy arm has probability ``1 - eps + eps / k``;
-- UCB (S&B eq. 2.10): ``A_t = argmax_a [Q_t(a) + c sqrt(ln t / N_t(a))]``, an arm with
-  ``N_t(a) = 0`` counting as maximising (untried arms first).
-
-Ties in every argmax are broken uniformly at random among the entries exactly equal to the
-maximum. Rewards here are rewards (maximised), also for the doors game.
+starting from ``Q(a) = Q0`` (``Q0 > 0``: optimistic initial values, S&B 2.6); actions come
+from :class:`EpsilonGreedy` or :class:`UCB` (S&B eq. 2.10). Ties in every argmax are broken
+uniformly at random among the entries exactly equal to the maximum. Rewards here are rewards
+(maximised), also for the doors game (:mod:`rlnotes.doors`).
 """
 
 from __future__ import annotations
@@ -55,6 +50,9 @@ __all__ = [
     "sample_q_star",
     "sample_reward_distributions",
     "greedy_probability",
+    "final_averages",
+    "incremental_estimates",
+    "ucb_scores",
 ]
 
 #: ``E[max of 10 independent N(0, 1)]`` (the expected best ``q*`` of the 10-armed testbed), the
@@ -198,18 +196,6 @@ def generator(seed: np.random.SeedSequence) -> np.random.Generator:
     return np.random.Generator(np.random.SFC64(seed))
 
 
-def _check_methods(methods: Method | Sequence[Method]) -> tuple[Method, ...]:
-    if isinstance(methods, EpsilonGreedy | UCB):
-        return (methods,)
-    methods = tuple(methods)
-    if not methods:
-        raise ValueError("methods must hold at least one method, got an empty sequence")
-    for i, m in enumerate(methods):
-        if not isinstance(m, EpsilonGreedy | UCB):
-            raise TypeError(f"methods[{i}] must be EpsilonGreedy or UCB, got {type(m).__name__}")
-    return methods
-
-
 def _check_q_star(q_star: ArrayLike, runs: int, k: int | None) -> np.ndarray:
     q = np.array(q_star, dtype=float)
     if q.ndim == 1:
@@ -224,7 +210,12 @@ def _check_q_star(q_star: ArrayLike, runs: int, k: int | None) -> np.ndarray:
 
 
 def _setup(methods, runs, steps, k, rng, q_star, reward_std) -> Setup:
-    methods = _check_methods(methods)
+    methods = (methods,) if isinstance(methods, EpsilonGreedy | UCB) else tuple(methods)
+    if not methods:
+        raise ValueError("methods must hold at least one method, got an empty sequence")
+    for i, m in enumerate(methods):
+        if not isinstance(m, EpsilonGreedy | UCB):
+            raise TypeError(f"methods[{i}] must be EpsilonGreedy or UCB, got {type(m).__name__}")
     runs = check_int("runs", runs)
     steps = check_int("steps", steps)
     if k is not None:
@@ -321,13 +312,9 @@ def simple_bandit(
 
 
 def ucb_choice(Q: Sequence[float], N: Sequence[int], t: int, c: float, pick: float) -> int:
-    """An untried arm if any (the ``floor(m pick)``-th of them), else
-    ``argmax_a Q(a) + c sqrt(ln t) / sqrt(N(a))`` (ties by ``pick`` too)."""
-    untried = [a for a, n in enumerate(N) if n == 0]
-    if untried:
-        return untried[int(pick * len(untried))]
-    bonus = c * math.sqrt(math.log(t))
-    ties = greedy_actions(np.array([Q[a] + bonus / math.sqrt(N[a]) for a in range(len(Q))]))
+    """``argmax_a Q(a) + c sqrt(ln t / N(a))`` (:func:`ucb_scores`: an untried arm scores
+    ``+inf``), the ``floor(m pick)``-th of the ``m`` tied arms."""
+    ties = greedy_actions(ucb_scores(Q, N, t, c))
     return int(ties[int(pick * len(ties))])
 
 
@@ -408,6 +395,3 @@ def final_averages(result: TestbedResult, last: int = 100) -> dict[str, tuple[fl
         label: (float(reward[label][-last:].mean()), float(optimal[label][-last:].mean()))
         for label in reward
     }
-
-
-__all__ += ["final_averages", "incremental_estimates", "ucb_scores"]

@@ -28,9 +28,6 @@ from ..baird import (
 __all__ = ["baird_fast"]
 
 
-# ============================================================================================
-# A fast path for live plots (appended for notebook 06's sliders)
-# ============================================================================================
 _FAST_CHUNK = 256  # steps between two divergence checks
 
 

@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 
-from ..bandits import STEP_STREAMS, EpsilonGreedy, Method, Setup, generator
+from ..bandits import STEP_STREAMS, EpsilonGreedy, Method, Setup, bandit_streams
 
 __all__ = ["testbed"]
 
@@ -98,7 +98,7 @@ class _Vectorised:
 
     def run(self) -> tuple[np.ndarray, ...]:
         s, M, runs, me = self.s, self.M, self.s.runs, self.me
-        gens = {name: generator(s.seeds[name]) for name in STEP_STREAMS}
+        gens = bandit_streams(s)
         block = max(1, min(s.steps, (1 << 16) // (M * runs)))  # steps per block, cache-sized
         u = {name: np.empty((block, runs)) for name in STEP_STREAMS}
         ra = np.empty((block, runs), dtype=np.intp)
