@@ -26,8 +26,9 @@ class Doors:
     """Deck 001's doors game: door ``d`` (0-based) pays ``R ~ N(means[d], stds[d])``.
 
     The default three doors: a steady one (5 +- 1), a risky one that is best on average
-    (6 +- 4) and a poor one (2 +- 0.5). ``open(door)`` plays once and records it; ``regret`` is
-    the expected regret so far, ``sum over plays of (max_d means[d] - means[door])``.
+    (6 +- 4) and a poor one (2 +- 0.5); ``means`` and ``stds`` (read-only arrays) and
+    ``n_doors`` describe them. ``open(door)`` plays once and records it; ``regret`` is the
+    expected regret so far, ``sum over plays of (max_d means[d] - means[door])``.
     """
 
     def __init__(
@@ -48,8 +49,8 @@ class Doors:
         sd = np.broadcast_to(sd, mu.shape)
         for i, v in enumerate(sd):
             check_interval(f"stds[{i}]", float(v), 0.0, math.inf)
-        self._means, self._stds = mu, sd.copy()
-        self._means.flags.writeable = self._stds.flags.writeable = False
+        self.means, self.stds, self.n_doors = mu, sd.copy(), int(mu.size)
+        self.means.flags.writeable = self.stds.flags.writeable = False
         self._rng = as_rng(rng)
         self._choices: list[int] = []
         self._rewards: list[float] = []
@@ -58,26 +59,14 @@ class Doors:
         return f"Doors(n_doors={self.n_doors}, opened={len(self._choices)})"
 
     @property
-    def n_doors(self) -> int:
-        return int(self._means.size)
-
-    @property
-    def means(self) -> np.ndarray:
-        return self._means
-
-    @property
-    def stds(self) -> np.ndarray:
-        return self._stds
-
-    @property
     def best_door(self) -> int:
         """The door with the largest mean (the first of equals)."""
-        return int(np.argmax(self._means))
+        return int(np.argmax(self.means))
 
     def open(self, door: int) -> float:
         """Open ``door`` (0-based), record and return its reward."""
         door = check_int("door", door, 0, self.n_doors - 1)
-        reward = float(self._rng.normal(self._means[door], self._stds[door]))
+        reward = float(self._rng.normal(self.means[door], self.stds[door]))
         self._choices.append(door)
         self._rewards.append(reward)
         return reward
@@ -119,7 +108,7 @@ class Doors:
     @property
     def regret(self) -> float:
         """Expected regret so far: ``sum over plays of (max_d means[d] - means[door])``."""
-        return float(np.sum(self._means.max() - self._means[self.choices]))
+        return float(np.sum(self.means.max() - self.means[self.choices]))
 
 
 @dataclass(frozen=True, eq=False)
@@ -152,8 +141,7 @@ def play_epsilon_greedy(
     method = EpsilonGreedy(epsilon, alpha, Q0)
     steps = check_int("steps", steps)
     g = as_rng(rng)
-    n = doors.n_doors
-    Q, N = [method.Q0] * n, [0] * n
+    Q, N = [method.Q0] * doors.n_doors, [0] * doors.n_doors
     choices, rewards, estimates = [], [], []
     for _ in range(steps):
         a = epsilon_greedy(np.array(Q), method.epsilon, g)
