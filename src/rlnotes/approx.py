@@ -26,13 +26,7 @@ from numbers import Real
 
 import numpy as np
 
-from ._validate import (
-    check_epsilon,
-    check_gamma,
-    check_int,
-    check_positive,
-    check_real,
-)
+from ._validate import check_epsilon, check_gamma, check_int, check_positive, check_real
 from .baird import check_threshold
 from .mdp import TabularMDP, as_mdp, q_from_v, value_iteration
 from .qtable import greedy_mask, max_q

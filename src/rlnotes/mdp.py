@@ -18,13 +18,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import _successors
-from ._validate import (
-    check_gamma,
-    check_int,
-    check_positive,
-    check_values,
-    is_one_of,
-)
+from ._validate import check_gamma, check_int, check_positive, check_values, is_one_of
 from .qtable import policy_of
 from .tabular_mdp import TabularMDP, as_mdp
 
