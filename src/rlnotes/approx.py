@@ -27,7 +27,6 @@ from numbers import Real
 import numpy as np
 
 from ._validate import check_epsilon, check_gamma, check_int, check_positive, check_real
-from .baird import check_threshold
 from .mdp import TabularMDP, as_mdp, q_from_v, value_iteration
 from .qtable import greedy_mask, max_q
 
@@ -179,7 +178,7 @@ def fitted_value_iteration(
     """
     mdp, gamma = as_mdp(mdp), check_gamma(gamma)
     check_int("iterations", iterations, 1)
-    threshold = check_threshold(divergence_threshold)
+    threshold = check_positive("divergence_threshold", divergence_threshold)
     tol = check_positive("tol", tol)
     X, w, V_exact = _check_fvi(mdp, features, gamma, V_exact, w0)
     nt = ~mdp.terminal
@@ -302,7 +301,7 @@ def tsitsiklis_van_roy(
     iterations = check_int("iterations", iterations, 1)
     epsilon = check_epsilon(epsilon)
     w = check_real("w0", w0)
-    threshold = check_threshold(divergence_threshold)
+    threshold = check_positive("divergence_threshold", divergence_threshold)
     X = np.array([[1.0], [2.0]])
     P = np.array([[0.0, 1.0], [0.0, 1.0 - epsilon]])  # the missing mass epsilon terminates
     weights = [w]

@@ -39,14 +39,8 @@ __all__ = [
     "baird_result",
     "check_choice",
     "check_run",
-    "check_threshold",
     "deadly_triad",
 ]
-
-
-def check_threshold(value: object) -> float:
-    """A divergence threshold: a finite number > 0."""
-    return check_positive("divergence_threshold", value)
 
 
 def check_choice(name: str, value: object, allowed: Sequence[str]) -> str:
@@ -203,7 +197,7 @@ def check_run(steps: object, alpha: object, gamma: object, threshold: object) ->
         check_int("steps", steps, 1),
         check_alpha(alpha),
         check_gamma(gamma),
-        check_threshold(threshold),
+        check_positive("divergence_threshold", threshold),
     )
 
 

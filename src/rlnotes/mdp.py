@@ -210,17 +210,14 @@ def policy_matrix(mdp: TabularMDP, policy: Mapping | np.ndarray) -> np.ndarray:
     if isinstance(policy, Mapping):
         pi = np.zeros((S, A))
         for i, s in enumerate(mdp.states):
-            if mdp.terminal[i]:
+            if mdp.terminal[i] or (s not in policy and not mdp.available[i].any()):
                 continue
             if s not in policy:
-                if mdp.available[i].any():
-                    raise ValueError(
-                        f"policy has no action for non-terminal state {s!r}; a policy gives an "
-                        "action (or a tuple of tied actions) for every non-terminal state"
-                    )
-                continue
-            acts = policy[s]
-            acts = acts if isinstance(acts, tuple | list) else (acts,)
+                raise ValueError(
+                    f"policy has no action for non-terminal state {s!r}; a policy gives an "
+                    "action (or a tuple of tied actions) for every non-terminal state"
+                )
+            acts = policy[s] if isinstance(policy[s], tuple | list) else (policy[s],)
             if not acts:
                 raise ValueError(f"policy gives no action for state {s!r}")
             for a in acts:

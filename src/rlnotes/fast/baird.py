@@ -38,15 +38,6 @@ def _first_divergent(W: np.ndarray, threshold: float) -> int | None:
     return int(np.argmax(bad)) if bad.any() else None
 
 
-def _matrix_powers(M: np.ndarray, n: int) -> np.ndarray:
-    """``(n, d, d)``: ``M^1, ..., M^n``."""
-    P = np.empty((n, *M.shape))
-    P[0] = M
-    for j in range(1, n):
-        P[j] = M @ P[j - 1]
-    return P
-
-
 def baird_fast(
     method, steps, alpha=0.01, gamma=0.99, rng: RngLike = None, *, divergence_threshold=1e6
 ) -> BairdResult:
@@ -89,7 +80,10 @@ def baird_fast(
 def _expected_run(M: np.ndarray, W: np.ndarray, threshold: float) -> int | None:
     """Fill ``W[k] = M^k W[0]`` chunk by chunk; the first divergent ``k``, or None."""
     steps = len(W) - 1
-    P = _matrix_powers(M, min(_FAST_CHUNK, steps))
+    P = np.empty((min(_FAST_CHUNK, steps), *M.shape))  # M^1, ..., M^chunk
+    P[0] = M
+    for j in range(1, len(P)):
+        P[j] = M @ P[j - 1]
     for start in range(0, steps, _FAST_CHUNK):
         end = min(start + _FAST_CHUNK, steps)
         W[start + 1 : end + 1] = P[: end - start] @ W[start]
