@@ -1,7 +1,7 @@
 """Linear function approximation, and what happens when it meets bootstrapping.
 
 Deck 001, "When things fail!": run value iteration with a quadratic instead of a table
-(Boyan & Moore 1995), and the problem of bootstrapping. Three small, exact demonstrations:
+(Boyan & Moore 1995), and the problem of bootstrapping. Two small, exact demonstrations:
 
 * :func:`fitted_value_iteration` - value iteration whose values live in the span of a feature
   matrix ``X`` (``V = X w``): each sweep backs up ``V_k`` and refits ``w`` by least squares.
