@@ -269,13 +269,10 @@ def run_testbed(
     The same seed gives bit-identical results. The arrays come from the fast twin
     :mod:`rlnotes.fast.bandits`; run 0 equals :func:`simple_bandit` on the same streams.
     """
-    s = _setup(methods, runs, steps, k, rng, q_star, reward_std)
-    order = sorted(range(len(s.methods)), key=lambda i: isinstance(s.methods[i], UCB))
     from .fast.bandits import testbed
 
-    reward, optimal, regret, counts = testbed(s, [s.methods[i] for i in order])
-    back = np.argsort(order)
-    return _finish(s, reward[back], optimal[back], regret[back], counts[back])
+    s = _setup(methods, runs, steps, k, rng, q_star, reward_std)
+    return _finish(s, *testbed(s))
 
 
 # ------------------------------------------------------------------- the loop a student reads

@@ -13,14 +13,17 @@ import math
 
 import numpy as np
 
-from ..bandits import STEP_STREAMS, EpsilonGreedy, Method, Setup, bandit_streams
+from ..bandits import STEP_STREAMS, UCB, EpsilonGreedy, Method, Setup, bandit_streams
 
 __all__ = ["testbed"]
 
 
-def testbed(s: Setup, methods: list[Method]) -> tuple[np.ndarray, ...]:
-    """``(reward, optimal, regret, counts)`` of ``methods`` (EpsilonGreedy ones first)."""
-    return _Vectorised(s, methods).run()
+def testbed(s: Setup) -> tuple[np.ndarray, ...]:
+    """``(reward, optimal, regret, counts)`` of ``s.methods``, one row per method in their
+    order (played with the EpsilonGreedy ones first)."""
+    order = sorted(range(len(s.methods)), key=lambda i: isinstance(s.methods[i], UCB))
+    back = np.argsort(order)
+    return tuple(a[back] for a in _Vectorised(s, [s.methods[i] for i in order]).run())
 
 
 class _ArgmaxTies:
