@@ -28,9 +28,6 @@ from ..baird import (
 __all__ = ["baird_fast"]
 
 
-# ============================================================================================
-# A fast path for live plots (appended for notebook 06's sliders)
-# ============================================================================================
 _FAST_CHUNK = 256  # steps between two divergence checks
 
 
@@ -39,15 +36,6 @@ def _first_divergent(W: np.ndarray, threshold: float) -> int | None:
     bad = ~np.all(np.isfinite(W), axis=1)
     bad[~bad] = np.linalg.norm(W[~bad], axis=1) > threshold
     return int(np.argmax(bad)) if bad.any() else None
-
-
-def _matrix_powers(M: np.ndarray, n: int) -> np.ndarray:
-    """``(n, d, d)``: ``M^1, ..., M^n``."""
-    P = np.empty((n, *M.shape))
-    P[0] = M
-    for j in range(1, n):
-        P[j] = M @ P[j - 1]
-    return P
 
 
 def baird_fast(
@@ -92,7 +80,10 @@ def baird_fast(
 def _expected_run(M: np.ndarray, W: np.ndarray, threshold: float) -> int | None:
     """Fill ``W[k] = M^k W[0]`` chunk by chunk; the first divergent ``k``, or None."""
     steps = len(W) - 1
-    P = _matrix_powers(M, min(_FAST_CHUNK, steps))
+    P = np.empty((min(_FAST_CHUNK, steps), *M.shape))  # M^1, ..., M^chunk
+    P[0] = M
+    for j in range(1, len(P)):
+        P[j] = M @ P[j - 1]
     for start in range(0, steps, _FAST_CHUNK):
         end = min(start + _FAST_CHUNK, steps)
         W[start + 1 : end + 1] = P[: end - start] @ W[start]

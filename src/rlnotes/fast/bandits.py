@@ -13,14 +13,17 @@ import math
 
 import numpy as np
 
-from ..bandits import STEP_STREAMS, EpsilonGreedy, Method, Setup, generator
+from ..bandits import STEP_STREAMS, UCB, EpsilonGreedy, Method, Setup, bandit_streams
 
 __all__ = ["testbed"]
 
 
-def testbed(s: Setup, methods: list[Method]) -> tuple[np.ndarray, ...]:
-    """``(reward, optimal, regret, counts)`` of ``methods`` (EpsilonGreedy ones first)."""
-    return _Vectorised(s, methods).run()
+def testbed(s: Setup) -> tuple[np.ndarray, ...]:
+    """``(reward, optimal, regret, counts)`` of ``s.methods``, one row per method in their
+    order (played with the EpsilonGreedy ones first)."""
+    order = sorted(range(len(s.methods)), key=lambda i: isinstance(s.methods[i], UCB))
+    back = np.argsort(order)
+    return tuple(a[back] for a in _Vectorised(s, [s.methods[i] for i in order]).run())
 
 
 class _ArgmaxTies:
@@ -98,7 +101,7 @@ class _Vectorised:
 
     def run(self) -> tuple[np.ndarray, ...]:
         s, M, runs, me = self.s, self.M, self.s.runs, self.me
-        gens = {name: generator(s.seeds[name]) for name in STEP_STREAMS}
+        gens = bandit_streams(s)
         block = max(1, min(s.steps, (1 << 16) // (M * runs)))  # steps per block, cache-sized
         u = {name: np.empty((block, runs)) for name in STEP_STREAMS}
         ra = np.empty((block, runs), dtype=np.intp)
