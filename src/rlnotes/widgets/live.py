@@ -4,8 +4,8 @@ redrawn in place (blitting only the artists that change) whenever a slider moves
 from __future__ import annotations
 
 import asyncio
+import contextlib
 import time
-from collections import OrderedDict
 from collections.abc import Callable, Iterable, Mapping
 from typing import Any
 
@@ -17,15 +17,17 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from rlnotes._validate import check_int
-from rlnotes.plots import to_png
+from rlnotes.plots import no_answer, to_png
 from rlnotes.plots._stamp import cache_glyphs
 
+from .cache import RunCache
 from .static import StaticPicture
 
 __all__ = ["LiveFigure", "live"]
 
 
 Update = Callable[..., Iterable[Artist] | None]
+DPI = 96  # the image is figsize[0] * DPI CSS pixels wide, so it does not stretch in a slideshow
 
 
 def _draw_order(artist: Artist) -> tuple[int, float]:
@@ -61,12 +63,9 @@ class LiveFigure(StaticPicture, widgets.VBox):
         sliders: Mapping[str, Any],
         *,
         figsize: tuple[float, float] = (7, 5),
-        dpi: float = 96,
-        width: str | None = None,
         subplots: tuple[int, int] | None = (1, 1),
         blit: bool = True,
         cache: int = 0,
-        compress_level: int = 1,
         alt: str | Callable[..., str] | None = None,
         ahead: bool = False,
     ) -> None:
@@ -74,28 +73,23 @@ class LiveFigure(StaticPicture, widgets.VBox):
         self.alt = alt
         self.sliders = {k: v for k, v in sliders.items() if isinstance(v, widgets.ValueWidget)}
         self.fixed = {k: v for k, v in sliders.items() if k not in self.sliders}
-        self.figure = Figure(figsize=figsize, dpi=dpi, layout="constrained")
+        self.figure = Figure(figsize=figsize, dpi=DPI, layout="constrained")
         self.canvas = FigureCanvasAgg(self.figure)
         self.redraw_ms: list[float] = []
         self.last_error: BaseException | None = None
-        self._subplots = subplots
         self._blit = blit
-        self._cache: OrderedDict[tuple, bytes] = OrderedDict()
-        self._cache_size = check_int("cache", cache, minimum=0)
-        self._ahead = bool(ahead) and self._cache_size > 0
-        self._compress = check_int("compress_level", compress_level, minimum=0, maximum=9)
+        self._cache = RunCache(cache) if check_int("cache", cache, minimum=0) else None
+        self._ahead = bool(ahead) and self._cache is not None
         self._update: Update | None = None
         self._animated: list[Artist] = []
         self._background: Any = None
-        self._main_axes: Any = None
         self._positions: list[Any] = []
-        width = width or f"{round(figsize[0] * dpi)}px"
-        self.image = widgets.Image(
-            format="png",
-            layout=widgets.Layout(width=width, height="auto", max_width="100%"),
-        )
+        self._main_axes = self.figure if subplots is None else self.figure.subplots(*subplots)
+        width = f"{round(figsize[0] * DPI)}px"
+        layout = widgets.Layout(width=width, height="auto", max_width="100%")
+        self.image = widgets.Image(format="png", layout=layout)
         super().__init__(children=[*self.sliders.values(), self.image])
-        self.image.value = self._render(self.values)  # the author's bug raises here
+        self.image.value = self._first_drawing(self.values)  # the author's bug raises here
         for slider in self.sliders.values():
             slider.observe(self._on_change, names="value")
 
@@ -108,21 +102,12 @@ class LiveFigure(StaticPicture, widgets.VBox):
     def redraw(self) -> None:
         """Draw for the current slider values and put the PNG into the image."""
         start = time.perf_counter()
-        values = self.values
-        key = self._key(values) if self._cache_size else None
-        png = self._cache.get(key) if key is not None else None
-        if png is None:
-            try:
-                png = self._render(values)
-                self.last_error = None
-            except Exception as exc:  # shown in the figure, never as a traceback
-                self.last_error = exc
-                png = self._message_png(f"{type(exc).__name__}: {exc}")
-            else:
-                if key is not None:
-                    self._store(key, png)
-        else:
-            self._cache.move_to_end(key)
+        try:
+            png = self._png(self.values)
+            self.last_error = None
+        except Exception as exc:  # shown in the figure, never as a traceback
+            self.last_error = exc
+            png = self._message_png(f"{type(exc).__name__}: {exc}")
         self.image.value = png
         self.redraw_ms.append((time.perf_counter() - start) * 1000.0)
 
@@ -155,28 +140,34 @@ class LiveFigure(StaticPicture, widgets.VBox):
         args = ", ".join(f"{k}={v!r}" for k, v in self.values.items())
         return f"LiveFigure({args})"
 
-    # -- drawing ------------------------------------------------------------------------------
-    def _key(self, values: Mapping[str, Any]) -> tuple:
-        """The cache key of a setting: the slider values (floats to 9 decimals, so that the
-        front end's 0.11000000000000001 is 0.11)."""
-        return tuple(round(v, 9) if isinstance(v, float) else v
-                     for v in (values[k] for k in self.sliders))  # fmt: skip
+    # -- the PNG cache and drawing ahead ------------------------------------------------------
+    def _png(self, values: Mapping[str, Any]) -> bytes:
+        """The PNG of ``values``: from the cache, else drawn (and kept in the cache). The key
+        is the slider values, floats to 9 decimals (the front end's 0.11000000000000001 is
+        0.11)."""
+        if self._cache is None:
+            return self._render(values)
+        key = tuple(round(v, 9) if isinstance(v, float) else v
+                    for v in (values[k] for k in self.sliders))  # fmt: skip
+        png = self._cache.get(key)
+        if png is None:
+            png = self._render(values)
+            self._cache.put(key, png)
+        return png
 
     def _on_change(self, change: Mapping[str, Any]) -> None:
+        """Redraw; with ``ahead``, draw the next setting in the direction of this move once
+        the kernel is idle."""
         self.redraw()
-        if self._ahead and self.last_error is None:
-            self._schedule_ahead(change)
-
-    def _schedule_ahead(self, change: Mapping[str, Any]) -> None:
-        """Draw the next setting in the direction of this move once the kernel is idle."""
+        slider, new = change["owner"], change["new"]
+        step = getattr(slider, "step", None)
+        if not (self._ahead and self.last_error is None and step and isinstance(new, int | float)):
+            return  # e.g. ToggleButtons have no next value
         try:
             loop = asyncio.get_running_loop()
         except RuntimeError:  # no event loop (a script, the tests): nothing is drawn ahead
             return
-        slider, step = change["owner"], getattr(change["owner"], "step", None)
-        if not step or not isinstance(change["new"], int | float):  # e.g. ToggleButtons
-            return
-        nxt = change["new"] + (step if change["new"] > change["old"] else -step)
+        nxt = new + (step if new > change["old"] else -step)
         if isinstance(nxt, float):
             nxt = round(nxt, 9)
         if slider.min <= nxt <= slider.max:
@@ -186,51 +177,32 @@ class LiveFigure(StaticPicture, widgets.VBox):
 
     def _draw_ahead(self, now: Mapping[str, Any], name: str, value: Any) -> None:
         """Draw ``now`` with slider ``name`` at ``value`` into the cache, unless moved since."""
-        if self.values != now:  # the slider moved again meanwhile: that move drew already
-            return
-        values = {**now, name: value}
-        key = self._key(values)
-        if key in self._cache:
-            return
-        try:
-            png = self._render(values)
-        except Exception:  # the move itself will show the error
-            return
-        self._store(key, png)
+        if self.values == now:  # else the slider moved again meanwhile: that move drew already
+            with contextlib.suppress(Exception):  # the move itself will show the error
+                self._png({**now, name: value})
 
-    def _store(self, key: tuple, png: bytes) -> None:
-        """Keep ``png`` for the setting ``key``; the least recently shown goes beyond the size."""
-        self._cache[key] = png
-        if len(self._cache) > self._cache_size:
-            self._cache.popitem(last=False)
-
-    def _axes_argument(self) -> Any:
-        if self._subplots is None:
-            return self.figure
-        return self.figure.subplots(*self._subplots, squeeze=True)
+    # -- drawing ------------------------------------------------------------------------------
+    def _first_drawing(self, values: Mapping[str, Any]) -> bytes:
+        cache_glyphs(self.canvas.get_renderer())
+        result = self.fn(self._main_axes, **values)
+        self._freeze_layout()
+        if not callable(result):  # the simple way (None, or a view): draw again next time
+            return to_png(self.figure)
+        self._update = result
+        return self._render(values)
 
     def _render(self, values: Mapping[str, Any]) -> bytes:
         cache_glyphs(self.canvas.get_renderer())  # text drawn again only composites bitmaps
-        if self._update is not None:
-            artists = self._update(**values)
-        elif self._main_axes is None:  # the first drawing
-            self.figure.clear()
-            self._main_axes = self._axes_argument()
-            result = self.fn(self._main_axes, **values)
-            self._freeze_layout()
-            if not callable(result):  # the simple way (None, or a view): draw again next time
-                return to_png(self.figure, compress_level=self._compress)
-            self._update = result
-            artists = self._update(**values)
-        else:
+        if self._update is None:
             return self._redraw_simple(values)
+        artists = self._update(**values)
         if artists is None or not self._blit:
             # a full redraw: artists animated by earlier blitted frames must be drawn again
             for artist in self._animated:
                 artist.set_animated(False)
             self._animated = []
             self._background = None
-            return to_png(self.figure, compress_level=self._compress)
+            return to_png(self.figure)
         return self._blit_png(list(artists))
 
     def _redraw_simple(self, values: Mapping[str, Any]) -> bytes:
@@ -254,10 +226,10 @@ class LiveFigure(StaticPicture, widgets.VBox):
         if len(axes) == len(self._positions):
             for ax, pos in zip(axes, self._positions, strict=True):
                 ax.set_position(pos)
-            return to_png(self.figure, compress_level=self._compress)
-        self.figure.set_layout_engine("constrained")
-        self._freeze_layout()
-        return to_png(self.figure, compress_level=self._compress)
+        else:
+            self.figure.set_layout_engine("constrained")
+            self._freeze_layout()
+        return to_png(self.figure)
 
     def _freeze_layout(self) -> None:
         """Lay out once (constrained), then keep the positions: later draws skip the solver.
@@ -281,33 +253,31 @@ class LiveFigure(StaticPicture, widgets.VBox):
         renderer = self.canvas.get_renderer()
         for artist in self._animated:
             artist.draw(renderer)
-        return to_png(self.figure, compress_level=self._compress, draw=False)
+        return to_png(self.figure, draw=False)
 
     def _message_png(self, message: str) -> bytes:
-        from rlnotes.plots import no_answer
-
-        fig = Figure(figsize=self.figure.get_size_inches(), dpi=self.figure.dpi)
+        fig = Figure(figsize=self.figure.get_size_inches(), dpi=DPI)
         FigureCanvasAgg(fig)
         no_answer(fig.add_subplot(), message)
-        return to_png(fig, compress_level=self._compress)
+        return to_png(fig)
 
 
 #: The keywords of :func:`live` that are options of the figure, not sliders.
-_OPTIONS = ("figsize", "dpi", "width", "subplots", "blit", "cache", "alt", "ahead")
+_OPTIONS = ("figsize", "subplots", "blit", "cache", "alt", "ahead")
 
 
 def live(fn: Callable[..., Update | None], **kwargs: Any) -> LiveFigure:
     """A live figure: ``fn(ax, **values)`` redrawn whenever one of the sliders moves.
 
-    The options of :class:`LiveFigure` (``figsize``, ``dpi``, ``width``, ``subplots``, ``blit``,
-    ``cache``, ``alt``, ``ahead``) by name; every other keyword is a slider: ``name=widget`` (any
-    ipywidgets value widget) or ``name=fixed_value``; ``fn`` gets ``name=value`` for each.
-    ``fn`` receives one ``Axes`` (``subplots=(1, 1)``), an array of Axes (``subplots=(r, c)``)
-    or the ``Figure`` (``subplots=None``). It returns ``None``
-    (simple way) or an ``update(**values)`` that returns the changed artists (fast way, see the
-    module docstring). The image is ``figsize[0] * dpi`` CSS pixels wide unless ``width`` says
-    otherwise, so it does not stretch in a slideshow. ``alt``: the alt text of the picture the
-    notebook stores beside the widget (a string or a function of the slider values).
+    The options of :class:`LiveFigure` (``figsize``, ``subplots``, ``blit``, ``cache``, ``alt``,
+    ``ahead``) by name; every other keyword is a slider: ``name=widget`` (any ipywidgets value
+    widget) or ``name=fixed_value``; ``fn`` gets ``name=value`` for each. ``fn`` receives one
+    ``Axes`` (``subplots=(1, 1)``), an array of Axes (``subplots=(r, c)``) or the ``Figure``
+    (``subplots=None``). It returns ``None`` (simple way) or an ``update(**values)`` that
+    returns the changed artists (fast way, see the module docstring). The image is
+    ``figsize[0]`` x 96 CSS pixels wide, so it does not stretch in a slideshow. ``alt``: the alt
+    text of the picture the notebook stores beside the widget (a string or a function of the
+    slider values).
 
     >>> from rlnotes import plots, widgets
     >>> def draw(ax, gamma):

@@ -9,17 +9,14 @@ import ipywidgets as widgets
 
 from rlnotes._validate import check_int, check_interval
 
-__all__ = [
-    "alpha_slider",
-    "button_row",
-    "epsilon_slider",
-    "gamma_slider",
-    "int_slider",
-    "noise_slider",
-]
-
 SLIDER_STYLE = {"description_width": "initial"}
 SLIDER_WIDTH = "480px"
+
+
+def _look() -> dict[str, Any]:
+    """What every slider shares: the style, the width and updates while it moves."""
+    layout = widgets.Layout(width=SLIDER_WIDTH)
+    return {"style": SLIDER_STYLE, "layout": layout, "continuous_update": True}
 
 
 def _float_slider(
@@ -27,17 +24,9 @@ def _float_slider(
 ) -> widgets.FloatSlider:
     value = check_interval(name, value, low, high)
     return widgets.FloatSlider(
-        value=value,
-        min=low,
-        max=high,
-        step=step,
-        description=description,
-        style=SLIDER_STYLE,
-        layout=widgets.Layout(width=SLIDER_WIDTH),
-        continuous_update=True,
-        readout=True,
-        readout_format=".2f",
-    )
+        value=value, min=low, max=high, step=step, description=description,
+        readout_format=".2f", **_look(),
+    )  # fmt: skip
 
 
 def alpha_slider(value: float = 0.5, *, step: float = 0.01) -> widgets.FloatSlider:
@@ -82,15 +71,10 @@ def int_slider(
     low = check_int(f"{name} min", min, minimum=-(2**31))
     high = check_int(f"{name} max", max, minimum=low)
     value = low if value is None else check_int(name, value, minimum=low, maximum=high)
+    step = check_int(f"{name} step", step)
+    description = name if description is None else description
     return widgets.IntSlider(
-        value=value,
-        min=low,
-        max=high,
-        step=check_int(f"{name} step", step),
-        description=description if description is not None else name,
-        style=SLIDER_STYLE,
-        layout=widgets.Layout(width=SLIDER_WIDTH),
-        continuous_update=True,
+        value=value, min=low, max=high, step=step, description=description, **_look()
     )
 
 

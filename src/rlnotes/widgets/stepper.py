@@ -34,7 +34,18 @@ class Stepper(StaticPicture, widgets.VBox):
     bold). :meth:`step` and :meth:`reset` do what the buttons do.
 
     The notebook output stores the picture after the last update (:meth:`static_png`), and all
-    the updates written out as its alt text.
+    the updates written out as its alt text. Options: ``figsize``, ``subplots``, ``title`` (a
+    bold line above the updates).
+
+    >>> from rlnotes import plots, widgets
+    >>> values = [0.0, 0.5, 0.75]
+    >>> def draw(ax, k):
+    ...     view = plots.grid_values(ax, {(1, 1): values[k]}, vmin=-1, vmax=1)
+    ...     return lambda k: view.update({(1, 1): values[k]})
+    >>> st = widgets.stepper(draw, 2, lambda i: f"V <- {values[i + 1]}")
+    >>> st.step(); st.step(); st.step()  # the third does nothing
+    >>> st.lines(), st.live.figure.axes[0].texts[0].get_text()
+    (['1. V <- 0.5', '2. V <- 0.75'], '+0.75')
     """
 
     def __init__(
@@ -106,21 +117,5 @@ class Stepper(StaticPicture, widgets.VBox):
         return " ".join([self.title or "Updates, one at a time:", *self.lines(self.n_steps)])
 
 
-def stepper(
-    draw: Callable[..., Any], n_steps: int, explain: Callable[[int], str], **options: Any
-) -> Stepper:
-    """A :class:`Stepper`: Step / Reset through ``n_steps`` updates, ``draw(ax, k)`` showing
-    the state after ``k`` of them and ``explain(i)`` writing update ``i`` out; ``options``:
-    ``figsize``, ``subplots``, ``title`` (see :class:`Stepper`).
-
-    >>> from rlnotes import plots, widgets
-    >>> values = [0.0, 0.5, 0.75]
-    >>> def draw(ax, k):
-    ...     view = plots.grid_values(ax, {(1, 1): values[k]}, vmin=-1, vmax=1)
-    ...     return lambda k: view.update({(1, 1): values[k]})
-    >>> st = widgets.stepper(draw, 2, lambda i: f"V <- {values[i + 1]}")
-    >>> st.step(); st.step(); st.step()  # the third does nothing
-    >>> st.lines(), st.live.figure.axes[0].texts[0].get_text()
-    (['1. V <- 0.5', '2. V <- 0.75'], '+0.75')
-    """
-    return Stepper(draw, n_steps, explain, **options)
+#: ``stepper(draw, n_steps, explain, **options)``: a :class:`Stepper` (named like :func:`live`).
+stepper = Stepper
