@@ -36,7 +36,6 @@ __all__ = [
     "check_widgets_extension",
     "check_matplotlib",
     "check_kernel",
-    "run_checks",
     "format_report",
     "main",
 ]
@@ -115,28 +114,14 @@ def check_packages(versions: Mapping[str, str | None] | None = None) -> list[Che
     results = []
     for name, minimum in MINIMUM_VERSIONS.items():
         version = installed_version(name) if versions is None else versions.get(name)
-        requirement = f"{name}>={minimum}"
+        fix = _pip(f"{name}>={minimum}")
         if version is None:
-            results.append(CheckResult(name, False, "not installed", _pip(requirement)))
+            results += _problem(name, "not installed", fix)
         elif not version_at_least(version, minimum):
-            results.append(
-                CheckResult(name, False, f"{version} is older than {minimum}", _pip(requirement))
-            )
+            results += _problem(name, f"{version} is older than {minimum}", fix)
         else:
             results.append(CheckResult(name, True, f"{version} (>= {minimum})"))
     return results
-
-
-def labextension_dirs() -> list[Path]:
-    from jupyter_core.paths import jupyter_path
-
-    return [Path(p) for p in jupyter_path("labextensions")]
-
-
-def labconfig_dirs() -> list[Path]:
-    from jupyter_core.paths import jupyter_config_path
-
-    return [Path(p) / "labconfig" for p in jupyter_config_path()]
 
 
 def disabled_in(labconfig: Iterable[Path], extension: str) -> list[Path]:
@@ -162,26 +147,33 @@ def check_widgets_extension(
 ) -> list[CheckResult]:
     """ipywidgets 8 needs ``jupyterlab_widgets`` >= 3, whose prebuilt extension
     ``@jupyter-widgets/jupyterlab-manager`` must be in a labextensions folder, not disabled.
-    ``jupyterlab_widgets_version=True`` (default) looks the version up; None = not installed."""
+    ``jupyterlab_widgets_version=True`` (default) looks the version up; None = not installed;
+    the folders default to Jupyter's ``labextensions`` and ``labconfig`` folders."""
     name = "widgets extension"
-    version = (
-        installed_version("jupyterlab_widgets")
-        if jupyterlab_widgets_version is True
-        else jupyterlab_widgets_version
-    )
+    version = jupyterlab_widgets_version
+    if version is True:
+        version = installed_version("jupyterlab_widgets")
     if version is None:
         return _problem(name, "jupyterlab_widgets is not installed", _pip("jupyterlab_widgets>=3"))
     if not version_at_least(str(version), "3"):
         detail = f"jupyterlab_widgets {version} is for ipywidgets 7"
         return _problem(name, detail, _pip("jupyterlab_widgets>=3"))
-    dirs = labextension_dirs() if extension_dirs is None else [Path(d) for d in extension_dirs]
+    if extension_dirs is None:
+        from jupyter_core.paths import jupyter_path
+
+        extension_dirs = jupyter_path("labextensions")
+    dirs = [Path(d) for d in extension_dirs]
     found = [
         d / WIDGETS_EXTENSION for d in dirs if (d / WIDGETS_EXTENSION / "package.json").is_file()
     ]
     if not found:
         detail = f"{WIDGETS_EXTENSION} not found in {', '.join(map(str, dirs)) or '(no folders)'}"
         return _problem(name, detail, _pip("--force-reinstall jupyterlab_widgets>=3"))
-    disabled = disabled_in(labconfig_dirs() if labconfig is None else labconfig, WIDGETS_EXTENSION)
+    if labconfig is None:
+        from jupyter_core.paths import jupyter_config_path
+
+        labconfig = [Path(p) / "labconfig" for p in jupyter_config_path()]
+    disabled = disabled_in(labconfig, WIDGETS_EXTENSION)
     if disabled:
         detail = f"{WIDGETS_EXTENSION} is disabled in {', '.join(map(str, disabled))}"
         fix = f"jupyter labextension enable {WIDGETS_EXTENSION}  (then reload JupyterLab)"
@@ -210,11 +202,9 @@ def check_matplotlib(
     environ: Mapping[str, str] | None = None,
 ) -> list[CheckResult]:
     results = []
-    available = (
-        importlib.util.find_spec("matplotlib_inline") is not None
-        if inline_available is None
-        else inline_available
-    )
+    available = inline_available
+    if available is None:
+        available = importlib.util.find_spec("matplotlib_inline") is not None
     detail = "matplotlib_inline importable" if available else "matplotlib_inline is missing"
     fix = "" if available else _pip("matplotlib-inline")
     results.append(CheckResult("inline backend", available, detail, fix))
@@ -222,10 +212,9 @@ def check_matplotlib(
         png = render()
         ok = png[:8] == b"\x89PNG\r\n\x1a\n"
         detail = f"Agg drew a {len(png)} byte PNG" if ok else "Agg output is not a PNG"
-        fix = "" if ok else _pip("--force-reinstall matplotlib>=3.8")
     except Exception as err:
         ok, detail = False, f"Agg could not draw: {type(err).__name__}: {err}"
-        fix = _pip("--force-reinstall matplotlib>=3.8")
+    fix = "" if ok else _pip("--force-reinstall matplotlib>=3.8")
     results.append(CheckResult("matplotlib render", ok, detail, fix))
     backend = (os.environ if environ is None else environ).get("MPLBACKEND")
     if backend and backend.lower() not in INLINE_BACKENDS:
@@ -234,10 +223,11 @@ def check_matplotlib(
     return results
 
 
+#: Run in the kernel: ``1+1`` gives the execute_result; then the probe, a user expression.
+KERNEL_CODE = "import importlib.util as _u, sys as _s\n1+1"
 KERNEL_PROBE = (
-    "import importlib.util as _u, json as _j, sys as _s\n"
-    "_rlnotes_doctor = _j.dumps({'executable': _s.executable, 'missing': "
-    f"[m for m in {KERNEL_MODULES!r} if _u.find_spec(m) is None]}})"
+    f"{{'executable': _s.executable, 'missing': [m for m in {KERNEL_MODULES!r} "
+    "if _u.find_spec(m) is None]}"
 )
 
 
@@ -247,51 +237,39 @@ def run_kernel(kernel_name: str = "python3", timeout: float = 60.0) -> dict[str,
 
     km = KernelManager(kernel_name=kernel_name)
     start = time.monotonic()
+    results: list[str] = []
+
+    def keep(msg: dict[str, Any]) -> None:
+        if msg["msg_type"] == "execute_result":
+            results.append(msg["content"]["data"].get("text/plain", ""))
+
     with tempfile.TemporaryFile() as log:
         km.start_kernel(stdout=log, stderr=log)  # its warnings would clutter the report
+        kc = km.client()
         try:
-            return _talk_to_kernel(km, start, timeout)
+            kc.start_channels()
+            kc.wait_for_ready(timeout=timeout)
+            reply = kc.execute_interactive(
+                KERNEL_CODE,
+                user_expressions={"probe": KERNEL_PROBE},
+                timeout=max(1.0, timeout - (time.monotonic() - start)),
+                output_hook=keep,
+                store_history=False,
+            )["content"]
         except Exception as err:
             log.seek(0)
             tail = log.read().decode(errors="replace").strip().splitlines()[-5:]
             raise RuntimeError(f"{type(err).__name__}: {err} {' | '.join(tail)}") from err
         finally:
+            kc.stop_channels()
             km.shutdown_kernel(now=True)
-
-
-def _talk_to_kernel(km: Any, start: float, timeout: float) -> dict[str, Any]:
-    kc = km.client()
-    try:
-        kc.start_channels()
-        kc.wait_for_ready(timeout=timeout)
-        results: list[str] = []
-
-        def keep(msg: dict[str, Any]) -> None:
-            if msg["msg_type"] == "execute_result":
-                results.append(msg["content"]["data"].get("text/plain", ""))
-
-        reply = kc.execute_interactive(
-            KERNEL_PROBE + "\n1+1",
-            timeout=max(1.0, timeout - (time.monotonic() - start)),
-            output_hook=keep,
-            store_history=False,
-        )
-        probe = {}
-        if reply["content"].get("status") == "ok":
-            check = kc.execute_interactive(
-                "", user_expressions={"p": "_rlnotes_doctor"}, timeout=10, store_history=False
-            )
-            expr = check["content"]["user_expressions"]["p"]
-            if expr.get("status") == "ok":
-                probe = json.loads(ast.literal_eval(expr["data"]["text/plain"]))
-        return {
-            "status": reply["content"].get("status"),
-            "result": results[-1] if results else None,
-            "seconds": time.monotonic() - start,
-            **probe,
-        }
-    finally:
-        kc.stop_channels()
+    probe = reply.get("user_expressions", {}).get("probe", {})
+    return {
+        "status": reply.get("status"),
+        "result": results[-1] if results else None,
+        "seconds": time.monotonic() - start,
+        **(ast.literal_eval(probe["data"]["text/plain"]) if probe.get("status") == "ok" else {}),
+    }
 
 
 def check_kernel(
@@ -319,27 +297,14 @@ def check_kernel(
     return [CheckResult(name, True, f"1+1 = 2 in {seen.get('seconds', 0):.1f} s ({where})")]
 
 
-DEFAULT_CHECKS: tuple[Callable[[], list[CheckResult]], ...] = (
+Check = Callable[[], list[CheckResult]]
+DEFAULT_CHECKS: tuple[Check, ...] = (
     check_python,
     check_packages,
     check_widgets_extension,
     check_matplotlib,
     check_kernel,
 )
-
-
-def run_checks(
-    checks: Iterable[Callable[[], list[CheckResult]]] = DEFAULT_CHECKS,
-) -> list[CheckResult]:
-    """Run every check; a check that crashes becomes a failed result, never a traceback."""
-    results: list[CheckResult] = []
-    for check in checks:
-        try:
-            results.extend(check())
-        except Exception as err:
-            name = getattr(check, "__name__", "check").removeprefix("check_")
-            results.append(CheckResult(name, False, f"check crashed: {type(err).__name__}: {err}"))
-    return results
 
 
 def format_report(results: Sequence[CheckResult]) -> str:
@@ -354,8 +319,15 @@ def format_report(results: Sequence[CheckResult]) -> str:
     return "\n".join(lines)
 
 
-def main(checks: Iterable[Callable[[], list[CheckResult]]] = DEFAULT_CHECKS) -> int:
-    """Print the report; exit code 1 on any failed check."""
-    results = run_checks(checks)
+def main(checks: Iterable[Check] = DEFAULT_CHECKS) -> int:
+    """Run every check and print the report; exit code 1 on any failed check. A check that
+    crashes becomes a failed result, never a traceback."""
+    results: list[CheckResult] = []
+    for check in checks:
+        try:
+            results.extend(check())
+        except Exception as err:
+            name = getattr(check, "__name__", "check").removeprefix("check_")
+            results.append(CheckResult(name, False, f"check crashed: {type(err).__name__}: {err}"))
     print(format_report(results))
     return 0 if all(r.ok for r in results) else 1
