@@ -45,6 +45,15 @@ BASE_OVERRIDES: dict[str, dict[str, Any]] = {
 }
 
 
+#: The server's own folders (under its temporary folder), by environment variable.
+_DIRS = {
+    "JUPYTER_CONFIG_DIR": "config",
+    "JUPYTER_DATA_DIR": "data",
+    "JUPYTER_RUNTIME_DIR": "runtime",
+    "JUPYTERLAB_SETTINGS_DIR": "user-settings",
+    "JUPYTERLAB_WORKSPACES_DIR": "workspaces",
+}
+
 # 127.0.0.1 never through an HTTP(S)_PROXY from the environment
 _DIRECT = urllib.request.build_opener(urllib.request.ProxyHandler({}))
 
@@ -58,13 +67,6 @@ def free_port(host: str = "127.0.0.1") -> int:
     with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as sock:
         sock.bind((host, 0))
         return sock.getsockname()[1]
-
-
-def _merge(base: dict[str, Any], extra: Mapping[str, Any]) -> dict[str, Any]:
-    out = {key: dict(value) for key, value in base.items()}
-    for plugin, settings in extra.items():
-        out.setdefault(plugin, {}).update(settings)
-    return out
 
 
 class LabServer:
@@ -99,7 +101,9 @@ class LabServer:
         self._fixed_port = port
         self.port = port
         self.token = token or secrets.token_hex(24)
-        self.overrides = _merge(BASE_OVERRIDES, settings_overrides or {})
+        self.overrides = {plugin: dict(settings) for plugin, settings in BASE_OVERRIDES.items()}
+        for plugin, settings in (settings_overrides or {}).items():
+            self.overrides.setdefault(plugin, {}).update(settings)
         self.expose_app = expose_app
         self.extra_env = dict(env or {})
         self.startup_timeout = startup_timeout
@@ -157,13 +161,11 @@ class LabServer:
                 self._launch(attempt)
                 self._wait_ready()
                 return self
-            except LabServerError as err:
-                self._kill()
+            except BaseException as err:  # also KeyboardInterrupt: never leave it running
                 port_taken = "address already in use" in str(err).lower()
-                if not (port_taken and attempt + 1 < attempts):
-                    self._cleanup()
-                    raise
-            except BaseException:  # KeyboardInterrupt during start-up: never leave it running
+                if isinstance(err, LabServerError) and port_taken and attempt + 1 < attempts:
+                    self._kill()
+                    continue
                 self.stop()
                 raise
         raise AssertionError("unreachable")
@@ -171,7 +173,10 @@ class LabServer:
     def stop(self, timeout: float = 10.0) -> None:
         """Stop the server we started (SIGTERM, wait, SIGKILL) and remove the temporary dirs."""
         self._kill(timeout)
-        self._cleanup()
+        if self.tmp is not None:
+            shutil.rmtree(self.tmp, ignore_errors=True)
+            self.tmp = None
+            self.log_path = None
 
     def running(self) -> bool:
         return self.proc is not None and self.proc.poll() is None
@@ -214,20 +219,12 @@ class LabServer:
     def _environment(self) -> dict[str, str]:
         assert self.tmp is not None
         env = dict(os.environ)
-        dirs = {
-            "JUPYTER_CONFIG_DIR": self.tmp / "config",
-            "JUPYTER_DATA_DIR": self.tmp / "data",
-            "JUPYTER_RUNTIME_DIR": self.tmp / "runtime",
-            "JUPYTERLAB_SETTINGS_DIR": self.tmp / "user-settings",
-            "JUPYTERLAB_WORKSPACES_DIR": self.tmp / "workspaces",
-        }
-        for name, folder in dirs.items():
-            folder.mkdir(parents=True, exist_ok=True)
-            env[name] = str(folder)
-        labconfig = dirs["JUPYTER_CONFIG_DIR"] / "labconfig"
-        labconfig.mkdir(exist_ok=True)
+        for name, folder in _DIRS.items():
+            (self.tmp / folder).mkdir(parents=True, exist_ok=True)
+            env[name] = str(self.tmp / folder)
         # read by jupyterlab_server (settings_utils._get_overrides) from every config path
-        overrides_file = labconfig / "default_setting_overrides.json"
+        overrides_file = self.tmp / "config" / "labconfig" / "default_setting_overrides.json"
+        overrides_file.parent.mkdir(exist_ok=True)
         overrides_file.write_text(json.dumps(self.overrides, indent=1))
         env["JUPYTER_TOKEN"] = self.token  # not on the command line: `ps` would show it
         env.pop("JUPYTER_TOKEN_FILE", None)
@@ -237,19 +234,16 @@ class LabServer:
 
     def _command(self) -> list[str]:
         assert self.tmp is not None
-        cmd = [
-            sys.executable,
-            "-m",
-            "jupyter",
-            "lab",
-            "--no-browser",
-            "--ServerApp.ip=127.0.0.1",
-            f"--ServerApp.port={self.port}",
-            "--ServerApp.port_retries=0",
-            f"--ServerApp.root_dir={self.root_dir}",
-            f"--LabApp.user_settings_dir={self.tmp / 'user-settings'}",
-            f"--LabApp.workspaces_dir={self.tmp / 'workspaces'}",
-        ]
+        options = {
+            "ServerApp.ip": "127.0.0.1",
+            "ServerApp.port": self.port,
+            "ServerApp.port_retries": 0,
+            "ServerApp.root_dir": self.root_dir,
+            "LabApp.user_settings_dir": self.tmp / "user-settings",
+            "LabApp.workspaces_dir": self.tmp / "workspaces",
+        }
+        cmd = [sys.executable, "-m", "jupyter", "lab", "--no-browser"]
+        cmd += [f"--{name}={value}" for name, value in options.items()]
         if self.expose_app:
             cmd.append("--LabApp.expose_app_in_browser=True")
         if hasattr(os, "geteuid") and os.geteuid() == 0:
@@ -285,7 +279,7 @@ class LabServer:
             try:
                 self.api("api/status", timeout=2)
                 return
-            except (urllib.error.URLError, ConnectionError, TimeoutError, OSError) as err:
+            except OSError as err:  # not answering yet: URLError, ConnectionError, TimeoutError
                 last_error = err
             time.sleep(0.1)
         raise LabServerError(
@@ -305,12 +299,6 @@ class LabServer:
         if self._log_file is not None:
             self._log_file.close()
             self._log_file = None
-
-    def _cleanup(self) -> None:
-        if self.tmp is not None:
-            shutil.rmtree(self.tmp, ignore_errors=True)
-            self.tmp = None
-            self.log_path = None
 
     def __repr__(self) -> str:
         state = "running" if self.running() else "stopped"
