@@ -47,8 +47,6 @@ back to a setting seen before costs nothing (only if ``fn`` depends on the slide
 from .cache import LINE_STEPS, RunCache, line_settings, moved_slider, slider_key, slider_window
 from .live import LiveFigure, live
 from .sliders import (
-    SLIDER_STYLE,
-    SLIDER_WIDTH,
     alpha_slider,
     button_row,
     epsilon_slider,
@@ -61,8 +59,6 @@ from .stepper import Stepper, stepper
 
 __all__ = [
     "LINE_STEPS",
-    "SLIDER_STYLE",
-    "SLIDER_WIDTH",
     "LiveFigure",
     "RunCache",
     "StaticPicture",

@@ -30,10 +30,6 @@ Update = Callable[..., Iterable[Artist] | None]
 DPI = 96  # the image is figsize[0] * DPI CSS pixels wide, so it does not stretch in a slideshow
 
 
-def _draw_order(artist: Artist) -> tuple[int, float]:
-    return (0 if isinstance(artist, Axes) else 1, artist.get_zorder())
-
-
 class LiveFigure(StaticPicture, widgets.VBox):
     """Sliders above a figure that redraws in place whenever a slider moves.
 
@@ -245,7 +241,9 @@ class LiveFigure(StaticPicture, widgets.VBox):
         if new or self._background is None:
             for artist in new:
                 artist.set_animated(True)
-            self._animated = sorted([*self._animated, *new], key=_draw_order)
+            self._animated = sorted(  # whole Axes first, then the other artists by zorder
+                [*self._animated, *new], key=lambda a: (not isinstance(a, Axes), a.get_zorder())
+            )
             self.canvas.draw()  # the background: everything but the animated artists
             self._background = self.canvas.copy_from_bbox(self.figure.bbox)
         else:
