@@ -110,7 +110,6 @@ class LabServer:
         self.proc: subprocess.Popen[bytes] | None = None
         self.tmp: Path | None = None
         self.log_path: Path | None = None
-        self._log_file: Any = None
 
     # ------------------------------------------------------------------ addresses
     @property
@@ -253,18 +252,18 @@ class LabServer:
     def _launch(self, attempt: int) -> None:
         assert self.tmp is not None
         self.log_path = self.tmp / f"server-{attempt}.log"
-        self._log_file = open(self.log_path, "wb")  # noqa: SIM115 (closed in _kill)
-        self.proc = subprocess.Popen(
-            self._command(),
-            cwd=self.root_dir,
-            env=self._environment(),
-            stdin=subprocess.DEVNULL,
-            stdout=self._log_file,
-            stderr=subprocess.STDOUT,
-            # Own session: a Ctrl-C in the terminal reaches only us, and we stop the server
-            # (otherwise jupyter asks "Shutdown this Jupyter server (y/[n])?" and waits).
-            start_new_session=True,
-        )
+        with open(self.log_path, "wb") as log:  # the server writes to its own copy
+            self.proc = subprocess.Popen(
+                self._command(),
+                cwd=self.root_dir,
+                env=self._environment(),
+                stdin=subprocess.DEVNULL,
+                stdout=log,
+                stderr=subprocess.STDOUT,
+                # Own session: a Ctrl-C in the terminal reaches only us, and we stop the server
+                # (otherwise jupyter asks "Shutdown this Jupyter server (y/[n])?" and waits).
+                start_new_session=True,
+            )
 
     def _wait_ready(self) -> None:
         assert self.proc is not None
@@ -296,9 +295,6 @@ class LabServer:
             except subprocess.TimeoutExpired:
                 proc.kill()
                 proc.wait(5)
-        if self._log_file is not None:
-            self._log_file.close()
-            self._log_file = None
 
     def __repr__(self) -> str:
         state = "running" if self.running() else "stopped"
