@@ -27,19 +27,6 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-__all__ = [
-    "MIN_PYTHON",
-    "MINIMUM_VERSIONS",
-    "CheckResult",
-    "check_python",
-    "check_packages",
-    "check_widgets_extension",
-    "check_matplotlib",
-    "check_kernel",
-    "format_report",
-    "main",
-]
-
 MIN_PYTHON = (3, 11)  # pyproject: requires-python = ">=3.11"
 # The lower bounds of [project.dependencies] in pyproject.toml, by distribution name. Keep in
 # step with it: tests/test_doctor.py parses pyproject.toml and fails if the two disagree.

@@ -34,8 +34,6 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-__all__ = ["LabServer", "LabServerError", "free_port"]
-
 #: Settings defaults for every server: no news feed, no update check (the popup covers the page).
 BASE_OVERRIDES: dict[str, dict[str, Any]] = {
     "@jupyterlab/apputils-extension:notification": {

@@ -9,8 +9,6 @@ from typing import Any
 
 from rlnotes._validate import check_int
 
-__all__ = ["LINE_STEPS", "RunCache", "line_settings", "moved_slider", "slider_key", "slider_window"]
-
 
 def slider_key(x: float) -> float:
     """A slider float as a cache key and label: the browser may send 0.30000000000000004 for

@@ -23,9 +23,6 @@ from rlnotes.plots._stamp import cache_glyphs
 from .cache import RunCache
 from .static import StaticPicture
 
-__all__ = ["LiveFigure", "live"]
-
-
 Update = Callable[..., Iterable[Artist] | None]
 DPI = 96  # the image is figsize[0] * DPI CSS pixels wide, so it does not stretch in a slideshow
 
@@ -272,7 +269,7 @@ def live(fn: Callable[..., Update | None], **kwargs: Any) -> LiveFigure:
     widget) or ``name=fixed_value``; ``fn`` gets ``name=value`` for each. ``fn`` receives one
     ``Axes`` (``subplots=(1, 1)``), an array of Axes (``subplots=(r, c)``) or the ``Figure``
     (``subplots=None``). It returns ``None`` (simple way) or an ``update(**values)`` that
-    returns the changed artists (fast way, see the module docstring). The image is
+    returns the changed artists (fast way, see :mod:`rlnotes.widgets`). The image is
     ``figsize[0]`` x 96 CSS pixels wide, so it does not stretch in a slideshow. ``alt``: the alt
     text of the picture the notebook stores beside the widget (a string or a function of the
     slider values).

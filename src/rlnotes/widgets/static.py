@@ -21,8 +21,6 @@ import base64
 import io
 from typing import Any
 
-__all__ = ["StaticPicture", "notebook_png"]
-
 
 def notebook_png(png: bytes) -> bytes:
     """``png`` re-encoded for storing in a notebook (zlib level 6 by Pillow: within 4 % of the

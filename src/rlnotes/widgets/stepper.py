@@ -21,8 +21,6 @@ from .live import LiveFigure
 from .sliders import int_slider
 from .static import StaticPicture
 
-__all__ = ["Stepper", "stepper"]
-
 
 class Stepper(StaticPicture, widgets.VBox):
     """Step / Reset buttons, a ``k`` slider (updates done), the figure and the updates so far.
