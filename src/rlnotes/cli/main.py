@@ -19,13 +19,10 @@ from rlnotes.cli import doctor
 from rlnotes.cli.labserver import LabServer, LabServerError, free_port
 
 
-def find_notebooks(cwd: Path | None = None) -> Path:
+def find_notebooks() -> Path:
     """``notebooks/`` of the repository: under the current directory (``make lab`` runs in the
     repo root), else next to the package's ``src/`` folder (an editable install)."""
-    candidates = [
-        (cwd or Path.cwd()) / "notebooks",
-        Path(__file__).resolve().parents[3] / "notebooks",
-    ]
+    candidates = [Path.cwd() / "notebooks", Path(__file__).resolve().parents[3] / "notebooks"]
     for folder in candidates:
         if folder.is_dir():
             return folder.resolve()
