@@ -46,6 +46,9 @@ class RunCache:
         while len(self._items) > self.size:
             self._items.popitem(last=False)
 
+    def clear(self) -> None:
+        self._items.clear()
+
     def fetch(
         self,
         keys: Sequence[Hashable],
