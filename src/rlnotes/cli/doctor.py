@@ -140,11 +140,9 @@ def check_widgets_extension(
     version = jupyterlab_widgets_version
     if version is True:
         version = installed_version("jupyterlab_widgets")
-    if version is None:
-        return _problem(name, "jupyterlab_widgets is not installed", _pip("jupyterlab_widgets>=3"))
-    if not version_at_least(str(version), "3"):
-        detail = f"jupyterlab_widgets {version} is for ipywidgets 7"
-        return _problem(name, detail, _pip("jupyterlab_widgets>=3"))
+    if version is None or not version_at_least(str(version), "3"):
+        state = "is not installed" if version is None else f"{version} is for ipywidgets 7"
+        return _problem(name, f"jupyterlab_widgets {state}", _pip("jupyterlab_widgets>=3"))
     if extension_dirs is None:
         from jupyter_core.paths import jupyter_path
 
