@@ -21,13 +21,12 @@ Conventions
 
 Modules: :mod:`~rlnotes.plots.grids` (values, counts, named states, policies),
 :mod:`~rlnotes.plots.qvalues` (Q-triangles), :mod:`~rlnotes.plots.curves` (learning curves,
-bandit violins), :mod:`~rlnotes.plots.tables` (the no-answer message),
-:mod:`~rlnotes.plots.encoding` (PNG bytes), ``_style`` (sizes, colours), ``_base``
-(:class:`Drawn`, figures without pyplot). Everything a notebook uses is re-exported here:
-``from rlnotes import plots; plots.grid_values(...)``.
+bandit violins), :mod:`~rlnotes.plots.encoding` (PNG bytes), ``_style`` (sizes, colours),
+``_base`` (:class:`Drawn`, figures without pyplot, the no-answer message). Everything a
+notebook uses is re-exported here: ``from rlnotes import plots; plots.grid_values(...)``.
 """
 
-from ._base import Drawn, describe, new_figure, show
+from ._base import Drawn, describe, new_figure, no_answer, show
 from ._style import (
     ACTION_DIRECTIONS,
     COST_CMAP,
@@ -52,43 +51,13 @@ from .curves import CurvesView, bandit_distributions, learning_curves
 from .encoding import to_png
 from .grids import CellTable, PolicyView, grid_counts, grid_policy, grid_values, named_values
 from .qvalues import TriangleTable, grid_q_values, q_dict
-from .tables import no_answer
 
 __all__ = [
-    "ACTION_DIRECTIONS",
-    "COST_CMAP",
-    "COUNT_CMAP",
-    "CROSS_POSITIONS",
-    "EDGE_COLOR",
-    "FONT_SIZE",
-    "GRID_ACTIONS",
-    "LABEL_SIZE",
-    "LINE_COLORS",
-    "LINE_STYLES",
-    "MISSING_COLOR",
-    "OKABE_ITO",
-    "SMALL_SIZE",
-    "TITLE_SIZE",
-    "VALUE_CMAP",
-    "WALL_COLOR",
-    "CellTable",
-    "CurvesView",
-    "Drawn",
-    "PolicyView",
-    "TriangleTable",
-    "bandit_distributions",
-    "grid_counts",
-    "grid_policy",
-    "grid_q_values",
-    "grid_values",
-    "is_cell",
-    "learning_curves",
-    "named_values",
-    "new_figure",
-    "no_answer",
-    "q_dict",
-    "row_positions",
-    "describe",
-    "show",
-    "to_png",
-]
+    "ACTION_DIRECTIONS", "COST_CMAP", "COUNT_CMAP", "CROSS_POSITIONS", "EDGE_COLOR", "FONT_SIZE",
+    "GRID_ACTIONS", "LABEL_SIZE", "LINE_COLORS", "LINE_STYLES", "MISSING_COLOR", "OKABE_ITO",
+    "SMALL_SIZE", "TITLE_SIZE", "VALUE_CMAP", "WALL_COLOR",
+    "CellTable", "CurvesView", "Drawn", "PolicyView", "TriangleTable",
+    "bandit_distributions", "describe", "grid_counts", "grid_policy", "grid_q_values",
+    "grid_values", "is_cell", "learning_curves", "named_values", "new_figure", "no_answer",
+    "q_dict", "row_positions", "show", "to_png",
+]  # fmt: skip

@@ -22,13 +22,13 @@ from ._style import (
     EDGE_COLOR,
     FONT_SIZE,
     LABEL_SIZE,
-    TITLE_SIZE,
     VALUE_CMAP,
     WALL_COLOR,
     Cell,
     _cmap,
     _format,
     _set_limits,
+    _set_title,
     _text_color,
 )
 
@@ -57,47 +57,37 @@ def _setup_grid_axes(ax: Axes, bounds: tuple[int, int, int, int], ticks: bool) -
         spine.set_visible(False)
 
 
-def _layout_bounds(
-    cells: Iterable[Cell], walls: Iterable[Cell], layout_shape: tuple[int, int] | None
-) -> tuple[int, int, int, int]:
+def _square(x: float, y: float) -> np.ndarray:
+    return np.array(
+        [[x - 0.5, y - 0.5], [x + 0.5, y - 0.5], [x + 0.5, y + 0.5], [x - 0.5, y + 0.5]]
+    )
+
+
+def _grid_axes(
+    ax: Axes,
+    cells: list[Cell],
+    walls: Iterable[Cell],
+    layout_shape: tuple[int, int] | None,
+) -> PolyCollection | None:
+    """Limits and ticks for ``cells`` and ``walls`` (or the whole ``layout_shape``); the walls
+    drawn (returned)."""
+    walls = [tuple(w) for w in walls]
     if layout_shape is not None:
-        w, h = layout_shape
-        return 1, int(w), 1, int(h)
-    every = [*cells, *walls]
-    if not every:
+        bounds = (1, int(layout_shape[0]), 1, int(layout_shape[1]))
+    elif cells or walls:
+        bounds = _bounds([*cells, *walls])
+    else:
         raise ValueError(
             "nothing to draw: no grid cells (x, y) in the data and no walls; pass a dict "
             "{(x, y): value} such as res.table() or mdp.table(V), not an array"
         )
-    return _bounds(every)
-
-
-def _square(x: float, y: float, half: float = 0.5) -> np.ndarray:
-    return np.array(
-        [[x - half, y - half], [x + half, y - half], [x + half, y + half], [x - half, y + half]]
-    )
-
-
-def _draw_walls(ax: Axes, walls: Iterable[Cell]) -> PolyCollection | None:
-    walls = [tuple(w) for w in walls]
+    _setup_grid_axes(ax, bounds, ticks=True)
     if not walls:
         return None
-    coll = PolyCollection(
-        [_square(x, y) for x, y in walls],
-        facecolors=WALL_COLOR,
-        edgecolors=EDGE_COLOR,
-        linewidths=1.5,
-        zorder=1,
-    )
+    coll = PolyCollection([_square(x, y) for x, y in walls], facecolors=WALL_COLOR,
+                          edgecolors=EDGE_COLOR, linewidths=1.5, zorder=1)  # fmt: skip
     ax.add_collection(coll, autolim=False)
     return coll
-
-
-def _add_colorbar(ax: Axes, mappable: Any, label: str) -> Any:
-    cbar = ax.get_figure(root=True).colorbar(mappable, ax=ax, shrink=0.85, pad=0.03)
-    cbar.set_label(label, fontsize=LABEL_SIZE)
-    cbar.ax.tick_params(labelsize=FONT_SIZE - 1)
-    return cbar
 
 
 def _as_float(value: object) -> float:
@@ -108,31 +98,13 @@ def _as_float(value: object) -> float:
     return float(value)
 
 
-def _grid_axes(
-    ax: Axes,
-    cells: Iterable[Cell],
-    walls: Iterable[Cell],
-    layout_shape: tuple[int, int] | None,
-) -> PolyCollection | None:
-    """Limits and ticks for ``cells`` and ``walls`` (or the whole ``layout_shape``); the walls
-    drawn (returned)."""
-    walls = [tuple(w) for w in walls]
-    _setup_grid_axes(ax, _layout_bounds(cells, walls, layout_shape), ticks=True)
-    return _draw_walls(ax, walls)
-
-
-def _value_style(cost: bool, colorbar: bool) -> tuple[str, str | None]:
-    """The colour map and colour-bar label of values (max) or costs (min)."""
+def _value_look(
+    cost: bool, colorbar: bool, vmin: float | None, vmax: float | None
+) -> dict[str, Any]:
+    """Colour map, limits and colour-bar label of values (max) or costs (min)."""
     label = ("cost (min)" if cost else "value (max)") if colorbar else None
-    return (COST_CMAP if cost else VALUE_CMAP), label
-
-
-def _retitle(ax: Axes, title: str | None) -> list[Artist]:
-    """A new Axes title, if one is given; the changed artists."""
-    if title is None:
-        return []
-    ax.set_title(title, fontsize=TITLE_SIZE)
-    return [ax.title]
+    return {"cmap": COST_CMAP if cost else VALUE_CMAP, "diverging": True,
+            "fixed_limits": (vmin, vmax), "colorbar_label": label}  # fmt: skip
 
 
 class ColouredCells(Drawn):
@@ -176,9 +148,15 @@ class ColouredCells(Drawn):
     def artists(self) -> list[Artist]:
         return [self.cells, *self.texts.values()]
 
-    def _add_colorbar(self, label: str | None) -> None:
-        if label is not None:
-            self.colorbar = _add_colorbar(self.ax, self.cells, label)
+    def _first_draw(self, values: Any, colorbar_label: str | None, title: str | None) -> None:
+        """The first ``update``, then the colour bar (if it has a label) and the title."""
+        self.update(values)
+        if colorbar_label is not None:
+            fig = self.ax.get_figure(root=True)
+            self.colorbar = fig.colorbar(self.cells, ax=self.ax, shrink=0.85, pad=0.03)
+            self.colorbar.set_label(colorbar_label, fontsize=LABEL_SIZE)
+            self.colorbar.ax.tick_params(labelsize=FONT_SIZE - 1)
+        _set_title(self.ax, title)
 
     def _paint(self, data: np.ndarray, title: str | None) -> list[Artist]:
         """Colour and write ``data`` (one number per key); return the changed artists (with
@@ -194,4 +172,4 @@ class ColouredCells(Drawn):
             text = self.texts[key]
             text.set_text(self.missing if absent else _format(self.fmt, float(value)))
             text.set_color("black" if absent else _text_color(rgba))
-        return changed + _retitle(self.ax, title)
+        return changed + _set_title(self.ax, title)

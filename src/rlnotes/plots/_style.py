@@ -75,9 +75,12 @@ def _style_axes(ax: Axes) -> None:
     ax.title.set_size(TITLE_SIZE)
 
 
-def _set_title(ax: Axes, title: str | None) -> None:
-    if title is not None:
-        ax.set_title(title, fontsize=TITLE_SIZE)
+def _set_title(ax: Axes, title: str | None) -> list[Artist]:
+    """A new Axes title, if one is given; the changed artists."""
+    if title is None:
+        return []
+    ax.set_title(title, fontsize=TITLE_SIZE)
+    return [ax.title]
 
 
 def _text_color(rgba: Sequence[float]) -> str:

@@ -20,10 +20,9 @@ from ._grid import (
     _as_float,
     _bounds,
     _grid_axes,
-    _retitle,
     _setup_grid_axes,
     _square,
-    _value_style,
+    _value_look,
 )
 from ._stamp import stamp_text
 from ._style import (
@@ -67,21 +66,12 @@ class CellTable(ColouredCells):
         super().__init__(ax, self.positions, squares, cells, sizes, missing=missing,
                          linewidth=1.5, **look)  # fmt: skip
         self.labels: dict[State, Text] = {
-            k: stamp_text(
-                ax,
-                self.positions[k][0] - 0.44,
-                self.positions[k][1] + 0.44,
-                name,
-                ha="left",
-                va="top",
-                fontsize=SMALL_SIZE,
-            )  # fmt: skip
+            k: stamp_text(ax, self.positions[k][0] - 0.44, self.positions[k][1] + 0.44, name,
+                          ha="left", va="top", fontsize=SMALL_SIZE)
             for k, name in (labels or {}).items()
             if k in self.positions
-        }
-        self.update(values)
-        self._add_colorbar(colorbar_label)
-        _set_title(ax, title)
+        }  # fmt: skip
+        self._first_draw(values, colorbar_label, title)
 
     @property
     def artists(self) -> list[Artist]:
@@ -137,10 +127,9 @@ def grid_values(
     ax, owns = _axes(ax)
     grid = _cells_of(values, cells)
     walls = _grid_axes(ax, grid, walls, layout_shape)
-    cmap, label = _value_style(cost, colorbar)
-    return CellTable(ax, values, {s: s for s in grid}, walls=walls, fmt=fmt, cmap=cmap,
-                     diverging=True, fixed_limits=(vmin, vmax), colorbar_label=label,
-                     missing=missing, title=title, labels=labels, owns_figure=owns)  # fmt: skip
+    return CellTable(ax, values, {s: s for s in grid}, walls=walls, fmt=fmt, missing=missing,
+                     title=title, labels=labels, owns_figure=owns,
+                     **_value_look(cost, colorbar, vmin, vmax))  # fmt: skip
 
 
 def grid_counts(
@@ -198,11 +187,9 @@ def named_values(
         positions = row_positions([k for k in values if k != "x"])
     positions = {k: tuple(p) for k, p in positions.items()}
     _setup_grid_axes(ax, _bounds(positions.values()), ticks=False)
-    cmap, label = _value_style(cost, colorbar)
-    return CellTable(ax, values, positions, fmt=fmt, cmap=cmap, diverging=True,
-                     fixed_limits=(vmin, vmax), colorbar_label=label,
+    return CellTable(ax, values, positions, fmt=fmt, missing=missing, title=title,
                      labels={k: str(k) for k in positions} if names else None,
-                     missing=missing, title=title, owns_figure=owns)  # fmt: skip
+                     owns_figure=owns, **_value_look(cost, colorbar, vmin, vmax))  # fmt: skip
 
 
 # ----------------------------------------------------------------------------- policies
@@ -272,7 +259,7 @@ class PolicyView(Drawn):
             self._mark(*key)
         for key, mark in self.marks.items():
             mark.set_visible(key in shown)
-        return self.artists + _retitle(self.ax, title)
+        return self.artists + _set_title(self.ax, title)
 
 
 def grid_policy(

@@ -10,7 +10,7 @@ import numpy as np
 from matplotlib.axes import Axes
 
 from ._base import _axes
-from ._grid import ColouredCells, _as_float, _grid_axes, _square, _value_style
+from ._grid import ColouredCells, _as_float, _grid_axes, _square, _value_look
 from ._style import (
     ACTION_DIRECTIONS,
     GRID_ACTIONS,
@@ -18,7 +18,6 @@ from ._style import (
     SMALL_SIZE,
     Cell,
     State,
-    _set_title,
     is_cell,
 )
 
@@ -73,19 +72,20 @@ def q_dict(mdp: Any, Q: Any, *, display: bool = True) -> dict[tuple[State, Any],
     }
 
 
+#: Per action: the two outer corners of its triangle (the third is the centre) and where its
+#: number is written, relative to the cell's centre.
+_TRIANGLES = {
+    "north": (((-0.5, 0.5), (0.5, 0.5)), (0, 0.3)),
+    "south": (((-0.5, -0.5), (0.5, -0.5)), (0, -0.3)),
+    "east": (((0.5, -0.5), (0.5, 0.5)), (0.28, 0)),
+    "west": (((-0.5, -0.5), (-0.5, 0.5)), (-0.28, 0)),
+}
+
+
 def _triangle(cell: Cell, action: str) -> np.ndarray:
     x, y = cell
-    c = (x, y)
-    corners = {
-        "north": [(x - 0.5, y + 0.5), (x + 0.5, y + 0.5), c],
-        "south": [(x - 0.5, y - 0.5), (x + 0.5, y - 0.5), c],
-        "east": [(x + 0.5, y - 0.5), (x + 0.5, y + 0.5), c],
-        "west": [(x - 0.5, y - 0.5), (x - 0.5, y + 0.5), c],
-    }
-    return np.array(corners[action], dtype=float)
-
-
-_Q_TEXT_OFFSET = {"north": (0, 0.3), "south": (0, -0.3), "east": (0.28, 0), "west": (-0.28, 0)}
+    corners = [(x + dx, y + dy) for dx, dy in _TRIANGLES[action][0]]
+    return np.array([*corners, (x, y)], dtype=float)
 
 
 class TriangleTable(ColouredCells):
@@ -110,13 +110,11 @@ class TriangleTable(ColouredCells):
             for action in (("exit",) if set(acts) == {"exit"} else ACTION_DIRECTIONS)
         ]
         polygons = [_square(*c) if a == "exit" else _triangle(c, a) for c, a in keys]
-        offsets = [_Q_TEXT_OFFSET.get(a, (0, 0)) for _, a in keys]
+        offsets = [_TRIANGLES[a][1] if a in _TRIANGLES else (0, 0) for _, a in keys]
         anchors = [(c[0] + dx, c[1] + dy) for (c, _), (dx, dy) in zip(keys, offsets)]
         sizes = [LABEL_SIZE if a == "exit" else SMALL_SIZE for _, a in keys]
         super().__init__(ax, keys, polygons, anchors, sizes, missing="", linewidth=1.0, **look)
-        self.update(table)
-        self._add_colorbar(colorbar_label)
-        _set_title(ax, title)
+        self._first_draw(table, colorbar_label, title)
 
     def update(self, Q: Mapping[Any, Any], title: str | None = None) -> list:
         """New Q-values (either input form) in place; return the changed artists."""
@@ -167,8 +165,6 @@ def grid_q_values(
     ax, owns = _axes(ax)
     table = _q_table(Q)
     walls = _grid_axes(ax, list(table), walls, layout_shape)
-    cmap, label = _value_style(cost, colorbar)
     best = ("min" if cost else "max") if highlight_best else None
-    return TriangleTable(ax, table, best=best, walls=walls, fmt=fmt, cmap=cmap, diverging=True,
-                         fixed_limits=(vmin, vmax), colorbar_label=label, title=title,
-                         owns_figure=owns)  # fmt: skip
+    return TriangleTable(ax, table, best=best, walls=walls, fmt=fmt, title=title,
+                         owns_figure=owns, **_value_look(cost, colorbar, vmin, vmax))  # fmt: skip
