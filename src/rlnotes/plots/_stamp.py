@@ -13,6 +13,7 @@ most half a pixel.
 from __future__ import annotations
 
 import re
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
@@ -26,6 +27,15 @@ __all__ = ["StampLine", "StampText", "cache_glyphs", "stamp_line", "stamp_text"]
 
 _STAMPS: dict[tuple, tuple[np.ndarray, int, int] | None] = {}
 _MAX_STAMPS = 4096
+
+
+def _cached(store: dict, key: tuple, make: Callable[[], Any]) -> Any:
+    """``store[key]``, made by ``make()`` the first time; a full store is emptied first."""
+    if key not in store:
+        if len(store) >= _MAX_STAMPS:
+            store.clear()
+        store[key] = make()
+    return store[key]
 
 
 def _key(text: Text, dpi: float) -> tuple:
@@ -96,10 +106,9 @@ class StampText(Text):
     """A ``Text`` that draws on Agg from a cached bitmap of itself (see the module docs)."""
 
     def _stampable(self, renderer: Any) -> bool:
-        s = self.get_text()
         return (
             isinstance(renderer, RendererAgg)
-            and s != ""
+            and self.get_text() != ""
             and self.get_rotation() == 0
             and self.get_bbox_patch() is None
             and not self.get_path_effects()
@@ -114,22 +123,23 @@ class StampText(Text):
         if not self._stampable(renderer):
             super().draw(renderer)
             return
-        key = _key(self, renderer.dpi)
-        if key not in _STAMPS:
-            if len(_STAMPS) >= _MAX_STAMPS:
-                _STAMPS.clear()
-            _STAMPS[key] = _render(self, renderer.dpi)
-        stamp = _STAMPS[key]
+        stamp = _cached(_STAMPS, _key(self, renderer.dpi), lambda: _render(self, renderer.dpi))
         if stamp is None:
             super().draw(renderer)
             return
-        img, dx, dy = stamp
-        if img.size == 0:
-            return
         x, y = self.get_transform().transform(self.get_unitless_position())
+        self._paste(renderer, x, y, [stamp], [0.0])
+
+    def _paste(self, renderer: Any, x: float, y: float, stamps: Sequence, widths: Sequence) -> None:
+        """Composite the bitmaps ``stamps`` from ``(x, y)`` on, each ``widths`` further right,
+        at whole pixels."""
         gc = renderer.new_gc()
         self._set_gc_clip(gc)
-        renderer.draw_image(gc, round(x) + dx, round(y) + dy, img[::-1])
+        for stamp, width in zip(stamps, widths, strict=True):
+            if stamp is not None and stamp[0].size:
+                img, dx, dy = stamp
+                renderer.draw_image(gc, round(x) + dx, round(y) + dy, img[::-1])
+            x += width
         gc.restore()
         self.stale = False
 
@@ -219,33 +229,19 @@ class StampLine(StampText):
         ha, va = self.get_horizontalalignment(), self.get_verticalalignment()
         x -= {"left": 0.0, "center": sum(widths) / 2, "right": sum(widths)}[ha]
         y -= {"top": h - d, "center": h / 2 - d, "bottom": -d}.get(va, 0.0)
-        gc = renderer.new_gc()
-        self._set_gc_clip(gc)
-        for stamp, w in zip(stamps, widths):
-            if stamp is not None and stamp[0].size:
-                img, dx, dy = stamp
-                renderer.draw_image(gc, round(x) + dx, round(y) + dy, img[::-1])
-            x += w
-        gc.restore()
-        self.stale = False
+        self._paste(renderer, x, y, stamps, widths)
 
     def _width(self, renderer: Any, piece: str, fp: Any) -> float:
         key = (piece, *_key(self, renderer.dpi)[2:6], float(renderer.dpi))
-        if key not in _WIDTHS:
-            if len(_WIDTHS) >= _MAX_STAMPS:
-                _WIDTHS.clear()
-            _WIDTHS[key] = renderer.get_text_width_height_descent(piece, fp, ismath=False)[0]
-        return _WIDTHS[key]
+        return _cached(
+            _WIDTHS, key, lambda: renderer.get_text_width_height_descent(piece, fp, ismath=False)[0]
+        )
 
     def _stamp(self, piece: str, dpi: float) -> tuple[np.ndarray, int, int] | None:
         if not piece:
             return None
         key = ("piece", piece, *_key(self, dpi)[1:6], float(dpi))
-        if key not in _STAMPS:
-            if len(_STAMPS) >= _MAX_STAMPS:
-                _STAMPS.clear()
-            _STAMPS[key] = _render(self, dpi, piece)
-        return _STAMPS[key]
+        return _cached(_STAMPS, key, lambda: _render(self, dpi, piece))
 
 
 def stamp_line(text: Text) -> Text:
