@@ -19,14 +19,14 @@ Conventions
   path of :func:`rlnotes.widgets.live`. A view whose figure it made itself shows as a PNG when it
   is the last expression of a notebook cell.
 
-Modules: :mod:`~rlnotes.plots.grids` (values, counts, named states, policies),
-:mod:`~rlnotes.plots.qvalues` (Q-triangles), :mod:`~rlnotes.plots.curves` (learning curves,
-bandit violins), :mod:`~rlnotes.plots.encoding` (PNG bytes), ``_style`` (sizes, colours),
-``_base`` (:class:`Drawn`, figures without pyplot, the no-answer message). Everything a
-notebook uses is re-exported here: ``from rlnotes import plots; plots.grid_values(...)``.
+Modules: :mod:`~rlnotes.plots.grids` (values, counts, named states, Q-triangles, policies),
+:mod:`~rlnotes.plots.curves` (learning curves, bandit violins), ``_style`` (sizes, colours),
+``_base`` (:class:`Drawn`, figures without pyplot, fast PNG bytes, the no-answer message),
+``_grid`` (grid axes, coloured cells), ``_stamp`` (cached text bitmaps). Everything a notebook
+uses is re-exported here: ``from rlnotes import plots; plots.grid_values(...)``.
 """
 
-from ._base import Drawn, describe, new_figure, no_answer, show
+from ._base import Drawn, describe, new_figure, no_answer, show, to_png
 from ._style import (
     ACTION_DIRECTIONS,
     COST_CMAP,
@@ -48,9 +48,17 @@ from ._style import (
     row_positions,
 )
 from .curves import CurvesView, bandit_distributions, learning_curves
-from .encoding import to_png
-from .grids import CellTable, PolicyView, grid_counts, grid_policy, grid_values, named_values
-from .qvalues import TriangleTable, grid_q_values, q_dict
+from .grids import (
+    CellTable,
+    PolicyView,
+    TriangleTable,
+    grid_counts,
+    grid_policy,
+    grid_q_values,
+    grid_values,
+    named_values,
+    q_dict,
+)
 
 __all__ = [
     "ACTION_DIRECTIONS", "COST_CMAP", "COUNT_CMAP", "CROSS_POSITIONS", "EDGE_COLOR", "FONT_SIZE",
