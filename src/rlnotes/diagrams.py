@@ -19,6 +19,8 @@ from .plots import FONT_SIZE, new_figure
 __all__ = ["Diagram", "agent_environment_loop", "backup_tree", "goal_directed_system"]
 
 BOX = {"boxstyle": "round,pad=0.02,rounding_size=0.08", "linewidth": 2}
+ARROW = {"arrowstyle": "-|>", "linewidth": 2, "color": "black", "mutation_scale": 22,
+         "shrinkA": 0, "shrinkB": 0}  # fmt: skip
 
 
 # ----------------------------------------------------------------------------- notebook 00
@@ -29,31 +31,11 @@ def _box(ax, fig: Figure, label: str, xy: tuple[float, float], size=(2.6, 1.0), 
     fig.boxes[label] = (x, y)
 
 
-def _arrow(
-    ax,
-    fig: Figure,
-    path: list[tuple[float, float]],
-    label: str,
-    ends: tuple[str, str],
-    text_at: tuple[float, float],
-    **text_kw,
-):
+def _arrow(ax, fig: Figure, path: list, label: str, ends: tuple[str, str], text_at, **text_kw):
     """A polyline arrow through ``path`` (corners), its label at ``text_at``."""
     for a, b in zip(path[:-2], path[1:-1]):
         ax.plot([a[0], b[0]], [a[1], b[1]], color="black", linewidth=2)
-    ax.annotate(
-        "",
-        xy=path[-1],
-        xytext=path[-2],
-        arrowprops={
-            "arrowstyle": "-|>",
-            "linewidth": 2,
-            "color": "black",
-            "mutation_scale": 22,
-            "shrinkA": 0,
-            "shrinkB": 0,
-        },
-    )
+    ax.annotate("", xy=path[-1], xytext=path[-2], arrowprops=ARROW)
     ax.text(*text_at, label, fontsize=FONT_SIZE, **text_kw)
     fig.arrows.append((ends[0], ends[1], label))
 
@@ -64,7 +46,7 @@ def _canvas(figsize, xlim, ylim) -> tuple[Figure, object]:
     ax.set_ylim(*ylim)
     ax.set_aspect("equal")
     ax.axis("off")
-    fig.boxes, fig.arrows, fig.nodes = {}, [], []
+    fig.boxes, fig.arrows = {}, []
     return fig, ax
 
 

@@ -33,8 +33,7 @@ def new_figure(
     """A new ``Figure`` with an Agg canvas (not pyplot) and its axes (one, or an array)."""
     fig = Figure(figsize=figsize, dpi=dpi, layout=layout)
     FigureCanvasAgg(fig)
-    axes = fig.subplots(nrows, ncols, squeeze=True)
-    return fig, axes
+    return fig, fig.subplots(nrows, ncols, squeeze=True)
 
 
 def to_png(fig: Figure, *, compress_level: int = 1, draw: bool = True) -> bytes:
@@ -65,14 +64,8 @@ def _encode_png(rgba: np.ndarray, level: int) -> bytes:
     for channel in range(c):  # channel by channel: 3-4x faster than one strided RGB copy
         rows[:, :, channel] = rgba[:, :, channel]
     header = struct.pack(">IIBBBBB", w, h, 8, 2 if opaque else 6, 0, 0, 0)
-    return b"".join(
-        (
-            b"\x89PNG\r\n\x1a\n",
-            _png_chunk(b"IHDR", header),
-            _png_chunk(b"IDAT", zlib.compress(raw, level)),
-            _png_chunk(b"IEND", b""),
-        )
-    )
+    chunks = (b"IHDR", header), (b"IDAT", zlib.compress(raw, level)), (b"IEND", b"")
+    return b"\x89PNG\r\n\x1a\n" + b"".join(_png_chunk(tag, data) for tag, data in chunks)
 
 
 def show(obj: Figure | Axes | Drawn, alt: str | None = None) -> Any:
@@ -149,21 +142,12 @@ def no_answer(ax: Axes | None, message: str, *, hide: Iterable[Drawn] = ()) -> T
     ax, _ = _axes(ax)
     for view in hide:
         view.set_visible(False)
-    empty = not (ax.lines or ax.collections or ax.patches or ax.images or ax.texts or ax.tables)
-    if empty:
-        ax.set_axis_off()
+    if not (ax.lines or ax.collections or ax.patches or ax.images or ax.texts or ax.tables):
+        ax.set_axis_off()  # an empty Axes: no frame
     fig = ax.get_figure(root=True)
     width_in = ax.get_position().width * fig.get_figwidth()
     chars = max(12, int(width_in * 72 / (0.6 * LABEL_SIZE)) - 4)  # ~0.6 em per character
     text = "\n".join(textwrap.fill(part, chars) for part in message.split("\n"))
-    return ax.text(
-        0.5,
-        0.5,
-        text,
-        transform=ax.transAxes,
-        ha="center",
-        va="center",
-        fontsize=LABEL_SIZE,
-        zorder=10,
-        bbox={"boxstyle": "round,pad=0.6", "facecolor": "#fff8e1", "edgecolor": "#999999"},
-    )
+    box = {"boxstyle": "round,pad=0.6", "facecolor": "#fff8e1", "edgecolor": "#999999"}
+    return ax.text(0.5, 0.5, text, transform=ax.transAxes, ha="center", va="center",
+                   fontsize=LABEL_SIZE, zorder=10, bbox=box)  # fmt: skip

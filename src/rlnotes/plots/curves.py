@@ -14,7 +14,6 @@ from .._validate import check_int
 from ._base import Drawn, _axes
 from ._style import (
     FONT_SIZE,
-    LABEL_SIZE,
     LINE_COLORS,
     LINE_STYLES,
     OKABE_ITO,
@@ -64,14 +63,11 @@ class CurvesView(Drawn):
         mean = arr.mean(axis=0)
         if runs == 1:
             return x, mean, None, None
-        if self.band == "std":
-            half = arr.std(axis=0, ddof=1)
-            return x, mean, mean - half, mean + half
-        if self.band == "sem":
-            half = arr.std(axis=0, ddof=1) / math.sqrt(runs)
-            return x, mean, mean - half, mean + half
-        lo, hi = np.quantile(arr, self.quantiles, axis=0)
-        return x, mean, lo, hi
+        if self.band == "quantile":
+            lo, hi = np.quantile(arr, self.quantiles, axis=0)
+            return x, mean, lo, hi
+        half = arr.std(axis=0, ddof=1) / (math.sqrt(runs) if self.band == "sem" else 1.0)
+        return x, mean, mean - half, mean + half
 
     def update(self, curves: Mapping[str, Any]) -> list[Artist]:
         """New curve data for the same labels; returns the artists (and the Axes if it rescaled)."""
@@ -90,11 +86,8 @@ class CurvesView(Drawn):
     def _curve(self, i: int, label: str, x, mean, lo, hi) -> list[Artist]:
         """Draw (first time) or move one mean line and its band."""
         if label not in self.lines:
-            style = {
-                "color": LINE_COLORS[i % len(LINE_COLORS)],
-                "ls": LINE_STYLES[i % len(LINE_STYLES)],
-            }
-            (self.lines[label],) = self.ax.plot(x, mean, lw=2.2, label=label, **style)
+            color, ls = LINE_COLORS[i % len(LINE_COLORS)], LINE_STYLES[i % len(LINE_STYLES)]
+            (self.lines[label],) = self.ax.plot(x, mean, lw=2.2, label=label, color=color, ls=ls)
         else:
             self.lines[label].set_data(x, mean)
         if lo is None:
@@ -153,8 +146,7 @@ def learning_curves(
         ax.set_ylim(*ylim)
     if ylabel is None:
         ylabel = "cost per episode (min)" if cost else "return per episode (max)"
-    ax.set_xlabel(xlabel, fontsize=LABEL_SIZE)
-    ax.set_ylabel(ylabel, fontsize=LABEL_SIZE)
+    ax.set(xlabel=xlabel, ylabel=ylabel)  # sized by _style_axes
     ax.grid(True, alpha=0.3)
     ax.set_axisbelow(True)  # grid under the bands, as a blitted live figure draws them too
     _style_axes(ax)
@@ -188,16 +180,8 @@ def bandit_distributions(
         for mu in q:
             coords = np.linspace(mu - 3.5 * sd, mu + 3.5 * sd, 200)
             vals = np.exp(-0.5 * ((coords - mu) / sd) ** 2) / (sd * math.sqrt(2 * math.pi))
-            stats.append(
-                {
-                    "coords": coords,
-                    "vals": vals,
-                    "mean": mu,
-                    "median": mu,
-                    "min": coords[0],
-                    "max": coords[-1],
-                }
-            )
+            stats.append({"coords": coords, "vals": vals, "mean": mu, "median": mu,
+                          "min": coords[0], "max": coords[-1]})  # fmt: skip
         parts = ax.violin(stats, positions=positions, widths=0.8, showextrema=False)
     else:
         data = np.asarray(samples, dtype=float)
@@ -215,8 +199,7 @@ def bandit_distributions(
     ax.axhline(0.0, color="grey", ls="--", lw=1)
     ax.set_xticks(positions)
     ax.set_xlim(0.4, k + 0.9)
-    ax.set_xlabel("action", fontsize=LABEL_SIZE)
-    ax.set_ylabel("reward distribution", fontsize=LABEL_SIZE)
+    ax.set(xlabel="action", ylabel="reward distribution")
     _style_axes(ax)
     _set_title(ax, title)
     return Drawn(ax, owns)

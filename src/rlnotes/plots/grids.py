@@ -215,12 +215,9 @@ def _q_table(Q: Mapping[Any, Any]) -> dict[Cell, dict[str, float]]:
                 "Q must map (state, action) -> q or state -> {action: q}, "
                 f"got key {key!r} -> {val!r}"
             )
-    for acts in table.values():
-        for action in acts:
-            if action not in GRID_ACTIONS:
-                raise ValueError(
-                    f"grid Q-values know the actions {list(GRID_ACTIONS)}, got {action!r}"
-                )
+    unknown = [a for acts in table.values() for a in acts if a not in GRID_ACTIONS]
+    if unknown:
+        raise ValueError(f"grid Q-values know the actions {list(GRID_ACTIONS)}, got {unknown[0]!r}")
     return table
 
 
@@ -350,13 +347,7 @@ _ARROWS = {"center": (0.0, 0.38, 0.05, 0.17, 0.13), "edge": (0.28, 0.18, 0.04, 0
 class PolicyView(Drawn):
     """Arrows for every tied action of a policy; a circle for ``exit``."""
 
-    def __init__(
-        self,
-        ax: Axes,
-        placement: str,
-        color: str,
-        owns_figure: bool = False,
-    ) -> None:
+    def __init__(self, ax: Axes, placement: str, color: str, owns_figure: bool = False) -> None:
         super().__init__(ax, owns_figure)
         if placement not in ("center", "edge"):
             raise ValueError(f"placement must be 'center' or 'edge', got {placement!r}")
