@@ -41,22 +41,6 @@ def _bounds(cells: Iterable[Cell]) -> tuple[int, int, int, int]:
     return min(1, *xs), max(xs), min(1, *ys), max(ys)
 
 
-def _setup_grid_axes(ax: Axes, bounds: tuple[int, int, int, int], ticks: bool) -> None:
-    x0, x1, y0, y1 = bounds
-    ax.set_xlim(x0 - 0.5, x1 + 0.5)
-    ax.set_ylim(y0 - 0.5, y1 + 0.5)
-    ax.set_aspect("equal")
-    if ticks:
-        ax.set_xticks(range(x0, x1 + 1))
-        ax.set_yticks(range(y0, y1 + 1))
-        ax.tick_params(length=0, labelsize=FONT_SIZE)
-    else:
-        ax.set_xticks([])
-        ax.set_yticks([])
-    for spine in ax.spines.values():
-        spine.set_visible(False)
-
-
 def _square(x: float, y: float) -> np.ndarray:
     return np.array(
         [[x - 0.5, y - 0.5], [x + 0.5, y - 0.5], [x + 0.5, y + 0.5], [x - 0.5, y + 0.5]]
@@ -66,22 +50,31 @@ def _square(x: float, y: float) -> np.ndarray:
 def _grid_axes(
     ax: Axes,
     cells: list[Cell],
-    walls: Iterable[Cell],
-    layout_shape: tuple[int, int] | None,
+    walls: Iterable[Cell] = (),
+    layout_shape: tuple[int, int] | None = None,
+    ticks: bool = True,
 ) -> PolyCollection | None:
-    """Limits and ticks for ``cells`` and ``walls`` (or the whole ``layout_shape``); the walls
-    drawn (returned)."""
+    """Limits (and ``ticks``) for ``cells`` and ``walls`` (or the whole ``layout_shape``); the
+    walls drawn (returned)."""
     walls = [tuple(w) for w in walls]
     if layout_shape is not None:
-        bounds = (1, int(layout_shape[0]), 1, int(layout_shape[1]))
+        x0, x1, y0, y1 = 1, int(layout_shape[0]), 1, int(layout_shape[1])
     elif cells or walls:
-        bounds = _bounds([*cells, *walls])
+        x0, x1, y0, y1 = _bounds([*cells, *walls])
     else:
         raise ValueError(
             "nothing to draw: no grid cells (x, y) in the data and no walls; pass a dict "
             "{(x, y): value} such as res.table() or mdp.table(V), not an array"
         )
-    _setup_grid_axes(ax, bounds, ticks=True)
+    ax.set_xlim(x0 - 0.5, x1 + 0.5)
+    ax.set_ylim(y0 - 0.5, y1 + 0.5)
+    ax.set_aspect("equal")
+    ax.set_xticks(range(x0, x1 + 1) if ticks else [])
+    ax.set_yticks(range(y0, y1 + 1) if ticks else [])
+    if ticks:
+        ax.tick_params(length=0, labelsize=FONT_SIZE)
+    for spine in ax.spines.values():
+        spine.set_visible(False)
     if not walls:
         return None
     coll = PolyCollection([_square(x, y) for x, y in walls], facecolors=WALL_COLOR,

@@ -53,22 +53,21 @@ def _key(text: Text, dpi: float) -> tuple:
     )
 
 
-_SCRATCH: dict[float, tuple[Figure, Text, Any]] = {}
+_SCRATCH: dict[float, tuple[Text, Any]] = {}
 _SCRATCH_PX = (640, 160)  # larger than any number in a cell
 
 
-def _scratch(dpi: float) -> tuple[Figure, Text, Any]:
-    """One transparent scratch canvas per dpi, with one text artist placed in pixels."""
+def _scratch(dpi: float) -> tuple[Text, Any]:
+    """One transparent scratch canvas per dpi: a text artist on it and its renderer."""
     if dpi not in _SCRATCH:
         width, height = _SCRATCH_PX
         fig = Figure(figsize=(width / dpi, height / dpi), dpi=dpi)
         fig.patch.set_alpha(0.0)
-        canvas = FigureCanvasAgg(fig)
-        text = Text(width // 2, height // 2, "", transform=IdentityTransform(), clip_on=False)
+        text = Text()
         text.set_figure(fig)
-        renderer = canvas.get_renderer()
+        renderer = FigureCanvasAgg(fig).get_renderer()
         cache_glyphs(renderer)  # a number's glyphs are rasterised once, not once per number
-        _SCRATCH[dpi] = (fig, text, renderer)
+        _SCRATCH[dpi] = (text, renderer)
     return _SCRATCH[dpi]
 
 
@@ -76,7 +75,7 @@ def _render(text: Text, dpi: float, piece: str | None = None) -> tuple[np.ndarra
     """The text alone on a transparent canvas: (RGBA rows top first, dx, dy) where (dx, dy)
     is the bitmap's lower-left corner relative to the anchor, in pixels (y up). A ``piece`` of
     a :class:`StampLine` is drawn instead, from its baseline's left end."""
-    _fig, scratch, renderer = _scratch(dpi)
+    scratch, renderer = _scratch(dpi)
     width, height = _SCRATCH_PX
     cx, cy = width // 2, height // 2
     scratch.update_from(text)
@@ -90,16 +89,14 @@ def _render(text: Text, dpi: float, piece: str | None = None) -> tuple[np.ndarra
     renderer.clear()
     Text.draw(scratch, renderer)
     rgba = np.asarray(renderer.buffer_rgba())
-    alpha = rgba[:, :, 3]
-    rows = np.flatnonzero(alpha.any(axis=1))
-    cols = np.flatnonzero(alpha.any(axis=0))
+    rows = np.flatnonzero(rgba[:, :, 3].any(axis=1))
+    cols = np.flatnonzero(rgba[:, :, 3].any(axis=0))
     if rows.size == 0:
         return np.zeros((0, 0, 4), np.uint8), 0, 0
     r0, r1, c0, c1 = rows[0], rows[-1] + 1, cols[0], cols[-1] + 1
     if r0 == 0 or c0 == 0 or r1 == height or c1 == width:
         return None  # larger than the scratch canvas: drawn as a plain Text
-    img = np.array(rgba[r0:r1, c0:c1])
-    return img, int(c0 - cx), int((height - r1) - cy)
+    return np.array(rgba[r0:r1, c0:c1]), int(c0 - cx), int((height - r1) - cy)
 
 
 class StampText(Text):

@@ -19,9 +19,7 @@ from ._grid import (
     _GRIDS,
     ColouredCells,
     _as_float,
-    _bounds,
     _grid_axes,
-    _setup_grid_axes,
     _square,
     _value_look,
 )
@@ -65,9 +63,8 @@ class CellTable(ColouredCells):
         self.positions = dict(positions)
         cells = self.positions.values()
         squares = [_square(*p) for p in cells]
-        sizes = [LABEL_SIZE] * len(squares)
-        super().__init__(ax, self.positions, squares, cells, sizes, missing=missing,
-                         linewidth=1.5, **look)  # fmt: skip
+        super().__init__(ax, self.positions, squares, cells, [LABEL_SIZE] * len(cells),
+                         missing=missing, linewidth=1.5, **look)  # fmt: skip
         self.labels: dict[State, Text] = {
             k: stamp_text(ax, self.positions[k][0] - 0.44, self.positions[k][1] + 0.44, name,
                           ha="left", va="top", fontsize=SMALL_SIZE)
@@ -189,7 +186,7 @@ def named_values(
     if positions is None:
         positions = row_positions([k for k in values if k != "x"])
     positions = {k: tuple(p) for k, p in positions.items()}
-    _setup_grid_axes(ax, _bounds(positions.values()), ticks=False)
+    _grid_axes(ax, list(positions.values()), ticks=False)
     return CellTable(ax, values, positions, fmt=fmt, missing=missing, title=title,
                      labels={k: str(k) for k in positions} if names else None,
                      owns_figure=owns, **_value_look(cost, colorbar, vmin, vmax))  # fmt: skip
