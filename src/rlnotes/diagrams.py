@@ -42,9 +42,7 @@ def _arrow(ax, fig: Figure, path: list, label: str, ends: tuple[str, str], text_
 
 def _canvas(figsize, xlim, ylim) -> tuple[Figure, object]:
     fig, ax = new_figure(figsize)
-    ax.set_xlim(*xlim)
-    ax.set_ylim(*ylim)
-    ax.set_aspect("equal")
+    ax.set(xlim=xlim, ylim=ylim, aspect="equal")
     ax.axis("off")
     fig.boxes, fig.arrows = {}, []
     return fig, ax
@@ -177,8 +175,7 @@ def backup_tree(sample: bool = False, ax: Axes | None = None) -> Diagram:
     if sample:
         ax.set_title("red: what one Q-learning step sees (the action taken, one sampled s')",
                      color=_SAMPLE, fontsize=FONT_SIZE, loc="left")  # fmt: skip
-    ax.set_xlim(-3.8, 11.5)
-    ax.set_ylim(-0.4, 3.4)
+    ax.set(xlim=(-3.8, 11.5), ylim=(-0.4, 3.4))
     ax.axis("off")
     return Diagram(fig, ax, levels, [_TREE_TEXT[name] for name in levels])
 

@@ -66,11 +66,8 @@ def _grid_axes(
             "nothing to draw: no grid cells (x, y) in the data and no walls; pass a dict "
             "{(x, y): value} such as res.table() or mdp.table(V), not an array"
         )
-    ax.set_xlim(x0 - 0.5, x1 + 0.5)
-    ax.set_ylim(y0 - 0.5, y1 + 0.5)
-    ax.set_aspect("equal")
-    ax.set_xticks(range(x0, x1 + 1) if ticks else [])
-    ax.set_yticks(range(y0, y1 + 1) if ticks else [])
+    ax.set(xlim=(x0 - 0.5, x1 + 0.5), ylim=(y0 - 0.5, y1 + 0.5), aspect="equal")
+    ax.set(xticks=range(x0, x1 + 1) if ticks else [], yticks=range(y0, y1 + 1) if ticks else [])
     if ticks:
         ax.tick_params(length=0, labelsize=FONT_SIZE)
     for spine in ax.spines.values():
