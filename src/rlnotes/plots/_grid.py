@@ -1,18 +1,20 @@
-"""Grid axes shared by the cell, policy and Q-value views: limits, walls, colour bars."""
+"""Grid axes shared by the cell, policy and Q-value views: limits, walls, colour scales, bars."""
 
 from __future__ import annotations
 
+import functools
 import math
 import weakref
 from collections.abc import Iterable
 from numbers import Real
 from typing import Any
 
+import matplotlib as mpl
 import numpy as np
 from matplotlib.artist import Artist
 from matplotlib.axes import Axes
 from matplotlib.collections import PolyCollection
-from matplotlib.colors import Normalize
+from matplotlib.colors import Colormap, ListedColormap, Normalize
 from matplotlib.text import Text
 
 from ._base import Drawn
@@ -22,12 +24,11 @@ from ._style import (
     EDGE_COLOR,
     FONT_SIZE,
     LABEL_SIZE,
+    MISSING_COLOR,
     VALUE_CMAP,
     WALL_COLOR,
     Cell,
-    _cmap,
     _format,
-    _set_limits,
     _set_title,
     _text_color,
 )
@@ -97,6 +98,26 @@ def _value_look(
             "fixed_limits": (vmin, vmax), "colorbar_label": label}  # fmt: skip
 
 
+# ----------------------------------------------------------------------------- colour scales
+def _value_limits(data: np.ndarray, vmin: float | None, vmax: float | None) -> tuple[float, float]:
+    """Colour limits: given ones, else the data range widened to include 0; (-1, 1) if empty."""
+    finite = data[np.isfinite(data)]
+    lo = min(0.0, float(finite.min())) if finite.size else 0.0
+    hi = max(0.0, float(finite.max())) if finite.size else 0.0
+    lo = lo if vmin is None else float(vmin)
+    hi = hi if vmax is None else float(vmax)
+    if lo == hi:
+        lo, hi = lo - 1.0, hi + 1.0
+    return lo, hi
+
+
+@functools.lru_cache(maxsize=256)
+def _centered_cmap(name: str, lo: float, hi: float) -> Colormap:
+    h = max(abs(lo), abs(hi))
+    part = mpl.colormaps[name](np.linspace(0.5 + 0.5 * lo / h, 0.5 + 0.5 * hi / h, 256))
+    return ListedColormap(part, name=f"{name}[{lo:g}, {hi:g}]").with_extremes(bad=MISSING_COLOR)
+
+
 class ColouredCells(Drawn):
     """Polygons (cells or triangles) coloured by a number written in each: the base of the
     cell and Q-value views. ``NaN`` is missing: a grey polygon with ``missing`` written in."""
@@ -124,8 +145,8 @@ class ColouredCells(Drawn):
         self._fixed, self._diverging = fixed_limits, (cmap if diverging else None)
         self.colorbar = None
         self.cells = PolyCollection(
-            polygons, cmap=_cmap(cmap), norm=Normalize(), edgecolors=EDGE_COLOR,
-            linewidths=linewidth, zorder=1,
+            polygons, cmap=mpl.colormaps[cmap].with_extremes(bad=MISSING_COLOR), norm=Normalize(),
+            edgecolors=EDGE_COLOR, linewidths=linewidth, zorder=1,
         )  # fmt: skip
         ax.add_collection(self.cells, autolim=False)
         self.texts: dict[Any, Text] = {
@@ -148,14 +169,12 @@ class ColouredCells(Drawn):
             self.colorbar.ax.tick_params(labelsize=FONT_SIZE - 1)
         _set_title(self.ax, title)
 
-    def _paint(self, data: np.ndarray, title: str | None) -> list[Artist]:
-        """Colour and write ``data`` (one number per key); return the changed artists (with
-        auto colour limits the colour bar's Axes too)."""
+    def _paint(self, values: Iterable[object], title: str | None) -> list[Artist]:
+        """Colour and write ``values`` (one number or ``None`` per key); return the changed
+        artists (with auto colour limits the colour bar's Axes too)."""
+        data = np.array([_as_float(v) for v in values], dtype=float)
         arr = np.ma.masked_invalid(data)
-        changed = self.artists
-        changed += _set_limits(
-            self.cells, arr.filled(np.nan), self._fixed, self.colorbar, self._diverging
-        )
+        changed = self.artists + self._set_limits(arr.filled(np.nan))
         self.cells.set_array(arr)
         colors = self.cells.to_rgba(arr)
         for key, value, absent, rgba in zip(self.keys, data, np.ma.getmaskarray(arr), colors):
@@ -163,3 +182,22 @@ class ColouredCells(Drawn):
             text.set_text(self.missing if absent else _format(self.fmt, float(value)))
             text.set_color("black" if absent else _text_color(rgba))
         return changed + _set_title(self.ax, title)
+
+    def _set_limits(self, data: np.ndarray) -> list[Artist]:
+        """Set the colour limits for ``data``; return the colour bar's Axes if it has to redraw.
+
+        A diverging map is cut to the part that ``[vmin, vmax]`` covers of ``[-h, h]``,
+        ``h = max(|vmin|, |vmax|)``: 0 stays white and the colour bar spans only ``[vmin, vmax]``
+        (costs in ``[0, 30]`` show the white-to-red half, values in ``[-1, 1]`` the whole map).
+        """
+        lo, hi = _value_limits(data, *self._fixed)
+        norm = self.cells.norm
+        if (norm.vmin, norm.vmax) == (lo, hi):
+            return []
+        with norm.callbacks.blocked():
+            norm.vmin, norm.vmax = lo, hi
+        if self._diverging is not None:  # one 'changed': the colour bar follows
+            self.cells.set_cmap(_centered_cmap(self._diverging, lo, hi))
+        else:
+            self.cells.changed()
+        return [self.colorbar.ax] if self.colorbar is not None else []

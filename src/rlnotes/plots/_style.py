@@ -1,4 +1,4 @@
-"""One look for every figure: font sizes, the Okabe-Ito palette, colour maps and scales.
+"""One look for every figure: font sizes, the Okabe-Ito palette, colour maps.
 
 Also the grid conventions shared by every view: ``(x, y)`` cells, the unit step of each
 action, the decks' A-E cross layout.
@@ -6,15 +6,11 @@ action, the decks' A-E cross layout.
 
 from __future__ import annotations
 
-import functools
 from collections.abc import Hashable, Iterable, Sequence
-from typing import Any
 
-import matplotlib as mpl
 import numpy as np
 from matplotlib.artist import Artist
 from matplotlib.axes import Axes
-from matplotlib.colors import Colormap, ListedColormap
 
 FONT_SIZE = 14  # ticks, legends
 LABEL_SIZE = 15  # axis labels, numbers in cells
@@ -91,54 +87,3 @@ def _text_color(rgba: Sequence[float]) -> str:
 
 def _format(fmt: str, value: float) -> str:
     return fmt.format(value + 0.0)  # -0.0 -> 0.0, so "+0.00" not "-0.00"
-
-
-# ----------------------------------------------------------------------------- colour scales
-def _value_limits(data: np.ndarray, vmin: float | None, vmax: float | None) -> tuple[float, float]:
-    """Colour limits: given ones, else the data range widened to include 0; (-1, 1) if empty."""
-    finite = data[np.isfinite(data)]
-    lo = min(0.0, float(finite.min())) if finite.size else 0.0
-    hi = max(0.0, float(finite.max())) if finite.size else 0.0
-    lo = lo if vmin is None else float(vmin)
-    hi = hi if vmax is None else float(vmax)
-    if lo == hi:
-        lo, hi = lo - 1.0, hi + 1.0
-    return lo, hi
-
-
-def _set_limits(
-    mappable: Any,
-    data: np.ndarray,
-    fixed: tuple[float | None, float | None],
-    colorbar: Any,
-    diverging: str | None,
-) -> list[Artist]:
-    """Set the colour limits for ``data``; return the colour bar's Axes if it has to redraw.
-
-    A diverging map is cut to the part that ``[vmin, vmax]`` covers of ``[-h, h]``,
-    ``h = max(|vmin|, |vmax|)``: 0 stays white and the colour bar spans only ``[vmin, vmax]``
-    (costs in ``[0, 30]`` show the white-to-red half, values in ``[-1, 1]`` the whole map).
-    """
-    lo, hi = _value_limits(data, *fixed)
-    norm = mappable.norm
-    if (norm.vmin, norm.vmax) == (lo, hi):
-        return []
-    with norm.callbacks.blocked():
-        norm.vmin, norm.vmax = lo, hi
-    if diverging is not None:
-        mappable.set_cmap(_centered_cmap(diverging, lo, hi))  # one 'changed': colour bar follows
-    else:
-        mappable.changed()
-    return [colorbar.ax] if colorbar is not None else []
-
-
-@functools.lru_cache(maxsize=256)
-def _centered_cmap(name: str, lo: float, hi: float) -> Colormap:
-    h = max(abs(lo), abs(hi))
-    part = mpl.colormaps[name](np.linspace(0.5 + 0.5 * lo / h, 0.5 + 0.5 * hi / h, 256))
-    return ListedColormap(part, name=f"{name}[{lo:g}, {hi:g}]").with_extremes(bad=MISSING_COLOR)
-
-
-def _cmap(name: str | Colormap) -> Colormap:
-    base = mpl.colormaps[name] if isinstance(name, str) else name
-    return base.with_extremes(bad=MISSING_COLOR)

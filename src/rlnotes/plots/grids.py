@@ -18,7 +18,6 @@ from ._base import Drawn, _axes
 from ._grid import (
     _GRIDS,
     ColouredCells,
-    _as_float,
     _grid_axes,
     _square,
     _value_look,
@@ -83,8 +82,7 @@ class CellTable(ColouredCells):
         With auto colour limits the colour bar changes too: its Axes is then returned as well.
         The corner names are returned too: they sit on the (redrawn) cells.
         """
-        data = np.array([_as_float(values.get(k, math.nan)) for k in self.keys], dtype=float)
-        changed = self._paint(data, title)
+        changed = self._paint([values.get(k, math.nan) for k in self.keys], title)
         for k, label in self.labels.items():
             label.set_color(self.texts[k].get_color())
         return changed
@@ -285,10 +283,8 @@ class TriangleTable(ColouredCells):
     def update(self, Q: Mapping[Any, Any], title: str | None = None) -> list:
         """New Q-values (either input form) in place; return the changed artists."""
         table = _q_table(Q)
-        data = np.array(
-            [_as_float(table.get(c, {}).get(a, math.nan)) for c, a in self.keys], dtype=float
-        )
-        changed = self._paint(data, title)  # unavailable actions (-inf) show as missing
+        # unavailable actions (-inf) show as missing
+        changed = self._paint([table.get(c, {}).get(a, math.nan) for c, a in self.keys], title)
         best = self._best_actions(table)
         for key, text in self.texts.items():
             text.set_fontweight("bold" if key in best else "normal")
