@@ -88,10 +88,13 @@ class CellTable(ColouredCells):
         return changed
 
 
-def _cells_of(values: Mapping[Any, Any], cells: Iterable[Cell] | None) -> list[Cell]:
-    """The grid cells among the keys of ``values``, then those of ``cells`` not yet listed."""
+def _cell_table(ax: Axes, values: Mapping, cells, walls, layout_shape, **look: Any) -> CellTable:
+    """A :class:`CellTable` of the grid cells among the keys of ``values``, then those of
+    ``cells`` not yet listed, on grid axes with ``walls``."""
     grid = [s for s in values if is_cell(s)]
-    return list(dict.fromkeys([*grid, *(tuple(c) for c in cells or ())]))
+    grid = list(dict.fromkeys([*grid, *(tuple(c) for c in cells or ())]))
+    walls = _grid_axes(ax, grid, walls, layout_shape)
+    return CellTable(ax, values, {s: s for s in grid}, walls=walls, **look)
 
 
 def grid_values(
@@ -123,11 +126,9 @@ def grid_values(
     ['+0.50', '-1.00']
     """
     ax, owns = _axes(ax)
-    grid = _cells_of(values, cells)
-    walls = _grid_axes(ax, grid, walls, layout_shape)
-    return CellTable(ax, values, {s: s for s in grid}, walls=walls, fmt=fmt, missing=missing,
-                     title=title, labels=labels, owns_figure=owns,
-                     **_value_look(cost, colorbar, vmin, vmax))  # fmt: skip
+    return _cell_table(ax, values, cells, walls, layout_shape, fmt=fmt, missing=missing,
+                       title=title, labels=labels, owns_figure=owns,
+                       **_value_look(cost, colorbar, vmin, vmax))  # fmt: skip
 
 
 def grid_counts(
@@ -154,9 +155,7 @@ def grid_counts(
         table = _q_table(counts)
         walls = _grid_axes(ax, list(table), walls, layout_shape)
         return TriangleTable(ax, table, best=None, walls=walls, **look)
-    grid = _cells_of(counts, cells)
-    walls = _grid_axes(ax, grid, walls, layout_shape)
-    return CellTable(ax, counts, {s: s for s in grid}, walls=walls, **look)
+    return _cell_table(ax, counts, cells, walls, layout_shape, **look)
 
 
 def named_values(
