@@ -68,9 +68,11 @@ def _grid_axes(
             "{(x, y): value} such as res.table() or mdp.table(V), not an array"
         )
     ax.set(xlim=(x0 - 0.5, x1 + 0.5), ylim=(y0 - 0.5, y1 + 0.5), aspect="equal")
-    ax.set(xticks=range(x0, x1 + 1) if ticks else [], yticks=range(y0, y1 + 1) if ticks else [])
     if ticks:
+        ax.set(xticks=range(x0, x1 + 1), yticks=range(y0, y1 + 1))
         ax.tick_params(length=0, labelsize=FONT_SIZE)
+    else:
+        ax.set(xticks=[], yticks=[])
     for spine in ax.spines.values():
         spine.set_visible(False)
     if not walls:

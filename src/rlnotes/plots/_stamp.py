@@ -128,8 +128,8 @@ class StampText(Text):
         self._paste(renderer, x, y, [stamp], [0.0])
 
     def _paste(self, renderer: Any, x: float, y: float, stamps: Sequence, widths: Sequence) -> None:
-        """Composite the bitmaps ``stamps`` from ``(x, y)`` on, each ``widths`` further right,
-        at whole pixels."""
+        """Composite the bitmaps ``stamps`` at whole pixels, the first at ``(x, y)``, each next
+        one further right by the width of the one before."""
         gc = renderer.new_gc()
         self._set_gc_clip(gc)
         for stamp, width in zip(stamps, widths, strict=True):
