@@ -1,18 +1,20 @@
-"""Grid axes shared by the cell, policy and Q-value views: limits, walls, colour bars."""
+"""Grid axes shared by the cell, policy and Q-value views: limits, walls, colour scales, bars."""
 
 from __future__ import annotations
 
+import functools
 import math
 import weakref
 from collections.abc import Iterable
 from numbers import Real
 from typing import Any
 
+import matplotlib as mpl
 import numpy as np
 from matplotlib.artist import Artist
 from matplotlib.axes import Axes
 from matplotlib.collections import PolyCollection
-from matplotlib.colors import Normalize
+from matplotlib.colors import Colormap, ListedColormap, Normalize
 from matplotlib.text import Text
 
 from ._base import Drawn
@@ -22,13 +24,12 @@ from ._style import (
     EDGE_COLOR,
     FONT_SIZE,
     LABEL_SIZE,
-    TITLE_SIZE,
+    MISSING_COLOR,
     VALUE_CMAP,
     WALL_COLOR,
     Cell,
-    _cmap,
     _format,
-    _set_limits,
+    _set_title,
     _text_color,
 )
 
@@ -41,63 +42,45 @@ def _bounds(cells: Iterable[Cell]) -> tuple[int, int, int, int]:
     return min(1, *xs), max(xs), min(1, *ys), max(ys)
 
 
-def _setup_grid_axes(ax: Axes, bounds: tuple[int, int, int, int], ticks: bool) -> None:
-    x0, x1, y0, y1 = bounds
-    ax.set_xlim(x0 - 0.5, x1 + 0.5)
-    ax.set_ylim(y0 - 0.5, y1 + 0.5)
-    ax.set_aspect("equal")
-    if ticks:
-        ax.set_xticks(range(x0, x1 + 1))
-        ax.set_yticks(range(y0, y1 + 1))
-        ax.tick_params(length=0, labelsize=FONT_SIZE)
-    else:
-        ax.set_xticks([])
-        ax.set_yticks([])
-    for spine in ax.spines.values():
-        spine.set_visible(False)
+def _square(x: float, y: float) -> np.ndarray:
+    return np.array(
+        [[x - 0.5, y - 0.5], [x + 0.5, y - 0.5], [x + 0.5, y + 0.5], [x - 0.5, y + 0.5]]
+    )
 
 
-def _layout_bounds(
-    cells: Iterable[Cell], walls: Iterable[Cell], layout_shape: tuple[int, int] | None
-) -> tuple[int, int, int, int]:
+def _grid_axes(
+    ax: Axes,
+    cells: list[Cell],
+    walls: Iterable[Cell] = (),
+    layout_shape: tuple[int, int] | None = None,
+    ticks: bool = True,
+) -> PolyCollection | None:
+    """Limits (and ``ticks``) for ``cells`` and ``walls`` (or the whole ``layout_shape``); the
+    walls drawn (returned)."""
+    walls = [tuple(w) for w in walls]
     if layout_shape is not None:
-        w, h = layout_shape
-        return 1, int(w), 1, int(h)
-    every = [*cells, *walls]
-    if not every:
+        x0, x1, y0, y1 = 1, int(layout_shape[0]), 1, int(layout_shape[1])
+    elif cells or walls:
+        x0, x1, y0, y1 = _bounds([*cells, *walls])
+    else:
         raise ValueError(
             "nothing to draw: no grid cells (x, y) in the data and no walls; pass a dict "
             "{(x, y): value} such as res.table() or mdp.table(V), not an array"
         )
-    return _bounds(every)
-
-
-def _square(x: float, y: float, half: float = 0.5) -> np.ndarray:
-    return np.array(
-        [[x - half, y - half], [x + half, y - half], [x + half, y + half], [x - half, y + half]]
-    )
-
-
-def _draw_walls(ax: Axes, walls: Iterable[Cell]) -> PolyCollection | None:
-    walls = [tuple(w) for w in walls]
+    ax.set(xlim=(x0 - 0.5, x1 + 0.5), ylim=(y0 - 0.5, y1 + 0.5), aspect="equal")
+    if ticks:
+        ax.set(xticks=range(x0, x1 + 1), yticks=range(y0, y1 + 1))
+        ax.tick_params(length=0, labelsize=FONT_SIZE)
+    else:
+        ax.set(xticks=[], yticks=[])
+    for spine in ax.spines.values():
+        spine.set_visible(False)
     if not walls:
         return None
-    coll = PolyCollection(
-        [_square(x, y) for x, y in walls],
-        facecolors=WALL_COLOR,
-        edgecolors=EDGE_COLOR,
-        linewidths=1.5,
-        zorder=1,
-    )
+    coll = PolyCollection([_square(x, y) for x, y in walls], facecolors=WALL_COLOR,
+                          edgecolors=EDGE_COLOR, linewidths=1.5, zorder=1)  # fmt: skip
     ax.add_collection(coll, autolim=False)
     return coll
-
-
-def _add_colorbar(ax: Axes, mappable: Any, label: str) -> Any:
-    cbar = ax.get_figure(root=True).colorbar(mappable, ax=ax, shrink=0.85, pad=0.03)
-    cbar.set_label(label, fontsize=LABEL_SIZE)
-    cbar.ax.tick_params(labelsize=FONT_SIZE - 1)
-    return cbar
 
 
 def _as_float(value: object) -> float:
@@ -108,31 +91,33 @@ def _as_float(value: object) -> float:
     return float(value)
 
 
-def _grid_axes(
-    ax: Axes,
-    cells: Iterable[Cell],
-    walls: Iterable[Cell],
-    layout_shape: tuple[int, int] | None,
-) -> PolyCollection | None:
-    """Limits and ticks for ``cells`` and ``walls`` (or the whole ``layout_shape``); the walls
-    drawn (returned)."""
-    walls = [tuple(w) for w in walls]
-    _setup_grid_axes(ax, _layout_bounds(cells, walls, layout_shape), ticks=True)
-    return _draw_walls(ax, walls)
-
-
-def _value_style(cost: bool, colorbar: bool) -> tuple[str, str | None]:
-    """The colour map and colour-bar label of values (max) or costs (min)."""
+def _value_look(
+    cost: bool, colorbar: bool, vmin: float | None, vmax: float | None
+) -> dict[str, Any]:
+    """Colour map, limits and colour-bar label of values (max) or costs (min)."""
     label = ("cost (min)" if cost else "value (max)") if colorbar else None
-    return (COST_CMAP if cost else VALUE_CMAP), label
+    return {"cmap": COST_CMAP if cost else VALUE_CMAP, "diverging": True,
+            "fixed_limits": (vmin, vmax), "colorbar_label": label}  # fmt: skip
 
 
-def _retitle(ax: Axes, title: str | None) -> list[Artist]:
-    """A new Axes title, if one is given; the changed artists."""
-    if title is None:
-        return []
-    ax.set_title(title, fontsize=TITLE_SIZE)
-    return [ax.title]
+# ----------------------------------------------------------------------------- colour scales
+def _value_limits(data: np.ndarray, vmin: float | None, vmax: float | None) -> tuple[float, float]:
+    """Colour limits: given ones, else the data range widened to include 0; (-1, 1) if empty."""
+    finite = data[np.isfinite(data)]
+    lo = min(0.0, float(finite.min())) if finite.size else 0.0
+    hi = max(0.0, float(finite.max())) if finite.size else 0.0
+    lo = lo if vmin is None else float(vmin)
+    hi = hi if vmax is None else float(vmax)
+    if lo == hi:
+        lo, hi = lo - 1.0, hi + 1.0
+    return lo, hi
+
+
+@functools.lru_cache(maxsize=256)
+def _centered_cmap(name: str, lo: float, hi: float) -> Colormap:
+    h = max(abs(lo), abs(hi))
+    part = mpl.colormaps[name](np.linspace(0.5 + 0.5 * lo / h, 0.5 + 0.5 * hi / h, 256))
+    return ListedColormap(part, name=f"{name}[{lo:g}, {hi:g}]").with_extremes(bad=MISSING_COLOR)
 
 
 class ColouredCells(Drawn):
@@ -162,8 +147,8 @@ class ColouredCells(Drawn):
         self._fixed, self._diverging = fixed_limits, (cmap if diverging else None)
         self.colorbar = None
         self.cells = PolyCollection(
-            polygons, cmap=_cmap(cmap), norm=Normalize(), edgecolors=EDGE_COLOR,
-            linewidths=linewidth, zorder=1,
+            polygons, cmap=mpl.colormaps[cmap].with_extremes(bad=MISSING_COLOR), norm=Normalize(),
+            edgecolors=EDGE_COLOR, linewidths=linewidth, zorder=1,
         )  # fmt: skip
         ax.add_collection(self.cells, autolim=False)
         self.texts: dict[Any, Text] = {
@@ -176,22 +161,45 @@ class ColouredCells(Drawn):
     def artists(self) -> list[Artist]:
         return [self.cells, *self.texts.values()]
 
-    def _add_colorbar(self, label: str | None) -> None:
-        if label is not None:
-            self.colorbar = _add_colorbar(self.ax, self.cells, label)
+    def _first_draw(self, values: Any, colorbar_label: str | None, title: str | None) -> None:
+        """The first ``update``, then the colour bar (if it has a label) and the title."""
+        self.update(values)
+        if colorbar_label is not None:
+            fig = self.ax.get_figure(root=True)
+            self.colorbar = fig.colorbar(self.cells, ax=self.ax, shrink=0.85, pad=0.03)
+            self.colorbar.set_label(colorbar_label, fontsize=LABEL_SIZE)
+            self.colorbar.ax.tick_params(labelsize=FONT_SIZE - 1)
+        _set_title(self.ax, title)
 
-    def _paint(self, data: np.ndarray, title: str | None) -> list[Artist]:
-        """Colour and write ``data`` (one number per key); return the changed artists (with
-        auto colour limits the colour bar's Axes too)."""
+    def _paint(self, values: Iterable[object], title: str | None) -> list[Artist]:
+        """Colour and write ``values`` (one number or ``None`` per key); return the changed
+        artists (with auto colour limits the colour bar's Axes too)."""
+        data = np.array([_as_float(v) for v in values], dtype=float)
         arr = np.ma.masked_invalid(data)
-        changed = self.artists
-        changed += _set_limits(
-            self.cells, arr.filled(np.nan), self._fixed, self.colorbar, self._diverging
-        )
+        changed = self.artists + self._set_limits(arr.filled(np.nan))
         self.cells.set_array(arr)
         colors = self.cells.to_rgba(arr)
         for key, value, absent, rgba in zip(self.keys, data, np.ma.getmaskarray(arr), colors):
             text = self.texts[key]
             text.set_text(self.missing if absent else _format(self.fmt, float(value)))
             text.set_color("black" if absent else _text_color(rgba))
-        return changed + _retitle(self.ax, title)
+        return changed + _set_title(self.ax, title)
+
+    def _set_limits(self, data: np.ndarray) -> list[Artist]:
+        """Set the colour limits for ``data``; return the colour bar's Axes if it has to redraw.
+
+        A diverging map is cut to the part that ``[vmin, vmax]`` covers of ``[-h, h]``,
+        ``h = max(|vmin|, |vmax|)``: 0 stays white and the colour bar spans only ``[vmin, vmax]``
+        (costs in ``[0, 30]`` show the white-to-red half, values in ``[-1, 1]`` the whole map).
+        """
+        lo, hi = _value_limits(data, *self._fixed)
+        norm = self.cells.norm
+        if (norm.vmin, norm.vmax) == (lo, hi):
+            return []
+        with norm.callbacks.blocked():
+            norm.vmin, norm.vmax = lo, hi
+        if self._diverging is not None:  # one 'changed': the colour bar follows
+            self.cells.set_cmap(_centered_cmap(self._diverging, lo, hi))
+        else:
+            self.cells.changed()
+        return [self.colorbar.ax] if self.colorbar is not None else []

@@ -13,6 +13,7 @@ most half a pixel.
 from __future__ import annotations
 
 import re
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
@@ -26,6 +27,15 @@ __all__ = ["StampLine", "StampText", "cache_glyphs", "stamp_line", "stamp_text"]
 
 _STAMPS: dict[tuple, tuple[np.ndarray, int, int] | None] = {}
 _MAX_STAMPS = 4096
+
+
+def _cached(store: dict, key: tuple, make: Callable[[], Any]) -> Any:
+    """``store[key]``, made by ``make()`` the first time; a full store is emptied first."""
+    if key not in store:
+        if len(store) >= _MAX_STAMPS:
+            store.clear()
+        store[key] = make()
+    return store[key]
 
 
 def _key(text: Text, dpi: float) -> tuple:
@@ -43,22 +53,21 @@ def _key(text: Text, dpi: float) -> tuple:
     )
 
 
-_SCRATCH: dict[float, tuple[Figure, Text, Any]] = {}
+_SCRATCH: dict[float, tuple[Text, Any]] = {}
 _SCRATCH_PX = (640, 160)  # larger than any number in a cell
 
 
-def _scratch(dpi: float) -> tuple[Figure, Text, Any]:
-    """One transparent scratch canvas per dpi, with one text artist placed in pixels."""
+def _scratch(dpi: float) -> tuple[Text, Any]:
+    """One transparent scratch canvas per dpi: a text artist on it and its renderer."""
     if dpi not in _SCRATCH:
         width, height = _SCRATCH_PX
         fig = Figure(figsize=(width / dpi, height / dpi), dpi=dpi)
         fig.patch.set_alpha(0.0)
-        canvas = FigureCanvasAgg(fig)
-        text = Text(width // 2, height // 2, "", transform=IdentityTransform(), clip_on=False)
+        text = Text()
         text.set_figure(fig)
-        renderer = canvas.get_renderer()
+        renderer = FigureCanvasAgg(fig).get_renderer()
         cache_glyphs(renderer)  # a number's glyphs are rasterised once, not once per number
-        _SCRATCH[dpi] = (fig, text, renderer)
+        _SCRATCH[dpi] = (text, renderer)
     return _SCRATCH[dpi]
 
 
@@ -66,7 +75,7 @@ def _render(text: Text, dpi: float, piece: str | None = None) -> tuple[np.ndarra
     """The text alone on a transparent canvas: (RGBA rows top first, dx, dy) where (dx, dy)
     is the bitmap's lower-left corner relative to the anchor, in pixels (y up). A ``piece`` of
     a :class:`StampLine` is drawn instead, from its baseline's left end."""
-    _fig, scratch, renderer = _scratch(dpi)
+    scratch, renderer = _scratch(dpi)
     width, height = _SCRATCH_PX
     cx, cy = width // 2, height // 2
     scratch.update_from(text)
@@ -80,26 +89,23 @@ def _render(text: Text, dpi: float, piece: str | None = None) -> tuple[np.ndarra
     renderer.clear()
     Text.draw(scratch, renderer)
     rgba = np.asarray(renderer.buffer_rgba())
-    alpha = rgba[:, :, 3]
-    rows = np.flatnonzero(alpha.any(axis=1))
-    cols = np.flatnonzero(alpha.any(axis=0))
+    rows = np.flatnonzero(rgba[:, :, 3].any(axis=1))
+    cols = np.flatnonzero(rgba[:, :, 3].any(axis=0))
     if rows.size == 0:
         return np.zeros((0, 0, 4), np.uint8), 0, 0
     r0, r1, c0, c1 = rows[0], rows[-1] + 1, cols[0], cols[-1] + 1
     if r0 == 0 or c0 == 0 or r1 == height or c1 == width:
         return None  # larger than the scratch canvas: drawn as a plain Text
-    img = np.array(rgba[r0:r1, c0:c1])
-    return img, int(c0 - cx), int((height - r1) - cy)
+    return np.array(rgba[r0:r1, c0:c1]), int(c0 - cx), int((height - r1) - cy)
 
 
 class StampText(Text):
     """A ``Text`` that draws on Agg from a cached bitmap of itself (see the module docs)."""
 
     def _stampable(self, renderer: Any) -> bool:
-        s = self.get_text()
         return (
             isinstance(renderer, RendererAgg)
-            and s != ""
+            and self.get_text() != ""
             and self.get_rotation() == 0
             and self.get_bbox_patch() is None
             and not self.get_path_effects()
@@ -114,22 +120,23 @@ class StampText(Text):
         if not self._stampable(renderer):
             super().draw(renderer)
             return
-        key = _key(self, renderer.dpi)
-        if key not in _STAMPS:
-            if len(_STAMPS) >= _MAX_STAMPS:
-                _STAMPS.clear()
-            _STAMPS[key] = _render(self, renderer.dpi)
-        stamp = _STAMPS[key]
+        stamp = _cached(_STAMPS, _key(self, renderer.dpi), lambda: _render(self, renderer.dpi))
         if stamp is None:
             super().draw(renderer)
             return
-        img, dx, dy = stamp
-        if img.size == 0:
-            return
         x, y = self.get_transform().transform(self.get_unitless_position())
+        self._paste(renderer, x, y, [stamp], [0.0])
+
+    def _paste(self, renderer: Any, x: float, y: float, stamps: Sequence, widths: Sequence) -> None:
+        """Composite the bitmaps ``stamps`` at whole pixels, the first at ``(x, y)``, each next
+        one further right by the width of the one before."""
         gc = renderer.new_gc()
         self._set_gc_clip(gc)
-        renderer.draw_image(gc, round(x) + dx, round(y) + dy, img[::-1])
+        for stamp, width in zip(stamps, widths, strict=True):
+            if stamp is not None and stamp[0].size:
+                img, dx, dy = stamp
+                renderer.draw_image(gc, round(x) + dx, round(y) + dy, img[::-1])
+            x += width
         gc.restore()
         self.stale = False
 
@@ -219,33 +226,19 @@ class StampLine(StampText):
         ha, va = self.get_horizontalalignment(), self.get_verticalalignment()
         x -= {"left": 0.0, "center": sum(widths) / 2, "right": sum(widths)}[ha]
         y -= {"top": h - d, "center": h / 2 - d, "bottom": -d}.get(va, 0.0)
-        gc = renderer.new_gc()
-        self._set_gc_clip(gc)
-        for stamp, w in zip(stamps, widths):
-            if stamp is not None and stamp[0].size:
-                img, dx, dy = stamp
-                renderer.draw_image(gc, round(x) + dx, round(y) + dy, img[::-1])
-            x += w
-        gc.restore()
-        self.stale = False
+        self._paste(renderer, x, y, stamps, widths)
 
     def _width(self, renderer: Any, piece: str, fp: Any) -> float:
         key = (piece, *_key(self, renderer.dpi)[2:6], float(renderer.dpi))
-        if key not in _WIDTHS:
-            if len(_WIDTHS) >= _MAX_STAMPS:
-                _WIDTHS.clear()
-            _WIDTHS[key] = renderer.get_text_width_height_descent(piece, fp, ismath=False)[0]
-        return _WIDTHS[key]
+        return _cached(
+            _WIDTHS, key, lambda: renderer.get_text_width_height_descent(piece, fp, ismath=False)[0]
+        )
 
     def _stamp(self, piece: str, dpi: float) -> tuple[np.ndarray, int, int] | None:
         if not piece:
             return None
         key = ("piece", piece, *_key(self, dpi)[1:6], float(dpi))
-        if key not in _STAMPS:
-            if len(_STAMPS) >= _MAX_STAMPS:
-                _STAMPS.clear()
-            _STAMPS[key] = _render(self, dpi, piece)
-        return _STAMPS[key]
+        return _cached(_STAMPS, key, lambda: _render(self, dpi, piece))
 
 
 def stamp_line(text: Text) -> Text:

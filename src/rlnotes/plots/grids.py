@@ -1,4 +1,5 @@
-"""Grid-world views: state values and counts as coloured cells, named states, policies."""
+"""Grid-world views: state values and counts as coloured cells, named states, Q-values as four
+triangles per cell (north on top), policies."""
 
 from __future__ import annotations
 
@@ -17,13 +18,9 @@ from ._base import Drawn, _axes
 from ._grid import (
     _GRIDS,
     ColouredCells,
-    _as_float,
-    _bounds,
     _grid_axes,
-    _retitle,
-    _setup_grid_axes,
     _square,
-    _value_style,
+    _value_look,
 )
 from ._stamp import stamp_text
 from ._style import (
@@ -39,9 +36,11 @@ from ._style import (
     is_cell,
     row_positions,
 )
-from .qvalues import TriangleTable, _is_state_action, _q_table
 
-__all__ = ["CellTable", "PolicyView", "grid_counts", "grid_policy", "grid_values", "named_values"]
+__all__ = [
+    "CellTable", "PolicyView", "TriangleTable", "grid_counts", "grid_policy", "grid_q_values",
+    "grid_values", "named_values", "q_dict",
+]  # fmt: skip
 
 
 class CellTable(ColouredCells):
@@ -63,25 +62,15 @@ class CellTable(ColouredCells):
         self.positions = dict(positions)
         cells = self.positions.values()
         squares = [_square(*p) for p in cells]
-        sizes = [LABEL_SIZE] * len(squares)
-        super().__init__(ax, self.positions, squares, cells, sizes, missing=missing,
-                         linewidth=1.5, **look)  # fmt: skip
+        super().__init__(ax, self.positions, squares, cells, [LABEL_SIZE] * len(cells),
+                         missing=missing, linewidth=1.5, **look)  # fmt: skip
         self.labels: dict[State, Text] = {
-            k: stamp_text(
-                ax,
-                self.positions[k][0] - 0.44,
-                self.positions[k][1] + 0.44,
-                name,
-                ha="left",
-                va="top",
-                fontsize=SMALL_SIZE,
-            )  # fmt: skip
+            k: stamp_text(ax, self.positions[k][0] - 0.44, self.positions[k][1] + 0.44, name,
+                          ha="left", va="top", fontsize=SMALL_SIZE)
             for k, name in (labels or {}).items()
             if k in self.positions
-        }
-        self.update(values)
-        self._add_colorbar(colorbar_label)
-        _set_title(ax, title)
+        }  # fmt: skip
+        self._first_draw(values, colorbar_label, title)
 
     @property
     def artists(self) -> list[Artist]:
@@ -93,17 +82,19 @@ class CellTable(ColouredCells):
         With auto colour limits the colour bar changes too: its Axes is then returned as well.
         The corner names are returned too: they sit on the (redrawn) cells.
         """
-        data = np.array([_as_float(values.get(k, math.nan)) for k in self.keys], dtype=float)
-        changed = self._paint(data, title)
+        changed = self._paint([values.get(k, math.nan) for k in self.keys], title)
         for k, label in self.labels.items():
             label.set_color(self.texts[k].get_color())
         return changed
 
 
-def _cells_of(values: Mapping[Any, Any], cells: Iterable[Cell] | None) -> list[Cell]:
-    """The grid cells among the keys of ``values``, then those of ``cells`` not yet listed."""
+def _cell_table(ax: Axes, values: Mapping, cells, walls, layout_shape, **look: Any) -> CellTable:
+    """A :class:`CellTable` of the grid cells among the keys of ``values``, then those of
+    ``cells`` not yet listed, on grid axes with ``walls``."""
     grid = [s for s in values if is_cell(s)]
-    return list(dict.fromkeys([*grid, *(tuple(c) for c in cells or ())]))
+    grid = list(dict.fromkeys([*grid, *(tuple(c) for c in cells or ())]))
+    walls = _grid_axes(ax, grid, walls, layout_shape)
+    return CellTable(ax, values, {s: s for s in grid}, walls=walls, **look)
 
 
 def grid_values(
@@ -135,12 +126,9 @@ def grid_values(
     ['+0.50', '-1.00']
     """
     ax, owns = _axes(ax)
-    grid = _cells_of(values, cells)
-    walls = _grid_axes(ax, grid, walls, layout_shape)
-    cmap, label = _value_style(cost, colorbar)
-    return CellTable(ax, values, {s: s for s in grid}, walls=walls, fmt=fmt, cmap=cmap,
-                     diverging=True, fixed_limits=(vmin, vmax), colorbar_label=label,
-                     missing=missing, title=title, labels=labels, owns_figure=owns)  # fmt: skip
+    return _cell_table(ax, values, cells, walls, layout_shape, fmt=fmt, missing=missing,
+                       title=title, labels=labels, owns_figure=owns,
+                       **_value_look(cost, colorbar, vmin, vmax))  # fmt: skip
 
 
 def grid_counts(
@@ -167,9 +155,7 @@ def grid_counts(
         table = _q_table(counts)
         walls = _grid_axes(ax, list(table), walls, layout_shape)
         return TriangleTable(ax, table, best=None, walls=walls, **look)
-    grid = _cells_of(counts, cells)
-    walls = _grid_axes(ax, grid, walls, layout_shape)
-    return CellTable(ax, counts, {s: s for s in grid}, walls=walls, **look)
+    return _cell_table(ax, counts, cells, walls, layout_shape, **look)
 
 
 def named_values(
@@ -197,12 +183,152 @@ def named_values(
     if positions is None:
         positions = row_positions([k for k in values if k != "x"])
     positions = {k: tuple(p) for k, p in positions.items()}
-    _setup_grid_axes(ax, _bounds(positions.values()), ticks=False)
-    cmap, label = _value_style(cost, colorbar)
-    return CellTable(ax, values, positions, fmt=fmt, cmap=cmap, diverging=True,
-                     fixed_limits=(vmin, vmax), colorbar_label=label,
+    _grid_axes(ax, list(positions.values()), ticks=False)
+    return CellTable(ax, values, positions, fmt=fmt, missing=missing, title=title,
                      labels={k: str(k) for k in positions} if names else None,
-                     missing=missing, title=title, owns_figure=owns)  # fmt: skip
+                     owns_figure=owns, **_value_look(cost, colorbar, vmin, vmax))  # fmt: skip
+
+
+# ----------------------------------------------------------------------------- Q-values
+def _is_state_action(key: object) -> bool:
+    return isinstance(key, tuple) and len(key) == 2 and isinstance(key[1], str)
+
+
+def _q_table(Q: Mapping[Any, Any]) -> dict[Cell, dict[str, float]]:
+    """``{(s, a): q}`` or ``{s: {a: q}}`` -> ``{cell: {action: q}}`` (grid cells only)."""
+    table: dict[Cell, dict[str, float]] = {}
+    for key, val in Q.items():
+        if isinstance(val, Mapping):
+            if is_cell(key):
+                table.setdefault(key, {}).update(val)
+        elif _is_state_action(key):
+            if is_cell(key[0]):
+                table.setdefault(key[0], {})[key[1]] = val
+        else:
+            raise ValueError(
+                "Q must map (state, action) -> q or state -> {action: q}, "
+                f"got key {key!r} -> {val!r}"
+            )
+    unknown = [a for acts in table.values() for a in acts if a not in GRID_ACTIONS]
+    if unknown:
+        raise ValueError(f"grid Q-values know the actions {list(GRID_ACTIONS)}, got {unknown[0]!r}")
+    return table
+
+
+def q_dict(mdp: Any, Q: Any, *, display: bool = True) -> dict[tuple[State, Any], float]:
+    """``{(state, action): q}`` of an ``(S, A)`` array such as ``res.Q``, legal actions only.
+
+    ``display=True`` turns a cost world's values into costs (``mdp.to_display``), so the result
+    goes straight into ``grid_q_values(ax, q_dict(mdp, res.Q), cost=mdp.is_cost)``.
+    """
+    arr = np.asarray(Q, dtype=float)
+    if arr.shape != (mdp.n_states, mdp.n_actions):
+        raise ValueError(
+            f"Q must have shape (S, A) = {(mdp.n_states, mdp.n_actions)}, got {arr.shape}"
+        )
+    shown = mdp.to_display(arr) if display else arr
+    return {
+        (s, a): float(shown[i, j])
+        for i, s in enumerate(mdp.states)
+        for j, a in enumerate(mdp.actions)
+        if mdp.available[i, j] and np.isfinite(arr[i, j])
+    }
+
+
+#: Per action: the two outer corners of its triangle (the third is the centre) and where its
+#: number is written, relative to the cell's centre.
+_TRIANGLES = {
+    "north": (((-0.5, 0.5), (0.5, 0.5)), (0, 0.3)),
+    "south": (((-0.5, -0.5), (0.5, -0.5)), (0, -0.3)),
+    "east": (((0.5, -0.5), (0.5, 0.5)), (0.28, 0)),
+    "west": (((-0.5, -0.5), (-0.5, 0.5)), (-0.28, 0)),
+}
+
+
+def _triangle(cell: Cell, action: str) -> np.ndarray:
+    x, y = cell
+    corners = [(x + dx, y + dy) for dx, dy in _TRIANGLES[action][0]]
+    return np.array([*corners, (x, y)], dtype=float)
+
+
+class TriangleTable(ColouredCells):
+    """Each grid cell cut into four triangles (north on top ...), coloured and labelled; a cell
+    whose only action is ``exit`` is one square. ``best`` (``"max"``, ``"min"`` or ``None``)
+    writes the best action's number of each cell in bold."""
+
+    def __init__(
+        self,
+        ax: Axes,
+        table: Mapping[Cell, Mapping[str, float]],
+        *,
+        best: str | None,
+        colorbar_label: str | None = None,
+        title: str | None = None,
+        **look: Any,
+    ) -> None:
+        self.best = best
+        keys = [
+            (cell, action)
+            for cell, acts in table.items()
+            for action in (("exit",) if set(acts) == {"exit"} else ACTION_DIRECTIONS)
+        ]
+        polygons = [_square(*c) if a == "exit" else _triangle(c, a) for c, a in keys]
+        offsets = [_TRIANGLES[a][1] if a in _TRIANGLES else (0, 0) for _, a in keys]
+        anchors = [(c[0] + dx, c[1] + dy) for (c, _), (dx, dy) in zip(keys, offsets)]
+        sizes = [LABEL_SIZE if a == "exit" else SMALL_SIZE for _, a in keys]
+        super().__init__(ax, keys, polygons, anchors, sizes, missing="", linewidth=1.0, **look)
+        self._first_draw(table, colorbar_label, title)
+
+    def update(self, Q: Mapping[Any, Any], title: str | None = None) -> list:
+        """New Q-values (either input form) in place; return the changed artists."""
+        table = _q_table(Q)
+        # unavailable actions (-inf) show as missing
+        changed = self._paint([table.get(c, {}).get(a, math.nan) for c, a in self.keys], title)
+        best = self._best_actions(table)
+        for key, text in self.texts.items():
+            text.set_fontweight("bold" if key in best else "normal")
+        return changed
+
+    def _best_actions(self, table: Mapping[Cell, Mapping[str, float]]) -> set[tuple[Cell, str]]:
+        if self.best is None:
+            return set()
+        pick = max if self.best == "max" else min
+        best = set()
+        for cell, acts in table.items():
+            finite = {a: float(q) for a, q in acts.items() if np.isfinite(float(q))}
+            if len(finite) > 1:
+                target = pick(finite.values())
+                best |= {(cell, a) for a, q in finite.items() if abs(q - target) <= 1e-12}
+        return best
+
+
+def grid_q_values(
+    ax: Axes | None,
+    Q: Mapping[Any, Any],
+    walls: Iterable[Cell] = (),
+    *,
+    layout_shape: tuple[int, int] | None = None,
+    cost: bool = False,
+    highlight_best: bool = True,
+    fmt: str = "{:+.2f}",
+    title: str | None = None,
+    vmin: float | None = None,
+    vmax: float | None = None,
+    colorbar: bool = True,
+) -> TriangleTable:
+    """Q-values ``Q(s, a)`` of a grid world: four triangles per cell, each coloured and labelled.
+
+    ``Q``: ``{((x, y), action): q}`` or ``{(x, y): {action: q}}``. The north triangle is on top,
+    east on the right...; a cell whose only action is ``exit`` is one square. ``-inf`` (an
+    unavailable action) is left blank. ``highlight_best`` writes the best action's number in bold
+    (max, or min with ``cost=True``).
+    """
+    ax, owns = _axes(ax)
+    table = _q_table(Q)
+    walls = _grid_axes(ax, list(table), walls, layout_shape)
+    best = ("min" if cost else "max") if highlight_best else None
+    return TriangleTable(ax, table, best=best, walls=walls, fmt=fmt, title=title,
+                         owns_figure=owns, **_value_look(cost, colorbar, vmin, vmax))  # fmt: skip
 
 
 # ----------------------------------------------------------------------------- policies
@@ -213,13 +339,7 @@ _ARROWS = {"center": (0.0, 0.38, 0.05, 0.17, 0.13), "edge": (0.28, 0.18, 0.04, 0
 class PolicyView(Drawn):
     """Arrows for every tied action of a policy; a circle for ``exit``."""
 
-    def __init__(
-        self,
-        ax: Axes,
-        placement: str,
-        color: str,
-        owns_figure: bool = False,
-    ) -> None:
+    def __init__(self, ax: Axes, placement: str, color: str, owns_figure: bool = False) -> None:
         super().__init__(ax, owns_figure)
         if placement not in ("center", "edge"):
             raise ValueError(f"placement must be 'center' or 'edge', got {placement!r}")
@@ -272,7 +392,7 @@ class PolicyView(Drawn):
             self._mark(*key)
         for key, mark in self.marks.items():
             mark.set_visible(key in shown)
-        return self.artists + _retitle(self.ax, title)
+        return self.artists + _set_title(self.ax, title)
 
 
 def grid_policy(
