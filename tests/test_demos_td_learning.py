@@ -118,17 +118,14 @@ def test_grid_text_is_the_slides_layout():
     )
 
 
-def test_gamma_line_is_each_td_run_alone():
-    """The gamma slider's runs, computed in one pass over the episodes (a row of V per gamma),
-    are bit for bit td0_episode_values of each gamma alone (the same float operations)."""
+def test_gamma_slider_uses_the_twin_and_an_off_grid_gamma_runs_alone():
+    """On the slider's grid the values are the fast twin's row (tests/test_fast_td.py proves it
+    equal to td0_episode_values); off the grid the readable function runs alone."""
     from rlnotes.td import td0_episode_values
 
     env, _, episodes = demos.gridworld_setup()
-    line = demos._td_gamma_line(0.1, 500, 0)
-    assert line.shape == (demos.GAMMA_GRID.size, 501, env.mdp.n_states)
-    for gamma in (0.0, 0.37, 0.9, 1.0):
-        alone = td0_episode_values(episodes, 0.1, gamma, env.mdp.states)[1]
-        assert np.array_equal(line[round(gamma * 100)], alone, equal_nan=True)
+    values, _, _ = demos.gridworld_td(0.37)
+    assert np.array_equal(values, demos._td_gamma_line(0.1, 500, 0)[37], equal_nan=True)
     values, _, _ = demos.gridworld_td(0.375)  # off the grid: computed alone
     alone = td0_episode_values(episodes, 0.1, 0.375, env.mdp.states)[1]
     assert np.array_equal(values, alone, equal_nan=True)

@@ -26,7 +26,7 @@ import numpy as np
 from .. import plots, widgets
 from .._validate import check_alpha, check_gamma, check_int
 from ..envs import aima_4x3, random_walk
-from ..experience import END_STATE
+from ..fast.td import td0_gamma_line
 from ..mdp import policy_evaluation, value_iteration
 from ..rollouts import rollouts
 from ..td import ema, ema_weights, mc_vs_td_random_walk, td0_episode_values
@@ -146,27 +146,10 @@ GAMMA_GRID = np.round(np.arange(0, 101) / 100, 2)
 
 @functools.lru_cache(maxsize=4)
 def _td_gamma_line(alpha: float, n_episodes: int, rng: int) -> np.ndarray:
-    """:func:`~rlnotes.td.td0_episode_values` for every γ of :data:`GAMMA_GRID` in one pass
-    (``V`` a row per γ; the same float operations in the same order, so bit for bit each run
-    alone): ``(len(GAMMA_GRID), n_episodes + 1, S)``, off the slider's redraw path."""
+    """TD(0) of :func:`gridworld_setup`'s episodes for every γ of :data:`GAMMA_GRID` in one
+    pass (the fast twin :func:`rlnotes.fast.td.td0_gamma_line`), off the slider's redraw path."""
     env, _, episodes = gridworld_setup(n_episodes, rng)
-    states = env.mdp.states
-    index = {s: i for i, s in enumerate(states)}
-    terminal = {END_STATE} | {t.s_next for ep in episodes for t in ep if t.done}
-    seen = {t.s for ep in episodes for t in ep} | {t.s_next for ep in episodes for t in ep}
-    V = np.array(
-        [[0.0 if s in terminal or s in seen else np.nan for s in states]] * GAMMA_GRID.size
-    )
-    out = np.empty((len(episodes) + 1, *V.shape))
-    out[0] = V
-    gammas = GAMMA_GRID.astype(float)
-    for e, episode in enumerate(episodes, start=1):
-        for t in episode:
-            i, done = index[t.s], t.s_next in terminal
-            sample = t.r if done else t.r + gammas * V[:, index[t.s_next]]
-            V[:, i] = V[:, i] + alpha * (sample - V[:, i])
-        out[e] = V
-    return out.transpose(1, 0, 2)
+    return td0_gamma_line(episodes, alpha, GAMMA_GRID, env.mdp.states)
 
 
 @functools.lru_cache(maxsize=512)
