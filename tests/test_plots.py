@@ -409,3 +409,18 @@ def test_stamped_text_too_large_for_a_stamp_draws_plainly():
     fig.canvas.draw()  # wider than the scratch canvas: no stamp, drawn as a plain Text
     assert any(v is None for k, v in _stamp._STAMPS.items() if k[0] == "x" * 150)
     assert (np.asarray(fig.canvas.buffer_rgba())[:, :, :3] < 128).any()
+
+
+def test_cell_polygon_is_the_triangle_of_q_or_the_square():
+    """Cell (2, 1): Q(s, north)'s triangle has its outer edge on top (y = 1.5) and its tip at
+    the centre; an exit cell (or no action) is the square, here inset to half-width 0.47."""
+    np.testing.assert_array_equal(
+        plots.cell_polygon((2, 1), "north"), [[1.5, 1.5], [2.5, 1.5], [2.0, 1.0]]
+    )
+    np.testing.assert_array_equal(
+        plots.cell_polygon((2, 1), "west"), [[1.5, 0.5], [1.5, 1.5], [2.0, 1.0]]
+    )
+    np.testing.assert_allclose(
+        plots.cell_polygon((2, 1), "exit", half=0.47),
+        [[1.53, 0.53], [2.47, 0.53], [2.47, 1.47], [1.53, 1.47]],
+    )

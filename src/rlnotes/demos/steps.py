@@ -62,12 +62,6 @@ def _marked_stepper(view, values: list, corners, headline, explain, stamp: bool,
     return widgets.stepper(draw, len(values) - 1, explain, **options)
 
 
-def _square(cell: tuple[float, float], half: float = 0.47) -> np.ndarray:
-    x, y = cell
-    return np.array([[x - half, y - half], [x + half, y - half], [x + half, y + half],
-                     [x - half, y + half]])  # fmt: skip
-
-
 # ----------------------------------------------------------------------------- TD(0)
 def td_explain(res: TDResult, i: int) -> str:
     """Update ``i`` of a TD(0) trace with its numbers: old value, target, new value."""
@@ -111,7 +105,7 @@ def td_step_demo(
     return _marked_stepper(
         lambda ax, V: plots.named_values(ax, V, positions, vmin=-lim, vmax=lim, fmt="{:+.1f}"),
         values,
-        lambda i: _square(positions[res.trace[i].s]),
+        lambda i: plots.cell_polygon(positions[res.trace[i].s], half=0.47),
         headline,
         lambda i: td_explain(res, i),
         stamp=False,
@@ -164,17 +158,6 @@ def _q_tables(env: GridWorld, steps: Sequence[Any]) -> list[dict]:
     return out
 
 
-def _q_triangle(env: GridWorld, step: Any) -> np.ndarray:
-    """The corners of the triangle of ``Q(s, a)`` of an update (the square of an exit)."""
-    cell = env.cell_of(step.s)
-    if step.a == "exit":
-        return _square(cell)
-    (dx, dy), (x, y) = plots.ACTION_DIRECTIONS[step.a], cell
-    a = (x + 0.5 * dx - 0.5 * dy, y + 0.5 * dy - 0.5 * dx)
-    b = (x + 0.5 * dx + 0.5 * dy, y + 0.5 * dy + 0.5 * dx)
-    return np.array([a, b, (x, y)])
-
-
 def q_step_demo(
     env: GridWorld | None = None,
     steps: Sequence[Any] | None = None,
@@ -213,7 +196,7 @@ def q_step_demo(
     return _marked_stepper(
         view,
         _q_tables(env, steps),
-        lambda i: _q_triangle(env, steps[i]),
+        lambda i: plots.cell_polygon(env.cell_of(steps[i].s), steps[i].a, half=0.47),
         headline,
         lambda i: q_explain(steps[i], alpha, gamma, steps[i].s_next in terminal),
         stamp=True,

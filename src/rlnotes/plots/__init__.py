@@ -52,6 +52,7 @@ from .grids import (
     CellTable,
     PolicyView,
     TriangleTable,
+    cell_polygon,
     grid_counts,
     grid_policy,
     grid_q_values,
@@ -65,7 +66,7 @@ __all__ = [
     "GRID_ACTIONS", "LABEL_SIZE", "LINE_COLORS", "LINE_STYLES", "MISSING_COLOR", "OKABE_ITO",
     "SMALL_SIZE", "TITLE_SIZE", "VALUE_CMAP", "WALL_COLOR",
     "CellTable", "CurvesView", "Drawn", "PolicyView", "TriangleTable",
-    "bandit_distributions", "describe", "grid_counts", "grid_policy", "grid_q_values",
-    "grid_values", "is_cell", "learning_curves", "named_values", "new_figure", "no_answer",
-    "q_dict", "row_positions", "show", "to_png",
+    "bandit_distributions", "cell_polygon", "describe", "grid_counts", "grid_policy",
+    "grid_q_values", "grid_values", "is_cell", "learning_curves", "named_values", "new_figure",
+    "no_answer", "q_dict", "row_positions", "show", "to_png",
 ]  # fmt: skip

@@ -42,9 +42,9 @@ def _bounds(cells: Iterable[Cell]) -> tuple[int, int, int, int]:
     return min(1, *xs), max(xs), min(1, *ys), max(ys)
 
 
-def _square(x: float, y: float) -> np.ndarray:
+def _square(x: float, y: float, half: float = 0.5) -> np.ndarray:
     return np.array(
-        [[x - 0.5, y - 0.5], [x + 0.5, y - 0.5], [x + 0.5, y + 0.5], [x - 0.5, y + 0.5]]
+        [[x - half, y - half], [x + half, y - half], [x + half, y + half], [x - half, y + half]]
     )
 
 

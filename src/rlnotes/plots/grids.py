@@ -38,8 +38,8 @@ from ._style import (
 )
 
 __all__ = [
-    "CellTable", "PolicyView", "TriangleTable", "grid_counts", "grid_policy", "grid_q_values",
-    "grid_values", "named_values", "q_dict",
+    "CellTable", "PolicyView", "TriangleTable", "cell_polygon", "grid_counts", "grid_policy",
+    "grid_q_values", "grid_values", "named_values", "q_dict",
 ]  # fmt: skip
 
 
@@ -245,7 +245,12 @@ _TRIANGLES = {
 }
 
 
-def _triangle(cell: Cell, action: str) -> np.ndarray:
+def cell_polygon(cell: Cell, action: str | None = None, half: float = 0.5) -> np.ndarray:
+    """The corners of ``Q(cell, action)``'s triangle in a Q-value grid (the outer edge on the
+    action's side, the tip at the centre), or of the cell's square (``half`` its half-width)
+    when ``action`` is None or ``exit`` (an exit cell is one square)."""
+    if action is None or action == "exit":
+        return _square(*cell, half)
     x, y = cell
     corners = [(x + dx, y + dy) for dx, dy in _TRIANGLES[action][0]]
     return np.array([*corners, (x, y)], dtype=float)
@@ -272,7 +277,7 @@ class TriangleTable(ColouredCells):
             for cell, acts in table.items()
             for action in (("exit",) if set(acts) == {"exit"} else ACTION_DIRECTIONS)
         ]
-        polygons = [_square(*c) if a == "exit" else _triangle(c, a) for c, a in keys]
+        polygons = [cell_polygon(c, a) for c, a in keys]
         offsets = [_TRIANGLES[a][1] if a in _TRIANGLES else (0, 0) for _, a in keys]
         anchors = [(c[0] + dx, c[1] + dy) for (c, _), (dx, dy) in zip(keys, offsets)]
         sizes = [LABEL_SIZE if a == "exit" else SMALL_SIZE for _, a in keys]
