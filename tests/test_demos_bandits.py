@@ -177,3 +177,17 @@ def test_doors_game_stores_an_example_picture_and_keeps_the_game():
     assert "half played (15 of 30 plays)" in meta["image/png"]["alt"]
     assert (game.doors.history, game.revealed, game.image.value) == before
     assert data["text/plain"] == "DoorsGame(plays=1 of 30)"
+
+
+def test_doors_game_shows_an_error_as_a_picture(monkeypatch):
+    """A failing redraw of the doors game is a PNG of the message and ``last_error``, not a
+    traceback (the same path as every LiveFigure: StaticPicture._show)."""
+    game = db.doors_game(seed=0, plays=4)
+
+    def broken():
+        raise RuntimeError("door jammed")
+
+    monkeypatch.setattr(game, "_update", broken)
+    game.redraw()
+    assert isinstance(game.last_error, RuntimeError)
+    assert bytes(game.image.value[:8]) == b"\x89PNG\r\n\x1a\n"

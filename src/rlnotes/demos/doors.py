@@ -5,7 +5,6 @@
 from __future__ import annotations
 
 import functools
-import time
 
 import ipywidgets as ipw
 import numpy as np
@@ -292,18 +291,11 @@ class DoorsGame(widgets.StaticPicture, ipw.VBox):
 
     def redraw(self) -> None:
         """Update every artist, draw, put the PNG into the image (errors shown, not raised)."""
-        start = time.perf_counter()
-        try:
-            self._update()
-            png = plots.to_png(self.fig)
-            self.last_error = None
-        except Exception as exc:  # shown in the figure, never as a traceback
-            self.last_error = exc
-            fig, ax = plots.new_figure((14, 4.6))
-            plots.no_answer(ax, f"{type(exc).__name__}: {exc}")
-            png = plots.to_png(fig)
-        self.image.value = png
-        self.redraw_ms.append((time.perf_counter() - start) * 1000.0)
+        self._show(self._drawn_png, (14, 4.6), self.fig.dpi)
+
+    def _drawn_png(self) -> bytes:
+        self._update()
+        return plots.to_png(self.fig)
 
 
 def doors_game(seed: int = 0, epsilon: float = 0.1, plays: int = 30) -> DoorsGame:

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
-import time
 from collections.abc import Callable, Iterable, Mapping
 from typing import Any
 
@@ -17,7 +16,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from rlnotes._validate import check_int
-from rlnotes.plots import no_answer, to_png
+from rlnotes.plots import to_png
 from rlnotes.plots._stamp import cache_glyphs
 
 from .cache import RunCache
@@ -94,15 +93,7 @@ class LiveFigure(StaticPicture, widgets.VBox):
 
     def redraw(self) -> None:
         """Draw for the current slider values and put the PNG into the image."""
-        start = time.perf_counter()
-        try:
-            png = self._png(self.values)
-            self.last_error = None
-        except Exception as exc:  # shown in the figure, never as a traceback
-            self.last_error = exc
-            png = self._message_png(f"{type(exc).__name__}: {exc}")
-        self.image.value = png
-        self.redraw_ms.append((time.perf_counter() - start) * 1000.0)
+        self._show(lambda: self._png(self.values), self.figure.get_size_inches(), DPI)
 
     def time_redraws(self, name: str, values: Iterable[Any]) -> list[float]:
         """Set slider ``name`` to each value in turn; return the redraw times in ms."""
@@ -249,12 +240,6 @@ class LiveFigure(StaticPicture, widgets.VBox):
         for artist in self._animated:
             artist.draw(renderer)
         return to_png(self.figure, draw=False)
-
-    def _message_png(self, message: str) -> bytes:
-        fig = Figure(figsize=self.figure.get_size_inches(), dpi=DPI)
-        FigureCanvasAgg(fig)
-        no_answer(fig.add_subplot(), message)
-        return to_png(fig)
 
 
 #: The keywords of :func:`live` that are options of the figure, not sliders.

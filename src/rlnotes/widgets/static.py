@@ -19,6 +19,8 @@ from __future__ import annotations
 
 import base64
 import io
+import time
+from collections.abc import Callable
 from typing import Any
 
 
@@ -46,6 +48,28 @@ class StaticPicture:
 
     def alt_text(self) -> str:
         raise NotImplementedError
+
+    def _show(self, make_png: Callable[[], bytes], figsize: Any, dpi: float = 96) -> None:
+        """Put ``make_png()`` into ``self.image``, timed into ``self.redraw_ms``. An exception
+        is shown as a picture of its message (``figsize`` inches) and kept in
+        ``self.last_error``, never raised as a traceback."""
+        start = time.perf_counter()
+        try:
+            png = make_png()
+            self.last_error = None
+        except Exception as exc:
+            from matplotlib.backends.backend_agg import FigureCanvasAgg
+            from matplotlib.figure import Figure
+
+            from ..plots import no_answer, to_png
+
+            self.last_error = exc
+            fig = Figure(figsize=figsize, dpi=dpi)
+            FigureCanvasAgg(fig)
+            no_answer(fig.add_subplot(), f"{type(exc).__name__}: {exc}")
+            png = to_png(fig)
+        self.image.value = png
+        self.redraw_ms.append((time.perf_counter() - start) * 1000.0)
 
     def _repr_mimebundle_(self, **kwargs: Any) -> Any:
         data = super()._repr_mimebundle_(**kwargs)  # type: ignore[misc]
