@@ -8,7 +8,7 @@ here, so they cannot drift apart.
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -81,28 +81,6 @@ def env_tables(env: Any) -> tuple[TabularMDP | None, list, list, np.ndarray]:
 # --------------------------------------------------------------------------------------------
 # Parameters
 # --------------------------------------------------------------------------------------------
-@dataclass
-class ControlParams:
-    """The checked parameters of one run (see :func:`rlnotes.control.q_learning`)."""
-
-    mdp: TabularMDP | None
-    states: list
-    actions: list
-    available: np.ndarray
-    episodes: int
-    alpha: Callable[[int], float]  # alpha(N): the step size of the N-th update of a pair
-    gamma: float
-    epsilon: Callable[[int], float]  # epsilon(episode)
-    k: float | None
-    max_steps: int
-    record_every: int | None
-    trace: bool
-    Q0: np.ndarray
-    rng: np.random.Generator
-    seed: int
-    given: dict = field(default_factory=dict)
-
-
 def alpha_rule(alpha: Any, name: str = "alpha") -> Callable[[int], float]:
     """``alpha(N)``: a constant, or a function of the visit count checked at every call."""
     if alpha is None:
@@ -147,42 +125,42 @@ def check_options(options: Mapping) -> None:
         raise TypeError(f"unknown option {unknown[0]!r}; the options are {', '.join(OPTIONS)}")
 
 
-def check_control(env, episodes, alpha, gamma, epsilon, rng, options) -> ControlParams:
-    """Check the arguments of one run; draw the env's seed from ``rng`` (its first draw)."""
-    check_options(options)
-    mdp, states, actions, available = env_tables(env)
-    episodes = check_int("episodes", episodes, 1)
-    k = check_k(options.get("exploration"))
-    eps = epsilon_table(epsilon, episodes, k)
-    ms = options.get("max_steps")
+def check_limits(env: Any, options: Mapping) -> tuple[int, int | None]:
+    """``(max_steps, record_every)``: the episode step bound (the option, at most the env's own
+    time limit, else :data:`DEFAULT_MAX_STEPS`) and the interval of the ``Q`` snapshots."""
+    ms, rec = options.get("max_steps"), options.get("record_Q_every")
     limit = time_limit(env) or DEFAULT_MAX_STEPS
     max_steps = limit if ms is None else min(check_int("max_steps", ms, 1), limit)
-    rec = options.get("record_Q_every")
-    gen = as_streams(rng, 1)[0]
-    return ControlParams(
-        mdp,
-        states,
-        actions,
-        available,
-        episodes,
-        alpha_rule(alpha),
-        check_gamma(gamma),
-        lambda e: eps[e],
-        k,
-        max_steps,
-        None if rec is None else check_int("record_Q_every", rec, 1),
-        bool(options.get("trace", False)),
-        initial_q(options.get("Q0", 0.0), available),
-        gen,
-        int(gen.integers(2**63)),
-        {"alpha": alpha, "gamma": gamma, "epsilon": epsilon, **options},
-    )
+    return max_steps, None if rec is None else check_int("record_Q_every", rec, 1)
+
+
+class ControlParams:
+    """The checked parameters of one run (see :func:`rlnotes.control.q_learning`): ``alpha(N)``
+    the step size of the N-th update of a pair, ``epsilon(episode)``, ``k`` the bonus of the
+    exploration function (None without one), ``seed`` the env's seed (the first draw of
+    ``rng``), ``given`` the parameters as given."""
+
+    def __init__(self, env, episodes, alpha, gamma, epsilon, rng, options: Mapping) -> None:
+        check_options(options)
+        self.mdp, self.states, self.actions, self.available = env_tables(env)
+        self.episodes = check_int("episodes", episodes, 1)
+        self.k = check_k(options.get("exploration"))
+        eps = epsilon_table(epsilon, self.episodes, self.k)
+        self.epsilon: Callable[[int], float] = lambda e: eps[e]
+        self.max_steps, self.record_every = check_limits(env, options)
+        self.rng = as_streams(rng, 1)[0]
+        self.alpha = alpha_rule(alpha)
+        self.gamma = check_gamma(gamma)
+        self.trace = bool(options.get("trace", False))
+        self.Q0 = initial_q(options.get("Q0", 0.0), self.available)
+        self.seed = int(self.rng.integers(2**63))
+        self.given = {"alpha": alpha, "gamma": gamma, "epsilon": epsilon, **options}
 
 
 def start_run(method, env, episodes, alpha, gamma, epsilon, rng, options):
     """``(p, Q, N, log)`` of one run: the checked parameters, ``Q = Q0``, ``N = 0`` and the
     :class:`Recorder` of ``method``."""
-    p = check_control(env, episodes, alpha, gamma, epsilon, rng, options)
+    p = ControlParams(env, episodes, alpha, gamma, epsilon, rng, options)
     return p, p.Q0.copy(), np.zeros(p.Q0.shape, np.int64), Recorder(method, p)
 
 
@@ -216,28 +194,32 @@ class Recorder:
             self.snaps.append(Q.copy())
 
     def result(self, Q: np.ndarray, N: np.ndarray) -> ControlResult:
-        p = self.p
-        every = p.record_every
-        return ControlResult(
-            self.method,
-            p.states,
-            p.actions,
-            p.available,
-            Q,
-            N,
-            np.array(self.returns, dtype=float),
-            np.array(self.lengths, dtype=np.int64),
-            np.array(self.truncated, dtype=bool),
-            params(p, 1),
-            p.mdp,
-            None if self.snaps is None else np.stack(self.snaps),
-            None if every is None else np.arange(0, p.episodes + 1, every),
-            self.trace,
-        )
+        returns, lengths = np.array(self.returns, dtype=float), np.array(self.lengths, np.int64)
+        truncated = np.array(self.truncated, dtype=bool)
+        snaps = None if self.snaps is None else np.stack(self.snaps)
+        return result(self.method, self.p, Q, N, returns, lengths, truncated, 1, snaps, self.trace)
 
 
-def params(p: ControlParams, runs: int) -> dict:
-    return {**p.given, "episodes": p.episodes, "runs": runs, "max_steps": p.max_steps}
+def result(method, p, Q, N, returns, lengths, truncated, runs, snaps, trace=None) -> ControlResult:
+    """The :class:`ControlResult` of ``runs`` runs of ``method`` with the checked parameters
+    ``p`` (a :class:`ControlParams`, or the fast twin's ``Runs``)."""
+    every = p.record_every
+    return ControlResult(
+        method,
+        list(p.states),
+        list(p.actions),
+        p.available,
+        Q,
+        N,
+        returns,
+        lengths,
+        truncated,
+        {**p.given, "episodes": p.episodes, "runs": runs, "max_steps": p.max_steps},
+        p.mdp,
+        snaps,
+        None if every is None else np.arange(0, p.episodes + 1, every),
+        trace,
+    )
 
 
 @dataclass(repr=False)

@@ -13,22 +13,14 @@ from typing import Any
 
 import numpy as np
 
-from ._validate import (
-    RngLike,
-    as_rng,
-    check_epsilon,
-    check_int,
-    check_interval,
-    check_real,
-)
+from ._validate import RngLike, as_rng, check_epsilon, check_int, check_interval, check_real
 from .qtable import greedy_actions
 
 __all__ = [
     "Constant",
     "Decaying",
-    "Schedule",
-    "choose_epsilon_greedy",
     "VisitCountAlpha",
+    "choose_epsilon_greedy",
     "constant",
     "decaying",
     "epsilon_greedy",
@@ -57,12 +49,8 @@ def epsilon_greedy(Q_s: Any, epsilon: float, rng: RngLike = None) -> int | np.nd
         from .fast.control import pick
 
         return pick(q, eps, rng.random((q.shape[0], 2)))
-    return _epsilon_greedy(q, eps, rng)
-
-
-def _epsilon_greedy(q: np.ndarray, epsilon: float, rng: np.random.Generator) -> int:
     coin, pick = rng.random(2)
-    return choose_epsilon_greedy(q, epsilon, coin, pick)
+    return choose_epsilon_greedy(q, eps, coin, pick)
 
 
 def choose_epsilon_greedy(q: np.ndarray, epsilon: float, coin: float, pick: float) -> int:
@@ -99,35 +87,26 @@ def exploration_function(u: Any, n: Any, k: float) -> float | np.ndarray:
 
 
 # --------------------------------------------------------------------------------------------
-# Schedules
+# Schedules: callables ``x -> value``, vectorised over numpy arrays. An epsilon schedule is
+# called with the episode number (0-based); an alpha schedule with the visit count ``N(s, a)``
+# including the current visit (so ``N >= 1``).
 # --------------------------------------------------------------------------------------------
-class Schedule:
-    """A callable ``x -> value``, vectorised over numpy arrays.
-
-    An epsilon schedule is called with the episode number (0-based); an alpha schedule with the
-    visit count ``N(s, a)`` including the current visit (so ``N >= 1``).
-    """
-
-    def __call__(self, x: Any) -> float | np.ndarray:  # pragma: no cover - abstract
-        raise NotImplementedError
-
-    @staticmethod
-    def _out(x: Any, v: np.ndarray) -> float | np.ndarray:
-        return float(v) if np.ndim(x) == 0 else v
+def _out(x: Any, v: np.ndarray) -> float | np.ndarray:
+    return float(v) if np.ndim(x) == 0 else v
 
 
 @dataclass(frozen=True)
-class Constant(Schedule):
+class Constant:
     """The same value for every episode or visit."""
 
     value: float
 
     def __call__(self, x: Any) -> float | np.ndarray:
-        return self._out(x, np.full(np.shape(x), self.value))
+        return _out(x, np.full(np.shape(x), self.value))
 
 
 @dataclass(frozen=True)
-class Decaying(Schedule):
+class Decaying:
     """Decay from ``start`` to ``end`` (and stay): see :func:`decaying`."""
 
     start: float
@@ -143,11 +122,11 @@ class Decaying(Schedule):
             v = self.start / (1.0 + self.rate * e)
         else:
             v = self.start - self.rate * e
-        return self._out(x, np.maximum(self.end, v))
+        return _out(x, np.maximum(self.end, v))
 
 
 @dataclass(frozen=True)
-class VisitCountAlpha(Schedule):
+class VisitCountAlpha:
     """``alpha = 1 / N(s, a)**power``: see :func:`visit_count_alpha`."""
 
     power: float = 1.0

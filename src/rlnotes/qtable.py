@@ -23,7 +23,6 @@ __all__ = [
     "initial_values",
     "max_q",
     "policy_of",
-    "values_of",
     "QViews",
 ]
 
@@ -62,11 +61,6 @@ def policy_of(Q: np.ndarray, available: np.ndarray, states: list, actions: list,
     tied = greedy_mask(Q, available, atol)
     ties = {s: tuple(a for a, t in zip(actions, tied[i]) if t) for i, s in enumerate(states)}
     return {s: (t[0] if t else None) for s, t in ties.items()}, ties
-
-
-def values_of(Q: np.ndarray, available: np.ndarray, states: list) -> dict:
-    """``{state: max_a Q(s, a)}`` (0 where no action is available)."""
-    return {s: float(v) for s, v in zip(states, max_q(Q, available))}
 
 
 def initial_q(Q0: Any, available: np.ndarray) -> np.ndarray:
@@ -115,7 +109,7 @@ class QViews:
     @property
     def values(self) -> dict:
         """``{state: max_a Q(s, a)}`` (0 for terminal states and states without actions)."""
-        return values_of(self._table(), self.available, self.states)
+        return {s: float(v) for s, v in zip(self.states, max_q(self._table(), self.available))}
 
     @property
     def q_table(self) -> dict:

@@ -14,9 +14,7 @@ from collections.abc import Hashable, Sequence
 import numpy as np
 
 from . import _successors
-from ._validate import (
-    check_distribution,
-)
+from ._validate import check_distribution
 
 __all__ = ["TabularMDP", "as_mdp", "find_mdp"]
 

@@ -26,16 +26,17 @@ from typing import Any
 import numpy as np
 
 from .._learner import (
-    DEFAULT_MAX_STEPS,
     ControlResult,
     alpha_rule,
     check_k,
+    check_limits,
     check_options,
     epsilon_table,
     find_mdp,
-    time_limit,
+    result,
 )
 from .._validate import as_streams, check_alpha, check_gamma, check_int
+from ..envs.toy_text import mdp_from_gymnasium
 from ..exploration import VisitCountAlpha
 from ..mdp import TabularMDP
 from ..qtable import initial_q
@@ -180,10 +181,11 @@ class Runs:
 
     def __init__(self, env, episodes, alpha, gamma, epsilon, runs, rng, options) -> None:
         check_options(options)
-        mdp = find_mdp(env) or _gymnasium_model(env)
+        mdp = find_mdp(env) or mdp_from_gymnasium(env)
         self.mdp, self.model = mdp, Model(mdp)
+        self.states, self.actions, self.available = mdp.states, mdp.actions, mdp.available
         R = self.R = check_int("runs", runs, 1)
-        E = self.E = check_int("episodes", episodes, 1)
+        E = self.episodes = check_int("episodes", episodes, 1)
         self.gamma = np.array([check_gamma(g, n) for n, g in _each("gamma", gamma, R)])
         ks = [check_k(k, n) for n, k in _each("exploration", options.get("exploration"), R)]
         self.k = None if ks[0] is None else np.array(ks, dtype=float)
@@ -197,11 +199,7 @@ class Runs:
             self.alpha_const = np.array([check_alpha(a, n) for n, a in rules])
         elif all(a is rules[0][1] for _, a in rules):
             self.alpha_fn = rules[0][1]
-        ms = options.get("max_steps")
-        limit = time_limit(env) or DEFAULT_MAX_STEPS
-        self.max_steps = limit if ms is None else min(check_int("max_steps", ms, 1), limit)
-        rec = options.get("record_Q_every")
-        self.every = None if rec is None else check_int("record_Q_every", rec, 1)
+        self.max_steps, self.record_every = check_limits(env, options)
         if options.get("trace"):
             raise ValueError("trace=True records one run: call with runs=1")
         self.Q0 = initial_q(options.get("Q0", 0.0), mdp.available)
@@ -237,12 +235,6 @@ def _each(name: str, value: Any, runs: int) -> list[tuple[str, Any]]:
             )
         return [(f"{name}[{i}]", v) for i, v in enumerate(value)]
     return [(name, value)] * runs
-
-
-def _gymnasium_model(env: Any) -> TabularMDP:
-    from ..envs.toy_text import mdp_from_gymnasium
-
-    return mdp_from_gymnasium(env)
 
 
 # --------------------------------------------------------------------------------------------
@@ -288,7 +280,7 @@ class _Batch:
 
     def __init__(self, b: Runs) -> None:
         self.b, m = b, b.model
-        R, E, S, A = b.R, b.E, b.Q0.shape[0], m.A
+        R, E, S, A = b.R, b.episodes, b.Q0.shape[0], m.A
         self.A = A
         self.Q = np.broadcast_to(b.Q0, (R, S, A)).copy()
         self.N = np.zeros(self.Q.shape, np.int64)
@@ -299,8 +291,8 @@ class _Batch:
         self.returns_f, self.ended_at_f = self.returns.reshape(-1), self.ended_at.reshape(-1)
         self.truncated_f = self.truncated.reshape(-1)
         self.snaps = None
-        if b.every is not None:
-            self.snaps = np.empty((E // b.every + 1, *self.Q.shape))
+        if b.record_every is not None:
+            self.snaps = np.empty((E // b.record_every + 1, *self.Q.shape))
             self.snaps[0] = self.Q
         self.rid = np.arange(R)
         self.rows, self.rowsA, self.gE = self.rid * S, self.rid * S * A, self.rid * E
@@ -371,11 +363,11 @@ class _Batch:
         self.ret[e], self.t0[e] = 0.0, self.it
         self.ep[e] = ep = ep + 1
         if self.snaps is not None:
-            rid, hit = self.rid[e], ep % b.every == 0
-            self.snaps[ep[hit] // b.every, rid[hit]] = self.Q[rid[hit]]
-        if ep.max() < b.E:
+            rid, hit = self.rid[e], ep % b.record_every == 0
+            self.snaps[ep[hit] // b.record_every, rid[hit]] = self.Q[rid[hit]]
+        if ep.max() < b.episodes:
             return None
-        keep = self.ep < b.E
+        keep = self.ep < b.episodes
         for name in _PER_RUN:
             x = getattr(self, name)
             if isinstance(x, np.ndarray):
@@ -467,23 +459,17 @@ class _Batch:
         return self._result("sarsa")
 
     def _result(self, method: str) -> ControlResult:
-        b = self.b
-        params = {**b.given, "episodes": b.E, "runs": b.R, "max_steps": b.max_steps}
-        every = b.every
-        return ControlResult(
+        lengths = np.diff(self.ended_at, axis=1, prepend=0)
+        return result(
             method,
-            list(b.mdp.states),
-            list(b.mdp.actions),
-            b.mdp.available,
+            self.b,
             self.Q,
             self.N,
             self.returns,
-            np.diff(self.ended_at, axis=1, prepend=0),
+            lengths,
             self.truncated,
-            params,
-            b.mdp,
+            self.b.R,
             self.snaps,
-            None if every is None else np.arange(0, b.E + 1, every),
         )
 
 
