@@ -71,9 +71,7 @@ def check_interval(name: str, value: object, low: float, high: float, *, low_ope
             f"{name} must be a real number in {rng_txt}, got {type(value).__name__} {value!r}"
         )
     v = float(value)
-    if not math.isfinite(v):
-        raise ValueError(f"{name} must be in {rng_txt}, got {value!r}")
-    if not ((v > low if low_open else v >= low) and v <= high):
+    if not (math.isfinite(v) and (v > low if low_open else v >= low) and v <= high):
         raise ValueError(f"{name} must be in {rng_txt}, got {value!r}")
     return v
 

@@ -172,9 +172,7 @@ class GridWorld(TabularEnv):
         tok = self.layout_cells.get(t)
         if tok is None or tok == "#":
             return c, False
-        if tok == "C":
-            return t, True
-        return t, False
+        return t, tok == "C"
 
     def _moves(self, free: list, idx: dict, restart: int | None) -> tuple[np.ndarray, ...]:
         """Outcomes ``(s, a, s', p, r)`` of the four moves in the ordinary cells ``free``: the

@@ -30,15 +30,15 @@ def sample_step(
     return s_next, r
 
 
-#: Per model: its successor rows' CDFs and ``p(s'|s, a)`` of each outcome ``(S, A, K)``, and the
-#: CDF of its start distribution.
-_TABLES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+_TABLES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()  # model -> its tables
 
 
-def _tables(mdp: TabularMDP) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The running sums of ``prob`` and of ``start`` divided by their totals, exactly as
+def sampling_tables(mdp: TabularMDP) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(cdf, p_next, start_cdf)``, made once per model: the running sums of ``prob``
+    ``(S, A, K)`` and of ``start`` divided by their totals, exactly as
     ``Generator.choice(n, p=row)`` computes them on every call, and for each outcome the
-    probability of its ``s'`` (outcomes with the same ``s'`` summed): made once per model."""
+    probability of its ``s'`` (outcomes with the same ``s'`` summed). The fast twin
+    (:mod:`rlnotes.fast.control`) draws from the same tables."""
     got = _TABLES.get(mdp)
     if got is None:
         nxt, prob, _ = mdp.successors
@@ -57,7 +57,7 @@ def _choice(cdf: np.ndarray, rng: np.random.Generator) -> int:
 
 def _draw(mdp: TabularMDP, s: int, a: int, rng: np.random.Generator) -> tuple[int, float, float]:
     """``(s', r, p(s'|s, a))``, one outcome of ``(s, a)`` drawn by ``rng``."""
-    cdf, p_next, _ = _tables(mdp)
+    cdf, p_next, _ = sampling_tables(mdp)
     k = _choice(cdf[s, a], rng)
     nxt, _, reward = mdp.successors
     return int(nxt[s, a, k]), float(reward[s, a, k]), float(p_next[s, a, k])
@@ -151,7 +151,7 @@ class TabularEnv:
         """
         if seed is not None:
             self._np_random = np.random.default_rng(check_int("seed", seed, 0))
-        self.s = _choice(_tables(self.mdp)[2], self.np_random)
+        self.s = _choice(sampling_tables(self.mdp)[2], self.np_random)
         self.t = 0
         self.last_action = None
         return self.s, {"state": self.mdp.states[self.s]}

@@ -36,6 +36,7 @@ from .._learner import (
     result,
 )
 from .._validate import as_streams, check_alpha, check_gamma, check_int
+from ..envs.tabular import sampling_tables
 from ..envs.toy_text import mdp_from_gymnasium
 from ..exploration import VisitCountAlpha
 from ..mdp import TabularMDP
@@ -95,22 +96,18 @@ class Streams:
 
 class Model:
     """A world's successors for inverse-CDF sampling, flat over ``sa = s * A + a``: ``succ``,
-    ``cdf``, ``rew`` ``(S * A, K)`` (``cdf`` as ``Generator.choice`` computes it over
-    ``mdp.successors``: running sums divided by the total, as :class:`~rlnotes.envs.TabularEnv`
-    draws), the start states and their CDF."""
+    ``cdf``, ``rew`` ``(S * A, K)`` (``cdf`` the very table :class:`~rlnotes.envs.TabularEnv`
+    draws from, as ``Generator.choice`` computes it), the start states and their CDF."""
 
     def __init__(self, mdp: TabularMDP) -> None:
         nxt, prob, reward = mdp.successors  # (S, A, K): what TabularEnv.step draws from
         self.A, self.K = mdp.n_actions, prob.shape[2]
-        c = np.cumsum(prob, axis=-1)
-        last = c[..., -1:]
-        cdf = np.divide(c, last, out=np.full(c.shape, 2.0), where=last > 0)
+        cdf, _, start_cdf = sampling_tables(mdp)
         self.succ = nxt.astype(np.intp).reshape(-1, self.K)
         self.rew, self.cdf = reward.reshape(-1, self.K), cdf.reshape(-1, self.K)
         self.succ0, self.rew0 = self.succ[:, 0].copy(), self.rew[:, 0].copy()
-        c = np.cumsum(mdp.start)
         self.start_states = np.flatnonzero(mdp.start > 0)
-        self.start_cdf = (c / c[-1])[self.start_states]
+        self.start_cdf = start_cdf[self.start_states]
         self.terminal = mdp.terminal.copy()
         # can an episode end in one step from a start state?
         first = prob[self.start_states] > 0
