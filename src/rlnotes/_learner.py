@@ -95,7 +95,6 @@ def alpha_rule(alpha: Any, name: str = "alpha") -> Callable[[int], float]:
         n = int(n)
         return check_alpha(alpha(n), f"{name}(N={n})")
 
-    checked.rule = alpha  # type: ignore[attr-defined]
     return checked
 
 
@@ -119,15 +118,13 @@ def check_k(k: Any, name: str = "exploration") -> float | None:
     return k
 
 
-def check_options(options: Mapping) -> None:
+def check_options(env: Any, options: Mapping) -> tuple[int, int | None]:
+    """Refuse unknown options; return ``(max_steps, record_every)``: the episode step bound
+    (the option, at most the env's own time limit, else :data:`DEFAULT_MAX_STEPS`) and the
+    interval of the ``Q`` snapshots."""
     unknown = sorted(set(options) - set(OPTIONS))
     if unknown:
         raise TypeError(f"unknown option {unknown[0]!r}; the options are {', '.join(OPTIONS)}")
-
-
-def check_limits(env: Any, options: Mapping) -> tuple[int, int | None]:
-    """``(max_steps, record_every)``: the episode step bound (the option, at most the env's own
-    time limit, else :data:`DEFAULT_MAX_STEPS`) and the interval of the ``Q`` snapshots."""
     ms, rec = options.get("max_steps"), options.get("record_Q_every")
     limit = time_limit(env) or DEFAULT_MAX_STEPS
     max_steps = limit if ms is None else min(check_int("max_steps", ms, 1), limit)
@@ -141,13 +138,12 @@ class ControlParams:
     ``rng``), ``given`` the parameters as given."""
 
     def __init__(self, env, episodes, alpha, gamma, epsilon, rng, options: Mapping) -> None:
-        check_options(options)
+        self.max_steps, self.record_every = check_options(env, options)
         self.mdp, self.states, self.actions, self.available = env_tables(env)
         self.episodes = check_int("episodes", episodes, 1)
         self.k = check_k(options.get("exploration"))
         eps = epsilon_table(epsilon, self.episodes, self.k)
         self.epsilon: Callable[[int], float] = lambda e: eps[e]
-        self.max_steps, self.record_every = check_limits(env, options)
         self.rng = as_streams(rng, 1)[0]
         self.alpha = alpha_rule(alpha)
         self.gamma = check_gamma(gamma)

@@ -29,7 +29,6 @@ from .._learner import (
     ControlResult,
     alpha_rule,
     check_k,
-    check_limits,
     check_options,
     epsilon_table,
     find_mdp,
@@ -177,7 +176,7 @@ class Runs:
     """The per-run parameters and tables of one batched call."""
 
     def __init__(self, env, episodes, alpha, gamma, epsilon, runs, rng, options) -> None:
-        check_options(options)
+        self.max_steps, self.record_every = check_options(env, options)
         mdp = find_mdp(env) or mdp_from_gymnasium(env)
         self.mdp, self.model = mdp, Model(mdp)
         self.states, self.actions, self.available = mdp.states, mdp.actions, mdp.available
@@ -196,7 +195,6 @@ class Runs:
             self.alpha_const = np.array([check_alpha(a, n) for n, a in rules])
         elif all(a is rules[0][1] for _, a in rules):
             self.alpha_fn = rules[0][1]
-        self.max_steps, self.record_every = check_limits(env, options)
         if options.get("trace"):
             raise ValueError("trace=True records one run: call with runs=1")
         self.Q0 = initial_q(options.get("Q0", 0.0), mdp.available)
