@@ -172,54 +172,6 @@ def _subsets(A: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return (1 << np.arange(A)).astype(np.intp), count, nth.reshape(-1)
 
 
-class Runs:
-    """The per-run parameters and tables of one batched call."""
-
-    def __init__(self, env, episodes, alpha, gamma, epsilon, runs, rng, options) -> None:
-        self.max_steps, self.record_every = check_options(env, options)
-        mdp = find_mdp(env) or mdp_from_gymnasium(env)
-        self.mdp, self.model = mdp, Model(mdp)
-        self.states, self.actions, self.available = mdp.states, mdp.actions, mdp.available
-        R = self.R = check_int("runs", runs, 1)
-        E = self.episodes = check_int("episodes", episodes, 1)
-        self.gamma = np.array([check_gamma(g, n) for n, g in _each("gamma", gamma, R)])
-        ks = [check_k(k, n) for n, k in _each("exploration", options.get("exploration"), R)]
-        self.k = None if ks[0] is None else np.array(ks, dtype=float)
-        eps = _each("epsilon", epsilon, R)
-        eps = np.stack([epsilon_table(e, E, ks[i], n) for i, (n, e) in enumerate(eps)])
-        self.eps_table = np.pad(eps, ((0, 0), (0, 1)), mode="edge")  # SARSA looks one ahead
-        rules = _each("alpha", alpha, R)
-        self.alphas = [alpha_rule(a, n) for n, a in rules]
-        self.alpha_const = self.alpha_fn = None
-        if not any(callable(a) for _, a in rules):
-            self.alpha_const = np.array([check_alpha(a, n) for n, a in rules])
-        elif all(a is rules[0][1] for _, a in rules):
-            self.alpha_fn = rules[0][1]
-        if options.get("trace"):
-            raise ValueError("trace=True records one run: call with runs=1")
-        self.Q0 = initial_q(options.get("Q0", 0.0), mdp.available)
-        self.gens = as_streams(rng, R)
-        seeds = [int(g.integers(2**63)) for g in self.gens]
-        self.agent = Streams(self.gens)
-        self.env = Streams([np.random.default_rng(sd) for sd in seeds])
-        self.given = {"alpha": alpha, "gamma": gamma, "epsilon": epsilon, **options}
-
-    def alpha(self, n: np.ndarray, rid: np.ndarray) -> np.ndarray:
-        """``alpha(N)`` of the runs ``rid`` for their visit counts ``n``."""
-        if self.alpha_const is not None:
-            return self.alpha_const[rid]
-        if isinstance(self.alpha_fn, VisitCountAlpha):  # in (0, 1] by construction
-            return self.alpha_fn(n)
-        if self.alpha_fn is not None:  # one schedule for every run: try it on the whole array
-            try:
-                v = np.asarray(self.alpha_fn(n), dtype=float)
-            except (TypeError, ValueError):
-                v = None
-            if v is not None and v.shape == n.shape and np.all((v > 0) & (v <= 1)):
-                return v
-        return np.array([self.alphas[r](x) for r, x in zip(rid, n)])
-
-
 def _each(name: str, value: Any, runs: int) -> list[tuple[str, Any]]:
     """``[(name[i], value of run i)]``: one value for all runs, or a list of ``runs`` values."""
     if isinstance(value, list | tuple | np.ndarray):
@@ -240,8 +192,7 @@ def learn(method, env, episodes, alpha, gamma, epsilon, runs, rng, options) -> C
     gymnasium_model = isinstance(getattr(getattr(env, "unwrapped", env), "P", None), dict)
     if find_mdp(env) is None and not gymnasium_model:
         return _one_by_one(method, env, episodes, alpha, gamma, epsilon, runs, rng, options)
-    b = Runs(env, episodes, alpha, gamma, epsilon, runs, rng, options)
-    batch = _Batch(b)
+    batch = _Batch(env, episodes, alpha, gamma, epsilon, runs, rng, options)
     return batch.run_sarsa() if method == "sarsa" else batch.run_q_learning()
 
 
@@ -267,17 +218,50 @@ _FIELDS = ("Q", "visits", "returns", "lengths", "truncated")
 
 
 class _Batch:
-    """The tables of all runs, flat: row ``run * S + s`` of ``Qf`` / ``Nf`` ``(R * S, A)``, entry
+    """The checked parameters and the tables of all runs of one batched call.
+
+    The tables are flat: row ``run * S + s`` of ``Qf`` / ``Nf`` ``(R * S, A)``, entry
     ``(run * S + s) * A + a`` of ``Qa`` / ``Na``. The per-run arrays (:data:`_PER_RUN`) hold the
     active runs, those with episodes left; a parameter given once for every run stays a number.
     Every active run takes one step per iteration ``it``, so an episode that started at
     ``t0`` has ``it - t0`` steps, and its length is the distance between two episode ends."""
 
-    def __init__(self, b: Runs) -> None:
-        self.b, m = b, b.model
-        R, E, S, A = b.R, b.episodes, b.Q0.shape[0], m.A
+    def __init__(self, env, episodes, alpha, gamma, epsilon, runs, rng, options) -> None:
+        self.max_steps, self.record_every = check_options(env, options)
+        mdp = find_mdp(env) or mdp_from_gymnasium(env)
+        self.mdp, self.model = mdp, Model(mdp)
+        self.states, self.actions, self.available = mdp.states, mdp.actions, mdp.available
+        R = self.R = check_int("runs", runs, 1)
+        E = self.episodes = check_int("episodes", episodes, 1)
+        self.gamma = _common(np.array([check_gamma(g, n) for n, g in _each("gamma", gamma, R)]))
+        ks = [check_k(k, n) for n, k in _each("exploration", options.get("exploration"), R)]
+        self.k = None if ks[0] is None else np.array(ks, dtype=float)[:, None]
+        eps = _each("epsilon", epsilon, R)
+        eps = np.stack([epsilon_table(e, E, ks[i], n) for i, (n, e) in enumerate(eps)])
+        self.eps_table = np.pad(eps, ((0, 0), (0, 1)), mode="edge")  # SARSA looks one ahead
+        self.eps = _common(self.eps_table)
+        rules = _each("alpha", alpha, R)
+        self.alphas = [alpha_rule(a, n) for n, a in rules]
+        self.alpha = self.alpha_fn = None  # alpha: the constants, alpha_fn: one schedule
+        if not any(callable(a) for _, a in rules):
+            self.alpha = _common(np.array([check_alpha(a, n) for n, a in rules]))
+        elif all(a is rules[0][1] for _, a in rules):
+            self.alpha_fn = rules[0][1]
+        if options.get("trace"):
+            raise ValueError("trace=True records one run: call with runs=1")
+        Q0 = initial_q(options.get("Q0", 0.0), mdp.available)
+        gens = as_streams(rng, R)
+        seeds = [int(g.integers(2**63)) for g in gens]
+        self.agent = Streams(gens)
+        self.env = Streams([np.random.default_rng(sd) for sd in seeds])
+        self.given = {"alpha": alpha, "gamma": gamma, "epsilon": epsilon, **options}
+        self._tables(Q0)
+
+    def _tables(self, Q0: np.ndarray) -> None:
+        """``Q = Q0``, ``N = 0`` for every run, the per-run arrays, the first start states."""
+        R, E, (S, A) = self.R, self.episodes, Q0.shape
         self.A = A
-        self.Q = np.broadcast_to(b.Q0, (R, S, A)).copy()
+        self.Q = np.broadcast_to(Q0, (R, S, A)).copy()
         self.N = np.zeros(self.Q.shape, np.int64)
         self.Qf, self.Nf = self.Q.reshape(R * S, A), self.N.reshape(R * S, A)
         self.Qa, self.Na = self.Q.reshape(-1), self.N.reshape(-1)
@@ -286,19 +270,16 @@ class _Batch:
         self.returns_f, self.ended_at_f = self.returns.reshape(-1), self.ended_at.reshape(-1)
         self.truncated_f = self.truncated.reshape(-1)
         self.snaps = None
-        if b.record_every is not None:
-            self.snaps = np.empty((E // b.record_every + 1, *self.Q.shape))
+        if self.record_every is not None:
+            self.snaps = np.empty((E // self.record_every + 1, *self.Q.shape))
             self.snaps[0] = self.Q
         self.rid = np.arange(R)
         self.rows, self.rowsA, self.gE = self.rid * S, self.rid * S * A, self.rid * E
         self.ep, self.t0, self.ret = np.zeros(R, np.intp), np.zeros(R, np.intp), np.zeros(R)
-        self.it, self.next_limit = 0, b.max_steps
-        self.eps, self.gamma = _common(b.eps_table), _common(b.gamma)
-        self.alpha = None if b.alpha_const is None else _common(b.alpha_const)
-        self.k = None if b.k is None else b.k[:, None]
+        self.it, self.next_limit = 0, self.max_steps
         self.avail = self.avail_s = None  # the subset code of the available actions: one for
         if A <= 10:  # every state, or one per state
-            codes = (b.Q0 > -np.inf) @ _subsets(A)[0]
+            codes = (Q0 > -np.inf) @ _subsets(A)[0]
             same = np.all(codes == codes[0])
             self.avail, self.avail_s = (int(codes[0]), None) if same else (None, codes)
         self.s = np.broadcast_to(self._starts(None), R).copy()
@@ -307,15 +288,15 @@ class _Batch:
     def _env_uniforms(self, idx: np.ndarray | None = None) -> np.ndarray | None:
         """One uniform of the env's stream for every active run (or those at ``idx``); None,
         and nothing drawn, when nothing in the world is random."""
-        if self.b.model.deterministic:
+        if self.model.deterministic:
             return None
-        env = self.b.env
+        env = self.env
         return (env.all(1) if idx is None else env.some(idx, 1))[:, 0]
 
     def _starts(self, idx: np.ndarray | None) -> np.ndarray:
         """Start states for the active runs at ``idx`` (None: all), one reset each; one number
         when the world has one start state."""
-        return self.b.model.start(self._env_uniforms(idx))
+        return self.model.start(self._env_uniforms(idx))
 
     def choose(self, s: np.ndarray, ep: np.ndarray, idx: np.ndarray | None = None) -> np.ndarray:
         """Epsilon-greedy actions in states ``s`` (episodes ``ep``) for every active run, or
@@ -329,27 +310,38 @@ class _Batch:
             v = np.where(v > -np.inf, np.where(n > 0, v + k / np.maximum(n, 1), np.inf), -np.inf)
         eps = self.eps
         if eps is None:
-            eps = self.b.eps_table[self.rid if every else self.rid[idx], ep]
-        u = self.b.agent.all(2) if every else self.b.agent.some(idx, 2)
+            eps = self.eps_table[self.rid if every else self.rid[idx], ep]
+        u = self.agent.all(2) if every else self.agent.some(idx, 2)
         avail = self.avail if self.avail_s is None else self.avail_s.take(s)
         return pick(v, eps, u, avail)
 
     def _alphas(self, n: np.ndarray) -> float | np.ndarray:
         """``alpha(N)`` of every active run for its visit count ``n``."""
-        return self.alpha if self.alpha is not None else self.b.alpha(n, self.rid)
+        if self.alpha is not None:
+            return self.alpha
+        if isinstance(self.alpha_fn, VisitCountAlpha):  # in (0, 1] by construction
+            return self.alpha_fn(n)
+        if self.alpha_fn is not None:  # one schedule for every run: try it on the whole array
+            try:
+                v = np.asarray(self.alpha_fn(n), dtype=float)
+            except (TypeError, ValueError):
+                v = None
+            if v is not None and v.shape == n.shape and np.all((v > 0) & (v <= 1)):
+                return v
+        return np.array([self.alphas[r](x) for r, x in zip(self.rid, n)])
 
     def _ended(self, term: np.ndarray, et: np.ndarray) -> np.ndarray | None:
         """Positions of the episodes that end at this step: terminal, or at the time limit."""
         if self.it >= self.next_limit:  # a lower bound: the episodes' starts only move on
-            self.next_limit = int(self.t0.min()) + self.b.max_steps
+            self.next_limit = int(self.t0.min()) + self.max_steps
             if self.it >= self.next_limit:
-                return np.flatnonzero(term | (self.it - self.t0 >= self.b.max_steps))
+                return np.flatnonzero(term | (self.it - self.t0 >= self.max_steps))
         return et if et.size else None
 
     def _record(self, e: np.ndarray, term: np.ndarray) -> np.ndarray | None:
         """Record the episodes that ended at positions ``e``; drop the runs that are done (the
         mask of those kept, or None when every run goes on)."""
-        b, ep = self.b, self.ep.take(e)
+        ep = self.ep.take(e)
         at = self.gE.take(e) + ep  # (run, episode), flat
         self.returns_f.put(at, self.ret.take(e))
         self.ended_at_f.put(at, self.it)
@@ -358,17 +350,17 @@ class _Batch:
         self.ret[e], self.t0[e] = 0.0, self.it
         self.ep[e] = ep = ep + 1
         if self.snaps is not None:
-            rid, hit = self.rid[e], ep % b.record_every == 0
-            self.snaps[ep[hit] // b.record_every, rid[hit]] = self.Q[rid[hit]]
-        if ep.max() < b.episodes:
+            rid, hit = self.rid[e], ep % self.record_every == 0
+            self.snaps[ep[hit] // self.record_every, rid[hit]] = self.Q[rid[hit]]
+        if ep.max() < self.episodes:
             return None
-        keep = self.ep < b.episodes
+        keep = self.ep < self.episodes
         for name in _PER_RUN:
             x = getattr(self, name)
             if isinstance(x, np.ndarray):
                 setattr(self, name, x[keep])
-        b.agent.keep(keep)
-        b.env.keep(keep)
+        self.agent.keep(keep)
+        self.env.keep(keep)
         return keep
 
     # ---- the two loops -----------------------------------------------------------------------
@@ -376,7 +368,7 @@ class _Batch:
         """Q-learning for every run: choose ``A`` (epsilon-greedy), step, and
         ``Q(S, A) <- Q(S, A) + alpha (R + gamma max_a' Q(S', a') - Q(S, A))`` (``R`` alone when
         ``S'`` is terminal)."""
-        m, A = self.b.model, self.A
+        m, A = self.model, self.A
         while self.rid.size:
             s = self.s
             a = self.choose(s, self.ep)
@@ -413,7 +405,7 @@ class _Batch:
         is terminal). So every run draws two uniforms per step and the agent streams stay in
         lockstep, until a time limit makes a run choose twice. ``sa = S * A + A`` and ``qi``,
         the entry ``Q(S, A)`` in ``Qa``, carry over from one step to the next."""
-        m, A = self.b.model, self.A
+        m, A = self.model, self.A
         sa = self.s * A + self.choose(self.s, self.ep)
         qi = self.rowsA + sa
         while self.rid.size:
@@ -455,17 +447,8 @@ class _Batch:
 
     def _result(self, method: str) -> ControlResult:
         lengths = np.diff(self.ended_at, axis=1, prepend=0)
-        return result(
-            method,
-            self.b,
-            self.Q,
-            self.N,
-            self.returns,
-            lengths,
-            self.truncated,
-            self.b.R,
-            self.snaps,
-        )
+        Q, N, returns, truncated = self.Q, self.N, self.returns, self.truncated
+        return result(method, self, Q, N, returns, lengths, truncated, self.R, self.snaps)
 
 
 def _common(values: np.ndarray) -> float | np.ndarray | None:
