@@ -21,9 +21,6 @@ from .qtable import QViews, initial_q
 __all__ = ["BatchQResult", "q_learning_from_batch"]
 
 
-# --------------------------------------------------------------------------------------------
-# Batch (off-policy) Q-learning from fixed data
-# --------------------------------------------------------------------------------------------
 @dataclass
 class BatchQResult(QViews):
     """What :func:`q_learning_from_batch` returns: ``Q`` ``(S, A)`` (``-inf`` where an action is

@@ -26,8 +26,7 @@ def random_walk(n: int = 5, max_steps: int | None = None) -> TabularEnv:
         raise ValueError(f"n must be odd so that the walk starts in the middle, got {n}")
     states = list(string.ascii_uppercase[:n]) + [END]
     S = n + 1
-    P = np.zeros((S, 1, S))
-    R = np.zeros((S, 1, S))
+    P, R = np.zeros((S, 1, S)), np.zeros((S, 1, S))
     for i in range(n):
         left = i - 1 if i > 0 else n
         right = i + 1 if i < n - 1 else n
@@ -35,10 +34,8 @@ def random_walk(n: int = 5, max_steps: int | None = None) -> TabularEnv:
         P[i, 0, right] += 0.5
     R[n - 1, 0, n] = 1.0
     P[n, 0, n] = 1.0
-    terminal = np.zeros(S, bool)
-    terminal[n] = True
-    start = np.zeros(S)
-    start[n // 2] = 1.0
+    terminal = np.arange(S) == n  # the end state x
+    start = (np.arange(S) == n // 2).astype(float)  # the middle
     mdp = TabularMDP(states, ["walk"], P, R, terminal, start, name="random_walk")
     env = TabularEnv(
         mdp, max_steps=max_steps, positions={s: (i + 1, 1) for i, s in enumerate(states[:-1])}

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import sys
 import weakref
-from collections.abc import Hashable
 from functools import cache, cached_property
 
 import numpy as np
@@ -103,7 +102,6 @@ class TabularEnv:
         self.positions = positions or {}
         self.s = int(np.argmax(mdp.start))
         self.t = 0
-        self.last_action: int | None = None
 
     @cached_property
     def observation_space(self):
@@ -153,7 +151,6 @@ class TabularEnv:
             self._np_random = np.random.default_rng(check_int("seed", seed, 0))
         self.s = _choice(sampling_tables(self.mdp)[2], self.np_random)
         self.t = 0
-        self.last_action = None
         return self.s, {"state": self.mdp.states[self.s]}
 
     def step(self, action):
@@ -168,19 +165,11 @@ class TabularEnv:
             "action", action, self.mdp.actions, f"Discrete({self.mdp.n_actions})"
         )
         s_next, r, p = _draw(self.mdp, self.s, a, self.np_random)
-        self.s, self.t, self.last_action = s_next, self.t + 1, a
+        self.s, self.t = s_next, self.t + 1
         terminated = bool(self.mdp.terminal[s_next])
         truncated = bool(self.max_steps is not None and self.t >= self.max_steps and not terminated)
-        return (
-            s_next,
-            r,
-            terminated,
-            truncated,
-            {"state": self.mdp.states[s_next], "prob": p},
-        )
-
-    def state_label(self, obs: int) -> Hashable:
-        return self.mdp.states[int(obs)]
+        info = {"state": self.mdp.states[s_next], "prob": p}
+        return s_next, r, terminated, truncated, info
 
     def render(self):
         if self.render_mode == "ansi":
