@@ -16,6 +16,11 @@ import numpy as np
 RngLike = None | int | np.random.Generator
 
 
+def _wrong_type(name: str, what: str, value: object) -> TypeError:
+    """``TypeError("<name> must be <what>, got <type> <value>")``."""
+    return TypeError(f"{name} must be {what}, got {type(value).__name__} {value!r}")
+
+
 def as_rng(rng: RngLike = None, name: str = "rng") -> np.random.Generator:
     """Return a ``numpy.random.Generator`` from ``None``, an int seed or a Generator."""
     if isinstance(rng, np.random.Generator):
@@ -23,10 +28,7 @@ def as_rng(rng: RngLike = None, name: str = "rng") -> np.random.Generator:
     if rng is None:
         return np.random.default_rng()
     if isinstance(rng, bool) or not isinstance(rng, Integral):
-        raise TypeError(
-            f"{name} must be None, an int seed or a numpy.random.Generator, "
-            f"got {type(rng).__name__} {rng!r}"
-        )
+        raise _wrong_type(name, "None, an int seed or a numpy.random.Generator", rng)
     if rng < 0:
         raise ValueError(f"{name} must be an int seed in [0, inf), got {rng}")
     return np.random.default_rng(int(rng))
@@ -48,7 +50,7 @@ def is_one_of(x: object, labels: object) -> bool:
 def check_real(name: str, value: object) -> float:
     """``value`` as a finite float; TypeError for non-numbers, ValueError for NaN/inf."""
     if isinstance(value, bool) or not isinstance(value, Real):
-        raise TypeError(f"{name} must be a real number, got {type(value).__name__} {value!r}")
+        raise _wrong_type(name, "a real number", value)
     value = float(value)
     if not math.isfinite(value):
         raise ValueError(f"{name} must be a finite number, got {value}")
@@ -67,9 +69,7 @@ def check_interval(name: str, value: object, low: float, high: float, *, low_ope
     """Check ``low <= value <= high`` (``low < value`` with ``low_open``); return it as float."""
     rng_txt = f"{'(' if low_open else '['}{low:g}, {high:g}]"
     if isinstance(value, bool) or not isinstance(value, Real):
-        raise TypeError(
-            f"{name} must be a real number in {rng_txt}, got {type(value).__name__} {value!r}"
-        )
+        raise _wrong_type(name, f"a real number in {rng_txt}", value)
     v = float(value)
     if not (math.isfinite(v) and (v > low if low_open else v >= low) and v <= high):
         raise ValueError(f"{name} must be in {rng_txt}, got {value!r}")
@@ -99,7 +99,7 @@ def check_epsilon(epsilon: object, name: str = "epsilon") -> float:
 def check_int(name: str, value: object, minimum: int = 1, maximum: int | None = None) -> int:
     """An integer count in [minimum, maximum]."""
     if isinstance(value, bool) or not isinstance(value, Integral):
-        raise TypeError(f"{name} must be an int, got {type(value).__name__} {value!r}")
+        raise _wrong_type(name, "an int", value)
     value = int(value)
     if value < minimum or (maximum is not None and value > maximum):
         hi = "inf)" if maximum is None else f"{maximum}]"
@@ -110,9 +110,7 @@ def check_int(name: str, value: object, minimum: int = 1, maximum: int | None = 
 def check_bool(name: str, value: object) -> bool:
     """A flag: Python's ``True``/``False`` or a numpy bool (``np.bool_``)."""
     if not isinstance(value, bool | np.bool_):
-        raise TypeError(
-            f"{name} must be a bool (True or False), got {type(value).__name__} {value!r}"
-        )
+        raise _wrong_type(name, "a bool (True or False)", value)
     return bool(value)
 
 
@@ -121,7 +119,7 @@ def _float_array(name: str, value: object, what: str) -> np.ndarray:
     try:
         return np.array(value, dtype=float)
     except (TypeError, ValueError):
-        raise TypeError(f"{name} must be {what}, got {type(value).__name__} {value!r}") from None
+        raise _wrong_type(name, what, value) from None
 
 
 def check_distribution(
@@ -172,7 +170,7 @@ def check_index_or_label(name: str, value: object, labels: Sequence, space: obje
     allowed = f"an int in [0, {n - 1}] or one of {list(labels)}" + (f" ({space})" if space else "")
     if _is_int(value) or isinstance(value, str | tuple):
         raise ValueError(f"{name} must be {allowed}, got {value!r}")
-    raise TypeError(f"{name} must be {allowed}, got {type(value).__name__} {value!r}")
+    raise _wrong_type(name, allowed, value)
 
 
 def as_streams(rng: object, runs: int) -> list[np.random.Generator]:
@@ -186,10 +184,8 @@ def as_streams(rng: object, runs: int) -> list[np.random.Generator]:
     hint = "(pass rng=0 to seed all runs from one number)"
     if not (isinstance(rng, Sequence) and not isinstance(rng, str | bytes)):
         if not (rng is None or isinstance(rng, np.random.Generator) or _is_int(rng)):
-            raise TypeError(
-                "rng must be None, an int seed, a numpy.random.Generator or a list of "
-                f"{runs} Generators (one per run), got {type(rng).__name__} {rng!r}"
-            )
+            what = f"None, an int seed, a numpy.random.Generator or a list of {runs} Generators"
+            raise _wrong_type("rng", f"{what} (one per run)", rng)
         gen = as_rng(rng)
         return [gen] if runs == 1 else gen.spawn(runs)
     gens = list(rng)
