@@ -161,15 +161,10 @@ def _row_starts(n: int, A: int) -> np.ndarray:
 @functools.cache
 def _subsets(A: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The bit of each of ``A`` actions, and for every subset code its size and its members in
-    ascending order (``nth[code * A + j]``, flat)."""
-    codes = np.arange(2**A)
-    members = (codes[:, None] >> np.arange(A)) & 1
-    count = members.sum(axis=1)
-    nth = np.zeros((2**A, A), np.intp)
-    for c in codes:
-        idx = np.flatnonzero(members[c])
-        nth[c, : idx.size] = idx
-    return (1 << np.arange(A)).astype(np.intp), count, nth.reshape(-1)
+    ascending order (``nth[code * A + j]``, flat; the non-members follow, never read)."""
+    members = (np.arange(2**A)[:, None] >> np.arange(A)) & 1
+    nth = np.argsort(1 - members, axis=1, kind="stable")  # members first, each part ascending
+    return (1 << np.arange(A)).astype(np.intp), members.sum(axis=1), nth.reshape(-1)
 
 
 def _each(name: str, value: Any, runs: int) -> list[tuple[str, Any]]:
@@ -208,13 +203,11 @@ def _one_by_one(method, env, episodes, alpha, gamma, epsilon, runs, rng, options
         getattr(control, method)(env, episodes, a, g, e, rng=gen, **{**options, "exploration": k})
         for a, g, e, k, gen in zip(*per_run, as_streams(rng, runs))
     ]
-    stack = {f: np.stack([getattr(r, f) for r in one]) for f in _FIELDS}
+    fields = ("Q", "visits", "returns", "lengths", "truncated")
+    stack = {f: np.stack([getattr(r, f) for r in one]) for f in fields}
     snaps = None if one[0].Q_snapshots is None else np.stack([r.Q_snapshots for r in one], 1)
     params = {**one[0].params, "runs": runs}
     return replace(one[0], **stack, params=params, Q_snapshots=snaps, trace=None)
-
-
-_FIELDS = ("Q", "visits", "returns", "lengths", "truncated")
 
 
 class _Batch:
