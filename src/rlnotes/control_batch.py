@@ -17,6 +17,7 @@ import numpy as np
 from ._learner import alpha_rule
 from ._validate import check_gamma, check_int, check_real
 from .qtable import QViews, initial_q
+from .tabular_mdp import bool_table
 
 __all__ = ["BatchQResult", "q_learning_from_batch"]
 
@@ -135,15 +136,10 @@ def _rows(data: list, states: list, actions: list, term_set: set) -> tuple[list,
 def _legal(rows: list, available, terminal: np.ndarray, states: list, actions: list) -> np.ndarray:
     """``(S, A)`` bool: ``available`` (default: the pairs in the data), none in terminals;
     every transition must use a legal pair."""
-    S, A = len(states), len(actions)
+    legal = bool_table("available", available, (len(states), len(actions)), False)
     if available is None:
-        legal = np.zeros((S, A), bool)
         for i, j, *_ in rows:
             legal[i, j] = True
-    else:
-        legal = np.asarray(available, dtype=bool).copy()
-        if legal.shape != (S, A):
-            raise ValueError(f"available must have shape ({S}, {A}), got {legal.shape}")
     legal[terminal] = False
     for i, j, *_ in rows:
         if not legal[i, j]:

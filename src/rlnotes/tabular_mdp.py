@@ -10,6 +10,7 @@ are in :mod:`rlnotes.mdp`.
 from __future__ import annotations
 
 from collections.abc import Hashable, Sequence
+from functools import cached_property
 
 import numpy as np
 
@@ -67,12 +68,10 @@ class TabularMDP:
         S, A = len(self.states), len(self.actions)
         if S == 0 or A == 0:
             raise ValueError(f"states and actions must be non-empty, got {S} states, {A} actions")
-        if len(set(self.states)) != S:
-            raise ValueError("states must be distinct labels")
-        if len(set(self.actions)) != A:
-            raise ValueError("actions must be distinct labels")
+        for what, labels in (("states", self.states), ("actions", self.actions)):
+            if len(set(labels)) != len(labels):
+                raise ValueError(f"{what} must be distinct labels")
         self._next, self._prob, self._reward = self._tables(P, R, successors)
-        self._dense: tuple[np.ndarray, np.ndarray] | None = None
         sums = self._prob.sum(axis=2)
         bad = np.argwhere(np.abs(sums - 1.0) > _ATOL)
         if bad.size:
@@ -81,16 +80,8 @@ class TabularMDP:
                 f"P[{self.states[s]!r}, {self.actions[a]!r}, :] must sum to 1 (within 1e-9), "
                 f"got {sums[s, a]:.12g}"
             )
-        self.terminal = (
-            np.zeros(S, bool) if terminal is None else np.asarray(terminal, dtype=bool).copy()
-        )
-        if self.terminal.shape != (S,):
-            raise ValueError(f"terminal must have shape ({S},), got {self.terminal.shape}")
-        if available is None:
-            available = np.ones((S, A), bool)
-        self.available = np.asarray(available, dtype=bool).copy()
-        if self.available.shape != (S, A):
-            raise ValueError(f"available must have shape ({S}, {A}), got {self.available.shape}")
+        self.terminal = bool_table("terminal", terminal, (S,), False)
+        self.available = bool_table("available", available, (S, A), True)
         self.available[self.terminal] = False
         if start is None:
             nt = ~self.terminal
@@ -173,22 +164,21 @@ class TabularMDP:
         """``(S, A, S)``: ``P[s, a, s'] = p(s'|s, a)``, a dense read-only view built on first
         use. A world too large for it raises a ``ValueError`` saying how large (use
         :attr:`successors`)."""
-        return self._dense_view()[0]
+        return self._dense[0]
 
     @property
     def R(self) -> np.ndarray:
         """``(S, A, S)``: ``R[s, a, s'] = r(s, a, s')`` (0 where ``p(s'|s, a) = 0``), dense
         and read-only like :attr:`P`. Where one ``s'`` is reached with two rewards, their
         probability-weighted mean."""
-        return self._dense_view()[1]
+        return self._dense[1]
 
-    def _dense_view(self) -> tuple[np.ndarray, np.ndarray]:
-        if self._dense is None:
-            P, R = _successors.to_dense(*self.successors)
-            P.setflags(write=False)
-            R.setflags(write=False)
-            self._dense = (P, R)
-        return self._dense
+    @cached_property
+    def _dense(self) -> tuple[np.ndarray, np.ndarray]:
+        P, R = _successors.to_dense(*self.successors)
+        P.setflags(write=False)
+        R.setflags(write=False)
+        return P, R
 
     @property
     def expected_reward(self) -> np.ndarray:
@@ -216,6 +206,14 @@ class TabularMDP:
             f"TabularMDP{nm}({self.n_states} states, {self.n_actions} actions, "
             f"{int(self.terminal.sum())} terminal, convention={self.convention!r})"
         )
+
+
+def bool_table(name: str, value: object, shape: tuple, default: bool) -> np.ndarray:
+    """``value`` as a new bool array of ``shape`` (``default`` everywhere when it is None)."""
+    out = np.full(shape, default) if value is None else np.asarray(value, dtype=bool).copy()
+    if out.shape != shape:
+        raise ValueError(f"{name} must have shape {shape}, got {out.shape}")
+    return out
 
 
 def find_mdp(env: object) -> TabularMDP | None:
