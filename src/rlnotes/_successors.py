@@ -92,9 +92,7 @@ def from_transitions(
     merged = np.zeros(first.size)
     np.add.at(merged, group, prob)
     row, s_next, reward = row[first], s_next[first], reward[first]
-    row_start = np.ones(row.size, bool)
-    row_start[1:] = row[1:] != row[:-1]
-    rank = np.arange(row.size) - np.maximum.accumulate(np.where(row_start, np.arange(row.size), 0))
+    rank = np.arange(row.size) - np.searchsorted(row, row)  # row is sorted: k within its row
     K = int(rank.max()) + 1 if rank.size else 1
     check_size(
         f"successor tables of shape (S, A, K) = {(n_states, n_actions, K)}",

@@ -101,12 +101,10 @@ def q_learning_from_batch(
     alpha_of = alpha_rule(alpha)
     gamma = check_gamma(gamma)
     sweeps = check_int("sweeps", sweeps, 1)
-    states = (
-        list(dict.fromkeys(x for t in data for x in (t[0], t[2])))
-        if states is None
-        else list(states)
-    )
-    actions = list(dict.fromkeys(t[1] for t in data)) if actions is None else list(actions)
+    if states is None:  # the order of first appearance
+        states = dict.fromkeys(x for t in data for x in (t[0], t[2]))
+    actions = dict.fromkeys(t[1] for t in data) if actions is None else actions
+    states, actions = list(states), list(actions)
     rows, terminal = _rows(data, states, actions, set(terminal_states))
     legal = _legal(rows, available, terminal, states, actions)
     Q = initial_q(Q0, legal)

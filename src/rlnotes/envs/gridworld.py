@@ -65,8 +65,7 @@ def parse_layout(layout: str | Sequence[str]) -> dict:
     saying how much memory a layout too large to build would need (before building it).
     """
     if isinstance(layout, str):
-        rows = [r for r in layout.strip("\n").split("\n")]
-        rows = [r.rstrip() for r in rows if r.strip()]
+        rows = [r.rstrip() for r in layout.strip("\n").split("\n") if r.strip()]
     elif isinstance(layout, Sequence):
         rows = [str(r).rstrip() for r in layout]
     else:
