@@ -17,13 +17,11 @@ import numpy as np
 from ._learner import alpha_rule
 from ._validate import check_gamma, check_int, check_real
 from .qtable import QViews, initial_q
+from .tabular_mdp import bool_table
 
 __all__ = ["BatchQResult", "q_learning_from_batch"]
 
 
-# --------------------------------------------------------------------------------------------
-# Batch (off-policy) Q-learning from fixed data
-# --------------------------------------------------------------------------------------------
 @dataclass
 class BatchQResult(QViews):
     """What :func:`q_learning_from_batch` returns: ``Q`` ``(S, A)`` (``-inf`` where an action is
@@ -103,12 +101,10 @@ def q_learning_from_batch(
     alpha_of = alpha_rule(alpha)
     gamma = check_gamma(gamma)
     sweeps = check_int("sweeps", sweeps, 1)
-    states = (
-        list(dict.fromkeys(x for t in data for x in (t[0], t[2])))
-        if states is None
-        else list(states)
-    )
-    actions = list(dict.fromkeys(t[1] for t in data)) if actions is None else list(actions)
+    if states is None:  # the order of first appearance
+        states = dict.fromkeys(x for t in data for x in (t[0], t[2]))
+    actions = dict.fromkeys(t[1] for t in data) if actions is None else actions
+    states, actions = list(states), list(actions)
     rows, terminal = _rows(data, states, actions, set(terminal_states))
     legal = _legal(rows, available, terminal, states, actions)
     Q = initial_q(Q0, legal)
@@ -138,15 +134,10 @@ def _rows(data: list, states: list, actions: list, term_set: set) -> tuple[list,
 def _legal(rows: list, available, terminal: np.ndarray, states: list, actions: list) -> np.ndarray:
     """``(S, A)`` bool: ``available`` (default: the pairs in the data), none in terminals;
     every transition must use a legal pair."""
-    S, A = len(states), len(actions)
+    legal = bool_table("available", available, (len(states), len(actions)), False)
     if available is None:
-        legal = np.zeros((S, A), bool)
         for i, j, *_ in rows:
             legal[i, j] = True
-    else:
-        legal = np.asarray(available, dtype=bool).copy()
-        if legal.shape != (S, A):
-            raise ValueError(f"available must have shape ({S}, {A}), got {legal.shape}")
     legal[terminal] = False
     for i, j, *_ in rows:
         if not legal[i, j]:

@@ -65,8 +65,7 @@ def parse_layout(layout: str | Sequence[str]) -> dict:
     saying how much memory a layout too large to build would need (before building it).
     """
     if isinstance(layout, str):
-        rows = [r for r in layout.strip("\n").split("\n")]
-        rows = [r.rstrip() for r in rows if r.strip()]
+        rows = [r.rstrip() for r in layout.strip("\n").split("\n") if r.strip()]
     elif isinstance(layout, Sequence):
         rows = [str(r).rstrip() for r in layout]
     else:
@@ -172,9 +171,7 @@ class GridWorld(TabularEnv):
         tok = self.layout_cells.get(t)
         if tok is None or tok == "#":
             return c, False
-        if tok == "C":
-            return t, True
-        return t, False
+        return t, tok == "C"
 
     def _moves(self, free: list, idx: dict, restart: int | None) -> tuple[np.ndarray, ...]:
         """Outcomes ``(s, a, s', p, r)`` of the four moves in the ordinary cells ``free``: the

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import sys
 import weakref
-from collections.abc import Hashable
 from functools import cache, cached_property
 
 import numpy as np
@@ -30,15 +29,15 @@ def sample_step(
     return s_next, r
 
 
-#: Per model: its successor rows' CDFs and ``p(s'|s, a)`` of each outcome ``(S, A, K)``, and the
-#: CDF of its start distribution.
-_TABLES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+_TABLES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()  # model -> its tables
 
 
-def _tables(mdp: TabularMDP) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The running sums of ``prob`` and of ``start`` divided by their totals, exactly as
+def sampling_tables(mdp: TabularMDP) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(cdf, p_next, start_cdf)``, made once per model: the running sums of ``prob``
+    ``(S, A, K)`` and of ``start`` divided by their totals, exactly as
     ``Generator.choice(n, p=row)`` computes them on every call, and for each outcome the
-    probability of its ``s'`` (outcomes with the same ``s'`` summed): made once per model."""
+    probability of its ``s'`` (outcomes with the same ``s'`` summed). The fast twin
+    (:mod:`rlnotes.fast.control`) draws from the same tables."""
     got = _TABLES.get(mdp)
     if got is None:
         nxt, prob, _ = mdp.successors
@@ -57,7 +56,7 @@ def _choice(cdf: np.ndarray, rng: np.random.Generator) -> int:
 
 def _draw(mdp: TabularMDP, s: int, a: int, rng: np.random.Generator) -> tuple[int, float, float]:
     """``(s', r, p(s'|s, a))``, one outcome of ``(s, a)`` drawn by ``rng``."""
-    cdf, p_next, _ = _tables(mdp)
+    cdf, p_next, _ = sampling_tables(mdp)
     k = _choice(cdf[s, a], rng)
     nxt, _, reward = mdp.successors
     return int(nxt[s, a, k]), float(reward[s, a, k]), float(p_next[s, a, k])
@@ -103,7 +102,6 @@ class TabularEnv:
         self.positions = positions or {}
         self.s = int(np.argmax(mdp.start))
         self.t = 0
-        self.last_action: int | None = None
 
     @cached_property
     def observation_space(self):
@@ -151,9 +149,8 @@ class TabularEnv:
         """
         if seed is not None:
             self._np_random = np.random.default_rng(check_int("seed", seed, 0))
-        self.s = _choice(_tables(self.mdp)[2], self.np_random)
+        self.s = _choice(sampling_tables(self.mdp)[2], self.np_random)
         self.t = 0
-        self.last_action = None
         return self.s, {"state": self.mdp.states[self.s]}
 
     def step(self, action):
@@ -168,19 +165,11 @@ class TabularEnv:
             "action", action, self.mdp.actions, f"Discrete({self.mdp.n_actions})"
         )
         s_next, r, p = _draw(self.mdp, self.s, a, self.np_random)
-        self.s, self.t, self.last_action = s_next, self.t + 1, a
+        self.s, self.t = s_next, self.t + 1
         terminated = bool(self.mdp.terminal[s_next])
         truncated = bool(self.max_steps is not None and self.t >= self.max_steps and not terminated)
-        return (
-            s_next,
-            r,
-            terminated,
-            truncated,
-            {"state": self.mdp.states[s_next], "prob": p},
-        )
-
-    def state_label(self, obs: int) -> Hashable:
-        return self.mdp.states[int(obs)]
+        info = {"state": self.mdp.states[s_next], "prob": p}
+        return s_next, r, terminated, truncated, info
 
     def render(self):
         if self.render_mode == "ansi":
