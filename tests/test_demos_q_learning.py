@@ -13,6 +13,7 @@ from rlnotes.demos import all_demos
 from rlnotes.demos import q_learning as demos
 from rlnotes.exploration import decaying
 from rlnotes.mdp import q_value_iteration
+from rlnotes.qtable import max_q_error
 
 
 def _texts(ax):
@@ -137,10 +138,10 @@ def test_text_helpers_and_errors():
     ]
     tied = {s: tuple(book.mdp.actions_in(s)) for s in book.mdp.states}
     assert demos.policy_text(book, tied).splitlines()[2] == " ?   ?   ?   ? "
-    assert demos.max_q_error(book.mdp, plan.Q, plan.Q)[0] == 0.0
+    assert max_q_error(book.mdp, plan.Q, plan.Q)[0] == 0.0
     Q = plan.Q.copy()
     Q[book.mdp.index((3, 1)), 1] += 0.25
-    err, pair = demos.max_q_error(book.mdp, Q, plan.Q)
+    err, pair = max_q_error(book.mdp, Q, plan.Q)
     assert err == pytest.approx(0.25) and pair == ((3, 1), "south")
 
 

@@ -51,8 +51,24 @@ def execute(path: Path, timeout: int = 600) -> float:
         record_timing=False,
         store_widget_state=False,  # static viewers then show the PNG stored beside each widget
     )
+    for cell in nb.cells:
+        if cell.cell_type == "code":
+            cell.outputs = join_streams(cell.outputs)
     nbformat.write(nb, path)
     return seconds
+
+
+def join_streams(outputs: list) -> list:
+    """Adjacent ``stream`` outputs of the same name (stdout, stderr) as one: how the kernel
+    splits a cell's printing into messages depends on timing, the stored text must not."""
+    joined: list = []
+    for out in outputs:
+        last = joined[-1] if joined else {}
+        if out.output_type == "stream" == last.get("output_type") and out.name == last.name:
+            last.text += out.text
+        else:
+            joined.append(out)
+    return joined
 
 
 def main(argv: list[str]) -> int:

@@ -10,11 +10,14 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from numbers import Real
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ._validate import check_real
+
+if TYPE_CHECKING:
+    from .tabular_mdp import TabularMDP
 
 __all__ = [
     "greedy_actions",
@@ -22,6 +25,7 @@ __all__ = [
     "initial_q",
     "initial_values",
     "max_q",
+    "max_q_error",
     "policy_of",
     "QViews",
 ]
@@ -34,6 +38,17 @@ def max_q(Q: np.ndarray, available: np.ndarray | None = None) -> np.ndarray:
     legal = ~np.isneginf(Q) if available is None else np.broadcast_to(available, Q.shape)
     best = np.where(legal, Q, -np.inf).max(axis=-1, initial=-np.inf)
     return np.where(legal.any(axis=-1), best, 0.0)
+
+
+def max_q_error(mdp: TabularMDP, Q: np.ndarray, Q_star: np.ndarray) -> tuple[float, tuple]:
+    """How far a learned table is from the optimal one: ``(max |Q - Q*|, (state, action) where
+    it is)`` over the legal actions of the non-terminal states (``-inf`` entries are not
+    compared)."""
+    legal = mdp.available & ~mdp.terminal[:, None]
+    diff = np.zeros(legal.shape)
+    diff[legal] = np.abs(np.asarray(Q, dtype=float)[legal] - np.asarray(Q_star, dtype=float)[legal])
+    i, j = np.unravel_index(int(np.argmax(diff)), diff.shape)
+    return float(diff[i, j]), (mdp.states[i], mdp.actions[j])
 
 
 def greedy_actions(q: np.ndarray, atol: float = 0.0) -> np.ndarray:

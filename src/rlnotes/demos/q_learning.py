@@ -50,7 +50,6 @@ from .q_tables import (
     cliff_figure,
     cost_q_figure,
     greedy_path,
-    max_q_error,
     path_text,
     policy_text,
     q_update_lines,
@@ -61,7 +60,7 @@ __all__ = ["DEMOS", "LINE_AGENT", "LIVE_EPISODES", "LIVE_RUNS", "agent_run", "pl
 __all__ += ["q_agent_demo", "discount_grid"]
 # what the notebook uses of .exploration and .q_tables
 __all__ += ["MAX_STEPS", "exploration_batch", "exploration_demo", "exploration_runs"]
-__all__ += ["found_far_exit", "cliff_figure", "cost_q_figure", "greedy_path", "max_q_error"]
+__all__ += ["found_far_exit", "cliff_figure", "cost_q_figure", "greedy_path"]
 __all__ += ["path_text", "policy_text", "q_update_lines", "value_text"]
 
 #: Runs x episodes of the live plots (the printed results use more).

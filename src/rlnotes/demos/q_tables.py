@@ -2,8 +2,6 @@
 (:func:`value_text`, :func:`policy_text`), one Q-learning update written out with its numbers
 (:func:`q_update_lines`), greedy paths (:func:`greedy_path`, :func:`path_text`), the cliff
 (:func:`cliff_figure`, Sutton & Barto Figure 6.4) and the swamp's costs (:func:`cost_q_figure`).
-
-:func:`max_q_error` is a metric, not a view: it moves into the learners (issue #12).
 """
 
 from __future__ import annotations
@@ -24,7 +22,7 @@ from ..envs import GridWorld
 from ..mdp import TabularMDP
 from ._common import ARROWS, CELL_NAMES, grid_cells, lookup, num, values_text
 
-__all__ = ["cliff_figure", "cost_q_figure", "greedy_path", "max_q_error", "path_text"]
+__all__ = ["cliff_figure", "cost_q_figure", "greedy_path", "path_text"]
 __all__ += ["policy_text", "q_update_lines", "value_text"]
 
 
@@ -121,16 +119,6 @@ def greedy_path(
 def path_text(states: Sequence, actions: Sequence) -> str:
     """A path as ``s0 -a0-> s1 -a1-> ...`` (the slides' arrows, one line)."""
     return " ".join([str(states[0]), *(f"-{a}-> {s}" for a, s in zip(actions, states[1:]))])
-
-
-def max_q_error(mdp: TabularMDP, Q: np.ndarray, Q_star: np.ndarray) -> tuple[float, tuple]:
-    """``(max |Q - Q*|, (state, action) where it is)`` over the legal actions of the
-    non-terminal states (``-inf`` entries are not compared)."""
-    legal = mdp.available & ~mdp.terminal[:, None]
-    diff = np.zeros(legal.shape)
-    diff[legal] = np.abs(np.asarray(Q, dtype=float)[legal] - np.asarray(Q_star, dtype=float)[legal])
-    i, j = np.unravel_index(int(np.argmax(diff)), diff.shape)
-    return float(diff[i, j]), (mdp.states[i], mdp.actions[j])
 
 
 #: The cliff figure's margins and gaps (fractions of the figure; gaps of the mean panel).
