@@ -151,6 +151,26 @@ def _series(names: Sequence[str], got: list, i: int) -> dict:
     return {name: g[i] for name, g in zip(names, got)}
 
 
+def _curves_panels(axes, names: Sequence[str], got: list, steps: int) -> list:
+    """Average reward (with the best possible, dotted) and % optimal action of ``got`` (the
+    :func:`testbed_curves` of the curves ``names``), one legend under both; the two views."""
+    views = [
+        plots.learning_curves(
+            ax, _series(names, got, i), xlabel="steps", ylabel=ylabel, ylim=ylim, legend=False
+        )
+        for i, (ax, (ylabel, ylim, _)) in enumerate(zip(axes, _PANELS.values()))
+    ]
+    best = got[0][2]
+    axes[0].axhline(best, color="grey", ls=":", lw=1.5)
+    # at the left, where the curves are still low (the live curves are drawn over the text)
+    axes[0].text(0.02 * steps, best, "best possible", ha="left", va="top",
+                 fontsize=plots.SMALL_SIZE, color="grey")  # fmt: skip
+    fig = axes[0].get_figure(root=True)
+    fig.legend(handles=list(views[0].lines.values()), loc="outside lower center", ncols=3,
+               fontsize=plots.FONT_SIZE, frameon=False)  # fmt: skip
+    return views
+
+
 def epsilon_alpha_demo(
     epsilon: float = 0.1,
     alpha: float = 0.1,
@@ -196,21 +216,8 @@ def epsilon_alpha_demo(
 
     def draw(axes, epsilon, alpha):
         got = curves(epsilon, alpha)
-        # average reward (with the best possible, dotted) and % optimal action
-        views = [
-            plots.learning_curves(
-                ax, _series(names, got, i), xlabel="steps", ylabel=ylabel, ylim=ylim, legend=False
-            )
-            for i, (ax, (ylabel, ylim, _)) in enumerate(zip(axes, _PANELS.values()))
-        ]
-        best = got[0][2]
-        axes[0].axhline(best, color="grey", ls=":", lw=1.5)
-        # at the left, where the curves are still low (the live curves are drawn over the text)
-        axes[0].text(0.02 * steps, best, "best possible", ha="left", va="top",
-                     fontsize=plots.SMALL_SIZE, color="grey")  # fmt: skip
+        views = _curves_panels(axes, names, got, steps)
         fig = axes[0].get_figure(root=True)
-        fig.legend(handles=list(views[0].lines.values()), loc="outside lower center", ncols=3,
-                   fontsize=plots.FONT_SIZE, frameon=False)  # fmt: skip
         head = stamp_line(fig.suptitle(headline(epsilon, alpha, got), fontsize=plots.TITLE_SIZE))
         first = (epsilon, alpha)
 
