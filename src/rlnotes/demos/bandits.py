@@ -151,6 +151,17 @@ def _series(names: Sequence[str], got: list, i: int) -> dict:
     return {name: g[i] for name, g in zip(names, got)}
 
 
+def _headline(got: list, eps: float, alpha: float, a_eps: float, steps: int, runs: int) -> str:
+    """The averages of the last 100 steps of the two learners' curves ``got``."""
+    (r1, o1, _), (r2, o2, _) = got[:2]
+    n = min(100, steps)
+    return (
+        f"last {n} steps: ε = {eps:g}, 1/n: {r1[-n:].mean():.2f} ({o1[-n:].mean():.0f} % "
+        f"optimal); α = {alpha:g} (ε = {a_eps:g}): {r2[-n:].mean():.2f} ({o2[-n:].mean():.0f} %)"
+        f"   [{runs} runs]"
+    )
+
+
 def _curves_panels(axes, names: Sequence[str], got: list, steps: int) -> list:
     """Average reward (with the best possible, dotted) and % optimal action of ``got`` (the
     :func:`testbed_curves` of the curves ``names``), one legend under both; the two views."""
@@ -205,14 +216,7 @@ def epsilon_alpha_demo(
         return testbed_curves([*learners, GREEDY], runs, steps, seed)
 
     def headline(epsilon, alpha, got) -> str:
-        """The averages of the last 100 steps of the two learners' curves ``got``."""
-        (r1, o1, _), (r2, o2, _) = got[:2]
-        n = min(100, steps)
-        return (
-            f"last {n} steps: ε = {slider_key(epsilon):g}, 1/n: {r1[-n:].mean():.2f} "
-            f"({o1[-n:].mean():.0f} % optimal); α = {slider_key(alpha):g} (ε = {a_eps:g}): "
-            f"{r2[-n:].mean():.2f} ({o2[-n:].mean():.0f} %)   [{runs} runs]"
-        )
+        return _headline(got, slider_key(epsilon), slider_key(alpha), a_eps, steps, runs)
 
     def draw(axes, epsilon, alpha):
         got = curves(epsilon, alpha)
