@@ -113,23 +113,7 @@ def greedy_policy(mdp: TabularMDP, Q: np.ndarray, atol: float = 1e-9) -> dict:
     return policy_of(Q, mdp.available, mdp.states, mdp.actions, atol)[1]
 
 
-def _sweep(what: str, backup, x: np.ndarray, gamma: float, tol, max_iterations, live=...):
-    """Repeat ``x <- backup(x)`` until ``max |change| < tol`` over the ``live`` entries
-    (converged), ``|x| > 1e12`` (diverging) or ``max_iterations`` sweeps (then a
-    ``UserWarning``). Returns ``(x, history, sweeps, converged, message)``."""
-    tol = check_positive("tol", tol)
-    max_iterations = check_int("max_iterations", max_iterations, 1)
-    hist = [x.copy()]
-    delta, k = np.inf, 0
-    for k in range(1, max_iterations + 1):
-        x_new = backup(x)
-        delta = float(np.max(np.abs(x_new[live] - x[live]), initial=0.0))
-        x = x_new
-        hist.append(x.copy())
-        if not np.all(np.isfinite(x[live])) or np.max(np.abs(x[live]), initial=0.0) > 1e12:
-            break
-        if delta < tol:
-            return x, hist, k, True, "converged"
+def _warn_not_converged(what: str, k: int, delta: float, gamma: float) -> str:
     why = (
         "with gamma = 1 values may grow without bound when episodes need not end"
         if gamma == 1
@@ -140,7 +124,7 @@ def _sweep(what: str, backup, x: np.ndarray, gamma: float, tol, max_iterations, 
         f"(last change {delta:.3g}); {why}"
     )
     warnings.warn(msg, UserWarning, stacklevel=3)
-    return x, hist, k, False, msg
+    return msg
 
 
 def value_iteration(
@@ -157,13 +141,23 @@ def value_iteration(
     ``converged=False`` and a ``UserWarning``). Terminal states keep ``V = 0``.
     """
     mdp, gamma = as_mdp(mdp), check_gamma(gamma)
+    tol = check_positive("tol", tol)
+    max_iterations = check_int("max_iterations", max_iterations, 1)
     V = np.zeros(mdp.n_states) if V0 is None else check_values("V0", V0, mdp.n_states)
     V[mdp.terminal] = 0.0
-
-    def backup(V: np.ndarray) -> np.ndarray:  # V_{k+1} = max_a sum_s' p [r + gamma V_k(s')]
-        return _max_q(mdp, q_from_v(mdp, V, gamma))
-
-    V, hist, k, converged, msg = _sweep("value_iteration", backup, V, gamma, tol, max_iterations)
+    hist = [V.copy()]
+    converged, delta, k = False, np.inf, 0
+    for k in range(1, max_iterations + 1):
+        V_new = _max_q(mdp, q_from_v(mdp, V, gamma))
+        delta = float(np.max(np.abs(V_new - V)))
+        V = V_new
+        hist.append(V.copy())
+        if not np.all(np.isfinite(V)) or np.max(np.abs(V)) > 1e12:
+            break
+        if delta < tol:
+            converged = True
+            break
+    msg = "converged" if converged else _warn_not_converged("value_iteration", k, delta, gamma)
     Q = q_from_v(mdp, V, gamma)
     return PlanResult(mdp, V, Q, greedy_policy(mdp, Q), k, converged, np.array(hist), msg)
 
@@ -180,14 +174,23 @@ def q_value_iteration(
     ``history`` holds ``V_k = max_a Q_k`` per sweep; ``extra["Q_history"]`` the Q tables.
     """
     mdp, gamma = as_mdp(mdp), check_gamma(gamma)
+    tol = check_positive("tol", tol)
+    max_iterations = check_int("max_iterations", max_iterations, 1)
     Q = np.where(mdp.available, 0.0, -np.inf)
-
-    def backup(Q: np.ndarray) -> np.ndarray:  # Q_{k+1} = sum_s' p [r + gamma max_a' Q_k(s', a')]
-        return q_from_v(mdp, _max_q(mdp, Q), gamma)
-
-    Q, qh, k, converged, msg = _sweep(
-        "q_value_iteration", backup, Q, gamma, tol, max_iterations, mdp.available
-    )
+    qh = [Q.copy()]
+    converged, delta, k = False, np.inf, 0
+    for k in range(1, max_iterations + 1):
+        Q_new = q_from_v(mdp, _max_q(mdp, Q), gamma)
+        finite = mdp.available
+        delta = float(np.max(np.abs(Q_new[finite] - Q[finite]))) if finite.any() else 0.0
+        Q = Q_new
+        qh.append(Q.copy())
+        if np.any(np.abs(Q[finite]) > 1e12):
+            break
+        if delta < tol:
+            converged = True
+            break
+    msg = "converged" if converged else _warn_not_converged("q_value_iteration", k, delta, gamma)
     hist = np.array([_max_q(mdp, q) for q in qh])
     return PlanResult(
         mdp, hist[-1], Q, greedy_policy(mdp, Q), k, converged, hist, msg, {"Q_history": qh}
@@ -284,14 +287,24 @@ def policy_evaluation(
         V[nt] = np.linalg.solve(M, r_pi[nt])
         hist, k, converged, msg = V[None].copy(), 0, True, "solved exactly"
     else:
-
-        def backup(V: np.ndarray) -> np.ndarray:
-            PV = _successors.expected_next(mdp.successors, pi, V)  # sum_s' P_pi(s, s') V(s')
-            return np.where(nt, r_pi + gamma * PV, 0.0)
-
+        tol = check_positive("tol", tol)
+        max_iterations = check_int("max_iterations", max_iterations, 1)
         V = np.zeros(mdp.n_states)
-        V, hist, k, converged, msg = _sweep(
-            "policy_evaluation", backup, V, gamma, tol, max_iterations
+        hist = [V.copy()]
+        converged, delta, k = False, np.inf, 0
+        for k in range(1, max_iterations + 1):
+            PV = _successors.expected_next(mdp.successors, pi, V)  # sum_s' P_pi(s, s') V(s')
+            V_new = np.where(nt, r_pi + gamma * PV, 0.0)
+            delta = float(np.max(np.abs(V_new - V)))
+            V = V_new
+            hist.append(V.copy())
+            if np.max(np.abs(V)) > 1e12:
+                break
+            if delta < tol:
+                converged = True
+                break
+        msg = (
+            "converged" if converged else _warn_not_converged("policy_evaluation", k, delta, gamma)
         )
         hist = np.array(hist)
     Q = q_from_v(mdp, V, gamma)
