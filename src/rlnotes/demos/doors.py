@@ -194,7 +194,8 @@ class DoorsGame(widgets.StaticPicture, ipw.VBox):
             if len(self.doors.history) >= self.plays:
                 return
             self.doors.open(self.DOOR_LABELS.index(label))
-            self.revealed = self.revealed or len(self.doors.history) == self.plays
+            if len(self.doors.history) == self.plays:  # the last play reveals the doors
+                self.revealed = True
         elif label == "reveal":
             self.revealed = True
         elif label == "new game":
@@ -248,6 +249,7 @@ class DoorsGame(widgets.StaticPicture, ipw.VBox):
     def _update(self) -> None:
         n = len(self.doors.history)
         means, eg = self.doors.means, self.player
+        # each pair below: [you, the ε-greedy player]
         q = [self.doors.estimates, eg.estimates[n - 1] if n else np.zeros(means.size)]
         counts = [self.doors.counts, np.bincount(eg.choices[:n], minlength=means.size)]
         heights = []
@@ -275,7 +277,8 @@ class DoorsGame(widgets.StaticPicture, ipw.VBox):
         both = np.concatenate(total)
         self.ax_t.set_ylim(min(0.0, both.min()) - 1, max(10.0, both.max() * 1.08))
         self.hidden.set_visible(not self.revealed)
-        top = max(5.0, 1.1 * max(regret[0][-1], regret[1][-1])) if self.revealed else 5.0
+        you_regret, eg_regret = regret[0][-1], regret[1][-1]
+        top = max(5.0, 1.1 * max(you_regret, eg_regret)) if self.revealed else 5.0
         self.ax_r.set_ylim(0, top)  # hidden: a fixed scale that gives nothing away
 
         text = f"click a door: {self.plays} plays; the ε-greedy player plays as often as you"
@@ -286,12 +289,12 @@ class DoorsGame(widgets.StaticPicture, ipw.VBox):
                 f"{total[0][-1]:.1f}, ε-greedy {total[1][-1]:.1f}"
             )
         if n and self.revealed:
-            text += f"; regret: you {regret[0][-1]:.0f}, ε-greedy {regret[1][-1]:.0f}"
+            text += f"; regret: you {you_regret:.0f}, ε-greedy {eg_regret:.0f}"
         self.head.set_text(text)
 
     def redraw(self) -> None:
         """Update every artist, draw, put the PNG into the image (errors shown, not raised)."""
-        self._show(self._drawn_png, (14, 4.6), self.fig.dpi)
+        self._show(self._drawn_png, (14, 4.6), self.fig.dpi, layout="constrained")
 
     def _drawn_png(self) -> bytes:
         self._update()

@@ -49,10 +49,13 @@ class StaticPicture:
     def alt_text(self) -> str:
         raise NotImplementedError
 
-    def _show(self, make_png: Callable[[], bytes], figsize: Any, dpi: float = 96) -> None:
+    def _show(
+        self, make_png: Callable[[], bytes], figsize: Any, dpi: float = 96, layout: Any = None
+    ) -> None:
         """Put ``make_png()`` into ``self.image``, timed into ``self.redraw_ms``. An exception
-        is shown as a picture of its message (``figsize`` inches) and kept in
-        ``self.last_error``, never raised as a traceback."""
+        is shown as a picture of its message (a figure of ``figsize`` inches, ``dpi`` and
+        ``layout`` like the widget's own) and kept in ``self.last_error``, never raised as a
+        traceback; a successful draw sets ``last_error`` back to None."""
         start = time.perf_counter()
         try:
             png = make_png()
@@ -64,7 +67,7 @@ class StaticPicture:
             from ..plots import no_answer, to_png
 
             self.last_error = exc
-            fig = Figure(figsize=figsize, dpi=dpi)
+            fig = Figure(figsize=figsize, dpi=dpi, layout=layout)
             FigureCanvasAgg(fig)
             no_answer(fig.add_subplot(), f"{type(exc).__name__}: {exc}")
             png = to_png(fig)
