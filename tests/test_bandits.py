@@ -406,3 +406,14 @@ def test_play_epsilon_greedy_uses_a_constant_alpha():
     assert play.estimates[:, 0].tolist() == [0.5, 0.75, 0.875]
     play = play_epsilon_greedy(Doors([1.0], 0.0), 3, 0.0, rng=0)
     assert play.estimates[:, 0].tolist() == [1.0, 1.0, 1.0]
+
+
+def test_ucb_choice_by_hand_with_float_counts():
+    """Q = (0.1, 0.5, 0.2), N = (1, 2, 3) as floats (a student's np.zeros counts), t = 5,
+    c = 2: the bonus c sqrt(ln 5) = 2.537, scores 0.1 + 2.537 = 2.64, 0.5 + 2.537 / sqrt(2)
+    = 2.29, 0.2 + 2.537 / sqrt(3) = 1.66: arm 0. An untried arm goes first."""
+    from rlnotes.bandits import ucb_choice
+
+    assert ucb_choice([0.1, 0.5, 0.2], np.array([1.0, 2.0, 3.0]), 5, 2.0, 0.3) == 0
+    assert ucb_choice([0.1, 0.5, 0.2], [1, 2, 3], 5, 0.0, 0.3) == 1  # c = 0: greedy
+    assert ucb_choice([0.1, 0.5, 0.2], [1, 0, 3], 5, 2.0, 0.9) == 1

@@ -309,9 +309,14 @@ def simple_bandit(
 
 
 def ucb_choice(Q: Sequence[float], N: Sequence[int], t: int, c: float, pick: float) -> int:
-    """``argmax_a Q(a) + c sqrt(ln t / N(a))`` (:func:`ucb_scores`: an untried arm scores
-    ``+inf``), the ``floor(m pick)``-th of the ``m`` tied arms."""
-    ties = greedy_actions(ucb_scores(Q, N, t, c))
+    """An untried arm if any (the ``floor(m pick)``-th of them), else
+    ``argmax_a Q(a) + c sqrt(ln t) / sqrt(N(a))`` (ties by ``pick`` too). No argument checks:
+    it runs on every step of the readable loop (:func:`ucb_scores` checks them)."""
+    untried = [a for a, n in enumerate(N) if n == 0]
+    if untried:
+        return untried[int(pick * len(untried))]
+    bonus = c * math.sqrt(math.log(t))
+    ties = greedy_actions(np.array([Q[a] + bonus / math.sqrt(N[a]) for a in range(len(Q))]))
     return int(ties[int(pick * len(ties))])
 
 
