@@ -331,6 +331,19 @@ def test_validation_names_parameter_value_and_range(make, exc, text):
         make()
 
 
+def test_doors_means_and_stds_are_read_only():
+    """A student cannot change the doors' means by assignment (nor their arrays in place):
+    means, stds, n_doors and the regret stay consistent."""
+    doors = Doors()
+    with pytest.raises(AttributeError):
+        doors.means = np.array([9.0, 0.0, 0.0])
+    with pytest.raises(AttributeError):
+        doors.n_doors = 7
+    with pytest.raises(ValueError):
+        doors.means[0] = 9.0
+    assert doors.n_doors == 3 and doors.best_door == 1  # means (5, 6, 2)
+
+
 # ----------------------------------------------------------------- reward distributions
 def test_reward_distribution_samples():
     """Violin data for S&B Fig. 2.1: column a ~ N(q*(a), 1); 4000 samples: column means within

@@ -49,14 +49,28 @@ class Doors:
         sd = np.broadcast_to(sd, mu.shape)
         for i, v in enumerate(sd):
             check_interval(f"stds[{i}]", float(v), 0.0, math.inf)
-        self.means, self.stds, self.n_doors = mu, sd.copy(), int(mu.size)
-        self.means.flags.writeable = self.stds.flags.writeable = False
+        self._means, self._stds = mu, sd.copy()
+        self._means.flags.writeable = self._stds.flags.writeable = False
         self._rng = as_rng(rng)
         self._choices: list[int] = []
         self._rewards: list[float] = []
 
     def __repr__(self) -> str:  # no spoilers: the means stay hidden
         return f"Doors(n_doors={self.n_doors}, opened={len(self._choices)})"
+
+    @property
+    def means(self) -> np.ndarray:
+        """The doors' mean rewards (read-only)."""
+        return self._means
+
+    @property
+    def stds(self) -> np.ndarray:
+        """The doors' reward standard deviations (read-only)."""
+        return self._stds
+
+    @property
+    def n_doors(self) -> int:
+        return int(self._means.size)
 
     @property
     def best_door(self) -> int:
