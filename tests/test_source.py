@@ -25,3 +25,16 @@ def test_show_without_docstring_keeps_only_code():
 def test_show_refuses_what_has_no_source():
     with pytest.raises(TypeError, match="show needs a function or a class, got int 3"):
         rlnotes.show(3)
+
+
+def test_show_without_docstring_keeps_what_it_cannot_parse():
+    """A method whose multi-line string starts at column 0 (not parseable once dedented on
+    its own) and a lambda with an inherited docstring are shown as they are, not an error."""
+    from rlnotes.source import _without_docstring
+
+    def f():
+        """Doc."""
+
+    text = '    def f(self):\n        """Doc."""\n        return """\nx"""\n'
+    assert _without_docstring(f, text) == text
+    assert _without_docstring(f, "square = lambda x: x * x\n") == "square = lambda x: x * x\n"

@@ -55,9 +55,13 @@ def _without_docstring(fn: Any, text: str) -> str:
     """``text``, the source of ``fn``, without the lines of its docstring (if it has one)."""
     if not inspect.getdoc(fn):
         return text
-    node = ast.parse(textwrap.dedent(text)).body[0]
-    if ast.get_docstring(node, clean=False) is None:
-        return text  # an inherited docstring
+    try:
+        node = ast.parse(textwrap.dedent(text)).body[0]
+    except SyntaxError:  # e.g. a method whose multi-line string starts at column 0
+        return text
+    defs = ast.FunctionDef | ast.AsyncFunctionDef | ast.ClassDef
+    if not isinstance(node, defs) or ast.get_docstring(node, clean=False) is None:
+        return text  # a lambda, or an inherited docstring
     lines = text.splitlines(keepends=True)
     del lines[node.body[0].lineno - 1 : node.body[0].end_lineno]
     return "".join(lines)
