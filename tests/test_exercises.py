@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from rlnotes.exercises import CheckResult, Exercise
+from rlnotes.exercises import CheckResult, Choice, Exercise
 
 
 def td_update(v, r, v_next, alpha, gamma):
@@ -224,3 +224,24 @@ def test_choice_gives_feedback_per_option(capsys):
     assert "choose one of" in capsys.readouterr().out
     with pytest.raises(ValueError, match="correct must be one of"):
         Choice("x", {"a": ("t", "f")}, correct="c")
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("a) one\n  fb\nc)third\n  x", "line 3 must be 'x\\) option'.*got 'c\\)third'"),
+        ("a) one\n  fb\nwrapped head line\n  x", "line 3 .*got 'wrapped head line'"),
+        ("a) one\nb) two\n  fb", "option 'a' has no feedback"),
+        ("a) one\n  fb\na) again\n  z", "line 3 .*got 'a\\) again'"),
+    ],
+)
+def test_choice_quiz_text_that_is_malformed_is_refused(text, message):
+    """The quiz text of a Choice: 'x) option' lines, each with indented feedback below it; a
+    typo is a ValueError naming the line, not a silently wrong option."""
+    with pytest.raises(ValueError, match=message):
+        Choice("quiz", text, correct="a")
+
+
+def test_choice_quiz_text_skips_blank_lines():
+    quiz = Choice("quiz", "a) one\n    right\n\nb) two\n    wrong\n    because", correct="a")
+    assert quiz.options == {"a": ("one", "right"), "b": ("two", "wrong because")}

@@ -40,6 +40,7 @@ keys; a tuple of actions is compared element by element (order matters: sort tie
 from __future__ import annotations
 
 import copy
+import re
 import signal
 import textwrap
 import threading
@@ -269,17 +270,24 @@ class Choice:
 
 
 def _parse_options(text: str) -> dict[str, tuple[str, str]]:
-    """``{letter: (text, feedback)}`` from the quiz text of :class:`Choice` (the feedback's
-    lines joined with spaces)."""
+    """``{letter: (text, feedback)}`` from the quiz text of :class:`Choice`: a line
+    ``a) option`` (or ``A) option``) per option, its feedback indented below it (joined with
+    spaces); blank lines are skipped. Anything else is a ``ValueError`` quoting the line."""
     options: dict[str, tuple[str, list[str]]] = {}
-    feedback: list[str] = []
-    for line in textwrap.dedent(text).strip().splitlines():
-        if line[:1].isspace():
-            feedback.append(line.strip())
-        else:
-            letter, _, head = line.partition(") ")
-            feedback = []
-            options[letter] = (head, feedback)
+    for n, line in enumerate(textwrap.dedent(text).strip().splitlines(), start=1):
+        head = re.fullmatch(r"(\w)\) (\S.*)", line)
+        if head and head[1] not in options:
+            options[head[1]] = (head[2], [])
+        elif line[:1].isspace() and line.strip() and options:
+            options[next(reversed(options))][1].append(line.strip())
+        elif line.strip():
+            raise ValueError(
+                f"options: line {n} must be 'x) option' (a new letter) or its feedback indented"
+                f" below it, got {line!r}"
+            )
+    for letter, (_, feedback) in options.items():
+        if not feedback:
+            raise ValueError(f"options: option {letter!r} has no feedback (indent it below)")
     return {letter: (head, " ".join(lines)) for letter, (head, lines) in options.items()}
 
 
