@@ -193,12 +193,16 @@ class Recorder:
         returns, lengths = np.array(self.returns, dtype=float), np.array(self.lengths, np.int64)
         truncated = np.array(self.truncated, dtype=bool)
         snaps = None if self.snaps is None else np.stack(self.snaps)
-        return result(self.method, self.p, Q, N, returns, lengths, truncated, 1, snaps, self.trace)
+        return control_result(
+            self.method, self.p, Q, N, returns, lengths, truncated, 1, snaps, self.trace
+        )
 
 
-def result(method, p, Q, N, returns, lengths, truncated, runs, snaps, trace=None) -> ControlResult:
+def control_result(
+    method, p, Q, N, returns, lengths, truncated, runs, snaps, trace=None
+) -> ControlResult:
     """The :class:`ControlResult` of ``runs`` runs of ``method`` with the checked parameters
-    ``p`` (a :class:`ControlParams`, or the fast twin's ``Runs``)."""
+    ``p`` (a :class:`ControlParams`, or the fast twin's ``_Batch``)."""
     every = p.record_every
     return ControlResult(
         method,

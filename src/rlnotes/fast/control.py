@@ -30,9 +30,9 @@ from .._learner import (
     alpha_rule,
     check_k,
     check_options,
+    control_result,
     epsilon_table,
     find_mdp,
-    result,
 )
 from .._validate import as_streams, check_alpha, check_gamma, check_int
 from ..envs.tabular import sampling_tables
@@ -441,7 +441,7 @@ class _Batch:
     def _result(self, method: str) -> ControlResult:
         lengths = np.diff(self.ended_at, axis=1, prepend=0)
         Q, N, returns, truncated = self.Q, self.N, self.returns, self.truncated
-        return result(method, self, Q, N, returns, lengths, truncated, self.R, self.snaps)
+        return control_result(method, self, Q, N, returns, lengths, truncated, self.R, self.snaps)
 
 
 def _common(values: np.ndarray) -> float | np.ndarray | None:
