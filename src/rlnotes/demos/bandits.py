@@ -162,24 +162,26 @@ def _headline(got: list, eps: float, alpha: float, a_eps: float, steps: int, run
     )
 
 
-def _curves_panels(axes, names: Sequence[str], got: list, steps: int) -> list:
+def _curves_panels(axes, names: Sequence[str], got: list, steps: int) -> tuple:
     """Average reward (with the best possible, dotted) and % optimal action of ``got`` (the
     :func:`testbed_curves` of the curves ``names``), one legend under both; the two views."""
-    views = [
-        plots.learning_curves(
-            ax, _series(names, got, i), xlabel="steps", ylabel=ylabel, ylim=ylim, legend=False
-        )
-        for i, (ax, (ylabel, ylim, _)) in enumerate(zip(axes, _PANELS.values()))
-    ]
+    ax_r, ax_o = axes
+    r_label, r_lim, _ = _PANELS["mean_reward"]
+    o_label, o_lim, _ = _PANELS["optimal_action"]
+    style = {"xlabel": "steps", "legend": False}
+    reward = plots.learning_curves(ax_r, _series(names, got, 0), ylabel=r_label, ylim=r_lim,
+                                   **style)  # fmt: skip
+    optimal = plots.learning_curves(ax_o, _series(names, got, 1), ylabel=o_label, ylim=o_lim,
+                                    **style)  # fmt: skip
     best = got[0][2]
-    axes[0].axhline(best, color="grey", ls=":", lw=1.5)
+    ax_r.axhline(best, color="grey", ls=":", lw=1.5)
     # at the left, where the curves are still low (the live curves are drawn over the text)
-    axes[0].text(0.02 * steps, best, "best possible", ha="left", va="top",
-                 fontsize=plots.SMALL_SIZE, color="grey")  # fmt: skip
-    fig = axes[0].get_figure(root=True)
-    fig.legend(handles=list(views[0].lines.values()), loc="outside lower center", ncols=3,
+    ax_r.text(0.02 * steps, best, "best possible", ha="left", va="top",
+              fontsize=plots.SMALL_SIZE, color="grey")  # fmt: skip
+    fig = ax_r.get_figure(root=True)
+    fig.legend(handles=list(reward.lines.values()), loc="outside lower center", ncols=3,
                fontsize=plots.FONT_SIZE, frameon=False)  # fmt: skip
-    return views
+    return reward, optimal
 
 
 def epsilon_alpha_demo(
@@ -220,7 +222,7 @@ def epsilon_alpha_demo(
 
     def draw(axes, epsilon, alpha):
         got = curves(epsilon, alpha)
-        views = _curves_panels(axes, names, got, steps)
+        reward, optimal = _curves_panels(axes, names, got, steps)
         fig = axes[0].get_figure(root=True)
         head = stamp_line(fig.suptitle(headline(epsilon, alpha, got), fontsize=plots.TITLE_SIZE))
         first = (epsilon, alpha)
@@ -229,9 +231,9 @@ def epsilon_alpha_demo(
             if pending and (epsilon, alpha) != first:  # the first move: both grids, one run
                 testbed_curves(pending.pop(), runs, steps, seed)
             got = curves(epsilon, alpha)  # greedy's curves never change: in the background
-            changed = [a for i, v in enumerate(views) for a in v.update(_series(names[:2], got, i))]
             head.set_text(headline(epsilon, alpha, got))
-            return [*changed, head]
+            return [*reward.update(_series(names[:2], got, 0)),
+                    *optimal.update(_series(names[:2], got, 1)), head]  # fmt: skip
 
         return update
 
