@@ -27,8 +27,13 @@ from rlnotes.rollouts import rollouts
 
 from ._common import AHEAD, BLUE, RED, label_axes
 
-__all__ = ["DEMOS", "SLIDE_POLICY", "cross_grid_curve", "expected_age_demo"]
-__all__ += ["model_convergence_demo"]
+__all__ = [
+    "DEMOS",
+    "SLIDE_POLICY",
+    "cross_grid_curve",
+    "expected_age_demo",
+    "model_convergence_demo",
+]
 
 #: The input policy of deck 000's grid example (B east, C east, E north, exits at A and D).
 SLIDE_POLICY = dict(CROSS_POLICY)
