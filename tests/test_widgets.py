@@ -176,18 +176,20 @@ def test_fifty_redraws_leave_figure_and_memory_stable():
     assert len(lf.redraw_ms) == 55
 
 
+def _fails_above_095(ax, gamma):
+    """A live figure of one cell whose update raises for gamma > 0.95."""
+    view = plots.grid_values(ax, {(1, 1): gamma}, vmin=-1, vmax=1)
+
+    def update(gamma):
+        if gamma > 0.95:
+            raise ValueError(f"gamma too close to 1, got {gamma}")
+        return view.update({(1, 1): gamma})
+
+    return update
+
+
 def test_error_in_fn_is_shown_in_the_image_not_raised():
-    def draw(ax, gamma):
-        view = plots.grid_values(ax, {(1, 1): gamma}, vmin=-1, vmax=1)
-
-        def update(gamma):
-            if gamma > 0.95:
-                raise ValueError(f"gamma too close to 1, got {gamma}")
-            return view.update({(1, 1): gamma})
-
-        return update
-
-    lf = widgets.live(draw, gamma=widgets.gamma_slider(0.5))
+    lf = widgets.live(_fails_above_095, gamma=widgets.gamma_slider(0.5))
     good = lf.image.value
     lf.sliders["gamma"].value = 0.99
     assert isinstance(lf.last_error, ValueError)
@@ -200,17 +202,7 @@ def test_a_cached_setting_after_an_error_clears_last_error():
     """With a PNG cache, moving back to a setting drawn before shows its cached PNG, and the
     error of the failed setting in between is no longer reported (nor blocks draw-ahead)."""
 
-    def draw(ax, gamma):
-        view = plots.grid_values(ax, {(1, 1): gamma}, vmin=-1, vmax=1)
-
-        def update(gamma):
-            if gamma > 0.95:
-                raise ValueError(f"gamma too close to 1, got {gamma}")
-            return view.update({(1, 1): gamma})
-
-        return update
-
-    lf = widgets.live(draw, cache=4, gamma=widgets.gamma_slider(0.5))
+    lf = widgets.live(_fails_above_095, cache=4, gamma=widgets.gamma_slider(0.5))
     lf.sliders["gamma"].value = 0.6
     drawn = lf.image.value
     lf.sliders["gamma"].value = 0.99
