@@ -13,6 +13,7 @@ from collections.abc import Hashable, Sequence
 import numpy as np
 
 from ..experience import END_STATE
+from ..td import _td_inputs
 
 __all__ = ["td0_gamma_line"]
 
@@ -28,10 +29,10 @@ def td0_gamma_line(
     """
     states = list(states)
     index = {s: i for i, s in enumerate(states)}
-    terminal = {END_STATE} | {t.s_next for ep in episodes for t in ep if t.done}
-    seen = {t.s for ep in episodes for t in ep} | {t.s_next for ep in episodes for t in ep}
+    episodes, start, terminal = _td_inputs(episodes, None, (END_STATE,))  # as td0_evaluate
     gammas = np.asarray(gammas, dtype=float)
-    V = np.array([[0.0 if s in terminal or s in seen else np.nan for s in states]] * gammas.size)
+    row = [0.0 if s in terminal else start.get(s, np.nan) for s in states]
+    V = np.array([row] * gammas.size)
     out = np.empty((len(episodes) + 1, *V.shape))
     out[0] = V
     for e, episode in enumerate(episodes, start=1):
