@@ -61,15 +61,11 @@ class StaticPicture:
             png = make_png()
             self.last_error = None
         except Exception as exc:
-            from matplotlib.backends.backend_agg import FigureCanvasAgg
-            from matplotlib.figure import Figure
-
-            from ..plots import no_answer, to_png
+            from ..plots import new_figure, no_answer, to_png
 
             self.last_error = exc
-            fig = Figure(figsize=figsize, dpi=dpi, layout=layout)
-            FigureCanvasAgg(fig)
-            no_answer(fig.add_subplot(), f"{type(exc).__name__}: {exc}")
+            fig, ax = new_figure(figsize, dpi=dpi, layout=layout)
+            no_answer(ax, f"{type(exc).__name__}: {exc}")
             png = to_png(fig)
         self.image.value = png
         self.redraw_ms.append((time.perf_counter() - start) * 1000.0)
