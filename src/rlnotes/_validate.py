@@ -114,6 +114,14 @@ def check_bool(name: str, value: object) -> bool:
     return bool(value)
 
 
+def bool_table(name: str, value: object, shape: tuple, default: bool) -> np.ndarray:
+    """``value`` as a new bool array of ``shape`` (``default`` everywhere when it is None)."""
+    out = np.full(shape, default) if value is None else np.asarray(value, dtype=bool).copy()
+    if out.shape != shape:
+        raise ValueError(f"{name} must have shape {shape}, got {out.shape}")
+    return out
+
+
 def _float_array(name: str, value: object, what: str) -> np.ndarray:
     """``value`` as a new float array, or a TypeError saying it must be ``what``."""
     try:

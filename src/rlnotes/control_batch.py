@@ -15,9 +15,8 @@ from typing import Any
 import numpy as np
 
 from ._learner import alpha_rule
-from ._validate import check_gamma, check_int, check_real
+from ._validate import bool_table, check_gamma, check_int, check_real
 from .qtable import QViews, initial_q
-from .tabular_mdp import bool_table
 
 __all__ = ["BatchQResult", "q_learning_from_batch"]
 

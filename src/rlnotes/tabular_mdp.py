@@ -15,7 +15,7 @@ from functools import cached_property
 import numpy as np
 
 from . import _successors
-from ._validate import check_distribution
+from ._validate import bool_table, check_distribution
 
 __all__ = ["TabularMDP", "as_mdp", "find_mdp"]
 
@@ -206,14 +206,6 @@ class TabularMDP:
             f"TabularMDP{nm}({self.n_states} states, {self.n_actions} actions, "
             f"{int(self.terminal.sum())} terminal, convention={self.convention!r})"
         )
-
-
-def bool_table(name: str, value: object, shape: tuple, default: bool) -> np.ndarray:
-    """``value`` as a new bool array of ``shape`` (``default`` everywhere when it is None)."""
-    out = np.full(shape, default) if value is None else np.asarray(value, dtype=bool).copy()
-    if out.shape != shape:
-        raise ValueError(f"{name} must have shape {shape}, got {out.shape}")
-    return out
 
 
 def find_mdp(env: object) -> TabularMDP | None:
