@@ -616,3 +616,19 @@ def test_tabular_env_time_limit_is_the_default():
     env = TabularEnv(cross_grid().mdp, max_steps=3)
     res = sarsa(env, 20, 0.5, 0.9, 0.5, runs=2, rng=0)
     assert res.params["max_steps"] == 3 and res.lengths.max() <= 3
+
+
+class _NanReward(_NoModel):
+    """Our cliff, but every step pays NaN (a broken environment)."""
+
+    def step(self, action):
+        s, _, terminated, truncated, info = self._env.step(action)
+        return s, float("nan"), terminated, truncated, info
+
+
+@pytest.mark.parametrize("learner", LEARNERS)
+def test_nan_reward_is_a_clear_error(learner):
+    """A NaN reward makes Q(s, a) NaN; the next greedy choice there has no best action and says
+    so (a ValueError, not an IndexError or a silently wrong table)."""
+    with pytest.raises(ValueError, match=r"has no greedy action \(a NaN reward"):
+        learner(_NanReward(), 5, 0.5, 1.0, 0.0, rng=0)

@@ -23,7 +23,7 @@ import numpy as np
 
 from ._learner import ControlResult, start_run
 from ._validate import check_int
-from .exploration import epsilon_greedy, exploration_function
+from .exploration import choose_epsilon_greedy, exploration_function
 
 __all__ = ["ControlResult", "q_learning", "sarsa"]
 
@@ -32,7 +32,8 @@ def choose(Q_s: np.ndarray, N_s: np.ndarray, epsilon: float, k: float | None, rn
     """The behaviour policy: epsilon-greedy on ``Q(s, .)``, or on ``f(Q(s, .), N(s, .))``
     with the exploration function ``f(u, n) = u + k / n`` when ``k`` is given."""
     values = Q_s if k is None else exploration_function(Q_s, N_s, k)
-    return epsilon_greedy(values, epsilon, rng)
+    coin, pick = rng.random(2)  # what epsilon_greedy draws; its checks were made at the start
+    return choose_epsilon_greedy(values, epsilon, coin, pick)
 
 
 def q_learning(env, episodes, alpha, gamma, epsilon=None, runs=1, rng=None, **options):

@@ -57,9 +57,11 @@ def choose_epsilon_greedy(q: np.ndarray, epsilon: float, coin: float, pick: floa
     """Epsilon-greedy from two given uniforms: explore iff ``coin < epsilon``, then the
     ``floor(pick * m)``-th of the ``m`` candidates (available actions, or the tied best)."""
     if coin < epsilon:
-        actions = np.flatnonzero(q > -np.inf)  # explore: any available action
+        actions = (q > -np.inf).nonzero()[0]  # explore: any available action
     else:
         actions = greedy_actions(q)  # exploit: the best, ties at random
+    if not len(actions):  # a NaN in Q(s, .), or no action available
+        raise ValueError(f"Q(s, .) = {q} has no greedy action (a NaN reward or value?)")
     return int(actions[int(pick * len(actions))])
 
 

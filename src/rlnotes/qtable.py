@@ -60,7 +60,7 @@ def greedy_actions(q: np.ndarray, atol: float = 0.0) -> np.ndarray:
     q = np.asarray(q, dtype=float)
     best = q.max()
     tol = atol * max(1.0, abs(best)) if atol else 0.0
-    return np.flatnonzero((q > -np.inf) & (q >= best - tol))
+    return ((q > -np.inf) & (q >= best - tol)).nonzero()[0]
 
 
 def greedy_mask(Q: np.ndarray, available: np.ndarray, atol: float = 1e-9) -> np.ndarray:
