@@ -51,8 +51,8 @@ def test_estimate_axis_holds_every_gamma():
 
 
 def below(texts: dict, x: int, y: int) -> str:
-    """The two small texts under cell (x, y)'s number: ``v^pi`` and ``N``, two spaces apart."""
-    return f"{texts[(x + 0.08, y - 0.4)]}  {texts[(x + 0.14, y - 0.4)]}"
+    """The two small lines under cell (x, y)'s number: ``v^pi`` and ``N``, two spaces apart."""
+    return f"{texts[(x, y - 0.2)]}  {texts[(x, y - 0.44)]}"
 
 
 def test_convergence_demo_draws_the_learners_numbers():
@@ -65,9 +65,9 @@ def test_convergence_demo_draws_the_learners_numbers():
     _, episodes, _ = demos.sampled_episodes()
     res = mc_evaluate(episodes, 1.0)
     texts = {t.get_position(): t.get_text() for t in ax.texts}
-    assert texts[(1, 1.1)] == f"{res.V[(1, 1)]:+.2f}" == "+0.72"
+    assert texts[(1, 1.17)] == f"{res.V[(1, 1)]:+.2f}" == "+0.72"
     assert below(texts, 1, 1) == "vπ +0.71  N 500"
-    assert texts[(3, 1.1)] == "–" and below(texts, 3, 1) == "vπ +0.61  N 0"
+    assert texts[(3, 1.17)] == "–" and below(texts, 3, 1) == "vπ +0.61  N 0"
     assert ax.get_title() == "first-visit MC after M = 500"
     lf.sliders["visits"].value = "every-visit"
     texts = {t.get_position(): t.get_text() for t in ax.texts}
@@ -75,7 +75,7 @@ def test_convergence_demo_draws_the_learners_numbers():
     assert below(texts, 1, 1) == f"vπ +0.71  N {every.N[(1, 1)]}" == "vπ +0.71  N 638"
     lf.sliders["gamma"].value = 0.0  # gamma = 0: G = R_{t+1}, exact after one return
     texts = {t.get_position(): t.get_text() for t in ax.texts}
-    assert texts[(1, 1.1)] == "-0.04" and below(texts, 1, 1).startswith("vπ -0.04")
+    assert texts[(1, 1.17)] == "-0.04" and below(texts, 1, 1).startswith("vπ -0.04")
     v11 = lf.figure.axes[1].lines[0].get_ydata()  # V(1, 1) after every episode: R = -0.04
     assert np.allclose(v11, -0.04) and len(v11) == demos.N_EPISODES
 

@@ -95,16 +95,16 @@ def estimate_ylim(
 
 # ----------------------------------------------------------------------------- demo 1
 def _cells_panel(ax, env: GridWorld, cells: list) -> tuple:
-    """The estimates as a grid (numbers a little up), and under each number two small texts
+    """The estimates as a grid (numbers a little up), and under each number two small lines
     ``below[cell]``, the exact ``v^pi`` and the count ``N``: cached bitmaps, so that a move
     redraws only the strings it changes (gamma changes ``v^pi``, the episodes ``N``)."""
     grid = plots.grid_values(ax, {}, walls=env.walls, cells=cells, vmin=-1.0, vmax=1.0)
-    small = {"va": "bottom", "fontsize": 10}
+    small = {"va": "bottom", "ha": "center", "fontsize": plots.SMALL_SIZE}
     below = {}
     for x, y in cells:
-        grid.texts[(x, y)].set_position((x, y + 0.1))
-        below[(x, y)] = (stamp_text(ax, x + 0.08, y - 0.4, "", ha="right", **small),
-                         stamp_text(ax, x + 0.14, y - 0.4, "", ha="left", **small))  # fmt: skip
+        grid.texts[(x, y)].set_position((x, y + 0.17))
+        below[(x, y)] = (stamp_text(ax, x, y - 0.2, "", **small),
+                         stamp_text(ax, x, y - 0.44, "", **small))  # fmt: skip
     return grid, below
 
 
