@@ -148,9 +148,18 @@ class DoorsGame(widgets.StaticPicture, ipw.VBox):
         self.image = ipw.Image(format="png", layout=ipw.Layout(width="1344px", max_width="100%"))
         self._new_game()
         self._build()
+        self._lay_out()
         self.redraw()
-        self.fig.set_layout_engine("none")  # laid out once: later draws skip the solver
         super().__init__([row, self.image])
+
+    def _lay_out(self) -> None:
+        """Lay out once, for the widest tick labels a game reaches (a total reward of a few
+        hundred), then keep the positions: later draws skip the solver and no tick label
+        grows into its axis label."""
+        self._update()
+        self.ax_t.set_ylim(-10, 300)
+        self.fig.get_layout_engine().execute(self.fig)
+        self.fig.set_layout_engine("none")
 
     def __repr__(self) -> str:
         return f"DoorsGame(plays={len(self.doors.history)} of {self.plays})"
