@@ -22,6 +22,7 @@ move), nor does "on-policy-td" (seeds 0-2, 1000 steps), and both tend to the pro
 from __future__ import annotations
 
 import itertools
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -208,7 +209,7 @@ def _run(update, w: np.ndarray, steps: int, threshold: float) -> tuple[np.ndarra
     for k in range(1, steps + 1):
         w = update(k, w)
         W.append(w)
-        if not np.all(np.isfinite(w)) or np.linalg.norm(w) > threshold:
+        if not math.sqrt(w @ w) <= threshold:  # ||w|| > threshold, or nan / inf (not finite)
             return np.array(W), k
     return np.array(W), None
 
