@@ -181,11 +181,12 @@ def _td_update(X, mu, on_policy, bootstrap, alpha, gamma, rng, steps):
     s = np.minimum(np.searchsorted(np.cumsum(mu), u[:, 0], side="right"), 6)
     solid = np.ones(steps, bool) if on_policy else u[:, 1] < 1.0 / 7.0
     s_next = np.where(solid, _LOWER, np.minimum((6 * u[:, 2]).astype(int), 5))
-    rho = np.where(solid, 1.0 if on_policy else 7.0, 0.0)
+    rho = np.where(solid, 1.0 if on_policy else 7.0, 0.0).tolist()
+    x_now, gamma_x_next = list(X[s]), list(gamma * X[s_next])  # step k's rows, at k - 1
 
     def update(k: int, w: np.ndarray) -> np.ndarray:
-        x = X[s[k - 1]]
-        tgt = gamma * X[s_next[k - 1]] @ w if bootstrap else 0.0
+        x = x_now[k - 1]
+        tgt = gamma_x_next[k - 1] @ w if bootstrap else 0.0
         scale = rho[k - 1] if bootstrap else 1.0
         return w + alpha * scale * (tgt - x @ w) * x
 
