@@ -211,11 +211,23 @@ def _check_fvi(mdp, features, gamma, V_exact, w0) -> tuple[np.ndarray, np.ndarra
     return X, w, V_exact
 
 
-def _n_wrong(mdp: TabularMDP, V: np.ndarray, gamma: float, optimal: np.ndarray) -> int:
-    """Non-terminal states where some action greedy for ``V`` is not optimal."""
-    Q = q_from_v(mdp, V, gamma)
-    greedy = greedy_mask(np.where(np.isfinite(Q) | ~mdp.available, Q, 0.0), mdp.available)
-    return int(np.sum(~mdp.terminal & np.any(greedy & ~optimal, axis=1)))
+def _n_wrong(mdp: TabularMDP, values: np.ndarray, gamma: float, optimal: np.ndarray) -> np.ndarray:
+    """For each row ``V`` of ``values`` ``(K, S)``: the number of non-terminal states where some
+    action greedy for ``V`` is not optimal. The look-ahead of :func:`rlnotes.mdp.q_from_v` for a
+    batch of rows at once (arrays of about 8 MB)."""
+    nxt, prob, reward = mdp.successors
+    available, n_actions = mdp.available, mdp.available.shape[1]
+    batch = max(1, 2**20 // nxt.size)
+    counts = []
+    for start in range(0, len(values), batch):
+        V = values[start : start + batch]
+        Q = np.einsum("ijk,nijk->nij", prob, reward + gamma * V[:, nxt])
+        Q = np.where(available, Q, -np.inf)  # q_from_v of each row
+        Q = np.where(np.isfinite(Q) | ~available, Q, 0.0).reshape(-1, n_actions)
+        legal = np.broadcast_to(available, (len(V), *available.shape)).reshape(-1, n_actions)
+        greedy = greedy_mask(Q, legal).reshape(len(V), *available.shape)
+        counts.append(np.sum(~mdp.terminal & np.any(greedy & ~optimal, axis=2), axis=1))
+    return np.concatenate(counts)
 
 
 def _fvi_result(mdp, gamma, W, values, V_exact, at, threshold, tol) -> FVIResult:
@@ -223,8 +235,9 @@ def _fvi_result(mdp, gamma, W, values, V_exact, at, threshold, tol) -> FVIResult
     ``V*``, wrong greedy actions, changes and the message."""
     optimal = greedy_mask(q_from_v(mdp, V_exact, gamma), mdp.available)
     last_finite = bool(np.all(np.isfinite(values[-1])))  # below overflow: stopped in time
-    wrong = [_n_wrong(mdp, V, gamma, optimal) for V in values[:-1]]
-    wrong.append(_n_wrong(mdp, values[-1], gamma, optimal) if last_finite else -1)
+    wrong = _n_wrong(mdp, values if last_finite else values[:-1], gamma, optimal)
+    if not last_finite:
+        wrong = np.append(wrong, -1)
     changes = np.max(np.abs(np.diff(values, axis=0)), axis=1)
     if not last_finite:
         changes[-1] = np.inf
@@ -242,7 +255,7 @@ def _fvi_result(mdp, gamma, W, values, V_exact, at, threshold, tol) -> FVIResult
             f"not converged after {K} sweeps: last change {changes[-1]:.3g}; "
             f"max|V - V*| = {errors[-1]:.3g}"
         )
-    arrays = (W, values, errors, np.array(wrong), changes)
+    arrays = (W, values, errors, wrong, changes)
     return FVIResult(mdp, *arrays, V_exact, bool(converged), at is not None, at, K, msg)
 
 
