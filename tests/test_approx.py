@@ -17,8 +17,9 @@ from rlnotes.approx import (
     tsitsiklis_van_roy,
 )
 from rlnotes.baird import BAIRD_W0, baird, baird_features, deadly_triad
-from rlnotes.envs import boyan_moore_grid
-from rlnotes.mdp import value_iteration
+from rlnotes.envs import book_grid, boyan_moore_grid
+from rlnotes.mdp import as_mdp, q_from_v, value_iteration
+from rlnotes.qtable import greedy_mask
 
 pytestmark = pytest.mark.filterwarnings("error")
 
@@ -152,6 +153,25 @@ def test_fvi_small_grid_quadratic_is_fine():
     mdp = boyan_moore_grid(9)
     res = fitted_value_iteration(mdp, polynomial_features(mdp, 2), 1.0, 400)
     assert res.converged and res.errors[-1] < 1e-8
+
+
+def test_fvi_policy_errors_are_counted_per_sweep():
+    """``policy_errors[k]`` is the number of non-terminal states where some action greedy for
+    ``values[k]`` is not optimal, counted here one sweep at a time with ``q_from_v`` and
+    ``greedy_mask``. The 40x40 grid has 6400 successor entries, so its 201 sweeps are counted
+    in two batches (of 163 and 38); the noisy book grid has three successors per action."""
+    runs = [(boyan_moore_grid(40), 1.0, 200), (as_mdp(book_grid()), 0.9, 40)]
+    for mdp, gamma, sweeps in runs:
+        res = fitted_value_iteration(mdp, polynomial_features(mdp, 2), gamma, sweeps)
+        assert len(res.values) == sweeps + 1
+        optimal = greedy_mask(q_from_v(mdp, res.V_exact, gamma), mdp.available)
+        expected = []
+        for V in res.values:
+            greedy = greedy_mask(q_from_v(mdp, V, gamma), mdp.available)
+            expected.append(int(np.sum(~mdp.terminal & np.any(greedy & ~optimal, axis=1))))
+        assert res.policy_errors.tolist() == expected
+        assert res.policy_errors.dtype == np.int64
+        assert len(set(expected)) > 2  # the counts change over the run
 
 
 # --------------------------------------------------------------------------------------------
