@@ -149,6 +149,14 @@ def _power_of_ten(y: float, _pos: int) -> str:
 _SUPERSCRIPT = str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")
 
 
+def _log_ticks(ax) -> None:
+    """The log y axis labelled by :func:`_power_of_ten`, no minor ticks. Plain text, not
+    mathtext: the three figures read alike, and the first mathtext label of a kernel costs
+    about 0.2 s (its parser and fonts)."""
+    ax.yaxis.set_major_formatter(FuncFormatter(_power_of_ten))
+    ax.yaxis.set_minor_locator(NullLocator())
+
+
 def _draw_errors(ax, runs: dict, sweeps: int) -> tuple[dict, Any]:
     """``max_s |V_k(s) - V*(s)|`` over the sweeps on a log axis (static lines); returns the
     moving markers and the vertical line at ``k``."""
@@ -167,8 +175,7 @@ def _draw_errors(ax, runs: dict, sweeps: int) -> tuple[dict, Any]:
     ax.set_yscale("log")
     ax.set_ylim(1e-3, 3e6)
     ax.yaxis.set_major_locator(LogLocator(base=100.0))
-    ax.yaxis.set_major_formatter(FuncFormatter(_power_of_ten))
-    ax.yaxis.set_minor_locator(NullLocator())
+    _log_ticks(ax)
     ax.set_xlim(0, sweeps)
     style(ax, "sweep k", "max_s |V_k(s) − V*(s)|", ticks=plots.FONT_SIZE - 1)
     ax.legend(fontsize=plots.FONT_SIZE - 2, loc="upper left", frameon=False)
@@ -273,7 +280,7 @@ def _tvr_weights_panel(ax) -> Any:
     (end,) = ax.plot([0], [1.0], "o", ms=8, color=RED)
     fate = note(ax, 0.5, 0.35, ha="center", va="baseline")
     ax.set_ylim(1e-8, 1e8)
-    ax.yaxis.set_minor_locator(NullLocator())
+    _log_ticks(ax)
     ax.set_xlim(0, TVR_SWEEPS)
     style(ax, "sweep k", "|w_k|   (w_0 = 1)", ticks=plots.FONT_SIZE - 1)
     ax.set_title("", fontsize=plots.FONT_SIZE)  # a move sets only the text
@@ -379,7 +386,7 @@ def _baird_panel(ax) -> Any:
         (ends[name],) = ax.plot([0], [1.0], "x", ms=12, mew=3, color=color)
         labels[name] = note(ax, 0.98, 0.95 - 0.07 * i, color=color)
     ax.set_ylim(3, 1e8)
-    ax.yaxis.set_minor_locator(NullLocator())
+    _log_ticks(ax)
     ax.set_xlim(0, BAIRD_STEPS)
     style(ax, "step k (TD: one transition; DP: one expected sweep)", "||w_k||",
           ticks=plots.FONT_SIZE - 1)  # fmt: skip
