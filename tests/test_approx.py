@@ -158,11 +158,12 @@ def test_fvi_small_grid_quadratic_is_fine():
 def test_fvi_policy_errors_are_counted_per_sweep():
     """``policy_errors[k]`` is the number of non-terminal states where some action greedy for
     ``values[k]`` is not optimal, counted here one sweep at a time with ``q_from_v`` and
-    ``greedy_mask``. The 40x40 grid has 6400 successor entries, so its 201 sweeps are counted
-    in two batches (of 163 and 38); the noisy book grid has three successors per action."""
-    runs = [(boyan_moore_grid(40), 1.0, 200), (as_mdp(book_grid()), 0.9, 40)]
-    for mdp, gamma, sweeps in runs:
-        res = fitted_value_iteration(mdp, polynomial_features(mdp, 2), gamma, sweeps)
+    ``greedy_mask``. The 25x25 grid has 2500 successor entries, so the linear features' 431
+    sweeps are counted in two batches (of 419 and 12); the noisy book grid has three successors
+    per action."""
+    runs = [(boyan_moore_grid(25), 1, 1.0, 430), (as_mdp(book_grid()), 2, 0.9, 40)]
+    for mdp, degree, gamma, sweeps in runs:
+        res = fitted_value_iteration(mdp, polynomial_features(mdp, degree), gamma, sweeps)
         assert len(res.values) == sweeps + 1
         optimal = greedy_mask(q_from_v(mdp, res.V_exact, gamma), mdp.available)
         expected = []
