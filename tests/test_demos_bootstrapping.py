@@ -78,13 +78,13 @@ def test_fvi_panels_follow_the_sweep():
     lf = bootstrapping.fvi_demo()
     ax_tab, ax_quad, ax_sc, ax_err = lf.figure.axes[:4]
     lf.sliders["k"].value = 16
-    assert title(ax_quad).startswith("quadratic, sweep 16: max|V_k − V*| = 13.9\n")
-    assert title(ax_tab).startswith("tabular, sweep 16: max|V_k − V*| = 4\n")
+    assert title(ax_quad).startswith("quadratic, sweep 16: max|Vₖ − V*| = 13.9\n")
+    assert title(ax_tab).startswith("tabular, sweep 16: max|Vₖ − V*| = 4\n")
     lf.sliders["k"].value = 20
-    assert "tabular, sweep 20: max|V_k − V*| = 0\nV_k in [1, 20]; 0 greedy" in title(ax_tab)
+    assert "tabular, sweep 20: max|Vₖ − V*| = 0\nVₖ in [1, 20]; 0 greedy" in title(ax_tab)
     lf.sliders["k"].value = 200
     assert title(ax_quad) == (
-        "quadratic: diverged at sweep 194\nmax|V_k − V*| = 1.08e6 (max|V| > 1e6)"
+        "quadratic: diverged at sweep 194\nmax|Vₖ − V*| = 1.08e6 (max|V| > 1e6)"
     )
     mesh = ax_quad.collections[0].get_array()
     assert np.all(np.isfinite(mesh)) and mesh.min() < -1e6
@@ -101,7 +101,7 @@ def test_tvr_titles_give_the_factor():
     ax_w, ax_f = lf.figure.axes[:2]
     lf.sliders["epsilon"].value = 0.0
     lf.sliders["gamma"].value = 0.9
-    assert title(ax_w).startswith("w_(k+1) = 1.08 · w_k")
+    assert title(ax_w).startswith("wₖ₊₁ = 1.08 · wₖ")
     assert title(ax_f) == "factor 1.080: diverges"
     lf.sliders["gamma"].value = 1.0
     assert "diverged at iteration 76" in [t.get_text() for t in ax_w.texts]  # 1.2^76 > 1e6
@@ -110,7 +110,7 @@ def test_tvr_titles_give_the_factor():
     lf.sliders["epsilon"].value = 0.5
     assert any("1.250 > 1" in t.get_text() for t in ax_f.texts)
     lf.sliders["gamma"].value = 0.0
-    assert any("w_1 = w_2" in t.get_text() for t in ax_w.texts)
+    assert any("w₁ = w₂" in t.get_text() for t in ax_w.texts)
 
 
 def test_baird_labels(built):
@@ -122,7 +122,7 @@ def test_baird_labels(built):
     texts = [t.get_text() for t in ax.texts]
     assert "off-policy TD(0): diverged at iteration 4752" in texts
     assert "off-policy DP: diverged at iteration 4190" in texts
-    assert "on-policy DP: bounded, ||w_5000|| = 8.68" in texts
+    assert "on-policy DP: bounded, ||w₅₀₀₀|| = 8.68" in texts
     assert title(ax).endswith("1.0024")
 
 

@@ -97,11 +97,11 @@ def _run_text(name: str, res: approx.FVIResult, k: int, nt: np.ndarray) -> tuple
     """The stored sweep shown for slider value ``k`` and a two-line title for that panel."""
     shown = min(k, res.iterations)
     costs = res.display_values()[shown][nt]
-    err = f"max|V_k − V*| = {_num(res.errors[shown])}"
+    err = f"max|Vₖ − V*| = {_num(res.errors[shown])}"
     if res.diverged and k >= res.iterations:
         return shown, f"{name}: diverged at sweep {res.diverged_at}\n{err} (max|V| > 1e6)"
     label = k if k <= res.iterations or _settled(res) else f"{shown} (the last computed)"
-    span = f"V_k in [{_num(costs.min())}, {_num(costs.max())}]"
+    span = f"Vₖ in [{_num(costs.min())}, {_num(costs.max())}]"
     wrong = res.policy_errors[shown]
     return shown, f"{name}, sweep {label}: {err}\n{span}; {wrong} greedy actions wrong"
 
@@ -124,7 +124,7 @@ def _off_scale(name: str, fitted: np.ndarray, vmax: float) -> str:
 def _draw_fit(ax, exact: np.ndarray, vmax: float) -> tuple[dict, dict]:
     """Fitted against exact cost, one dot per state (linear axes); returns the dots and
     the texts that count the states off the scale."""
-    ax.plot([0, vmax], [0, vmax], ls="--", color="grey", lw=1.5, label="exact: V_k = V*")
+    ax.plot([0, vmax], [0, vmax], ls="--", color="grey", lw=1.5, label="exact: Vₖ = V*")
     dots, off = {}, {}
     for i, (name, shift) in enumerate((("tabular", -0.18), ("quadratic", 0.18))):
         (dots[name],) = ax.plot(
@@ -134,7 +134,7 @@ def _draw_fit(ax, exact: np.ndarray, vmax: float) -> tuple[dict, dict]:
                          color=FVI_COLORS[name])  # fmt: skip
     ax.set_ylim(*_fit_ylim(vmax))
     ax.set_xlim(-1, vmax + 1)
-    style(ax, "exact cost V*(s) (min)", "fitted cost V_k(s)", ticks=plots.FONT_SIZE - 1)
+    style(ax, "exact cost V*(s) (min)", "fitted cost Vₖ(s)", ticks=plots.FONT_SIZE - 1)
     ax.legend(fontsize=plots.FONT_SIZE - 2, loc="lower left", bbox_to_anchor=(-0.02, 0.99),
               ncol=3, frameon=False, handlelength=1.2, columnspacing=0.8)  # fmt: skip
     return dots, off
@@ -147,6 +147,11 @@ def _power_of_ten(y: float, _pos: int) -> str:
 
 
 _SUPERSCRIPT = str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")
+
+
+def _subscript(k: int) -> str:
+    """``k`` in subscript digits, as in ``w₁₀₀``."""
+    return str(k).translate(str.maketrans("0123456789", "₀₁₂₃₄₅₆₇₈₉"))
 
 
 def _log_ticks(ax) -> None:
@@ -164,12 +169,15 @@ def _draw_errors(ax, runs: dict, sweeps: int) -> tuple[dict, Any]:
     for name, res in runs.items():
         errors = np.maximum(_errors_to(res, sweeps), 1e-3)  # log axis: 0 drawn at its floor
         ax.plot(np.arange(errors.size), errors, color=FVI_COLORS[name], lw=2.2, label=name)
-        (marks[name],) = ax.plot([0], [max(res.errors[0], 1e-3)], "o", ms=9, color=FVI_COLORS[name])
+        (marks[name],) = ax.plot([0], [max(res.errors[0], 1e-3)], "o", ms=9,
+                                 color=FVI_COLORS[name], clip_on=False)  # fmt: skip
     quad = runs["quadratic"]
     if quad.diverged:
-        ax.plot([quad.diverged_at], [quad.errors[-1]], "x", ms=12, mew=3, color="black")
+        ax.plot([quad.diverged_at], [quad.errors[-1]], "x", ms=12, mew=3, color="black",
+                clip_on=False)  # fmt: skip
+        # left of the cross, above the curve's plateau: the steep rise stays clear of it
         ax.annotate(f"diverged at\nsweep {quad.diverged_at}", (quad.diverged_at, quad.errors[-1]),
-                    xytext=(-12, -22), textcoords="offset points", ha="right", va="top",
+                    xytext=(-60, 2), textcoords="offset points", ha="right", va="top",
                     fontsize=plots.FONT_SIZE - 1)  # fmt: skip
     vline = ax.axvline(0, color="black", lw=1, alpha=0.6)
     ax.set_yscale("log")
@@ -177,8 +185,9 @@ def _draw_errors(ax, runs: dict, sweeps: int) -> tuple[dict, Any]:
     ax.yaxis.set_major_locator(LogLocator(base=100.0))
     _log_ticks(ax)
     ax.set_xlim(0, sweeps)
-    style(ax, "sweep k", "max_s |V_k(s) − V*(s)|", ticks=plots.FONT_SIZE - 1)
-    ax.legend(fontsize=plots.FONT_SIZE - 2, loc="upper left", frameon=False)
+    style(ax, "sweep k", "maxₛ |Vₖ(s) − V*(s)|", ticks=plots.FONT_SIZE - 1)
+    ax.legend(fontsize=plots.FONT_SIZE - 2, loc="lower right", bbox_to_anchor=(1, 0.05),
+              frameon=False)  # fmt: skip
     return marks, vline
 
 
@@ -198,7 +207,7 @@ def _draw_heat(panels: dict, imgs: dict, n: int, vmax: float) -> tuple[dict, dic
         ax.set_yticks(range(1, n + 1, 2))
         ax.tick_params(labelsize=plots.FONT_SIZE)
     cbar = ax.figure.colorbar(heat["quadratic"], ax=list(panels.values()), extend="both")
-    cbar.set_label("cost V_k (min)", fontsize=plots.LABEL_SIZE)
+    cbar.set_label("cost Vₖ (min)", fontsize=plots.LABEL_SIZE)
     cbar.ax.tick_params(labelsize=plots.FONT_SIZE - 1)
     return heat, goal
 
@@ -227,7 +236,7 @@ def fvi_demo(n: int = 11, gamma: float = 1.0, sweeps: int = 200, k: int = 16) ->
         heat, goal = _draw_heat(panels, imgs, n, vmax)
         dots, off = _draw_fit(axes[1][0], exact, vmax)
         marks, vline = _draw_errors(axes[1][1], runs, sweeps)
-        title = f"value iteration with features on the {n}x{n} cost grid (γ = {gamma:g}, w_0 = 0)"
+        title = f"value iteration with features on the {n}x{n} cost grid (γ = {gamma:g}, w₀ = 0)"
         for ax in panels.values():  # the style once: a move only sets the text (7 ms less)
             ax.set_title("", fontsize=plots.FONT_SIZE - 1)
         axes[1][1].get_figure(root=True).suptitle(title, fontsize=plots.TITLE_SIZE)
@@ -277,12 +286,12 @@ def _tvr_weights_panel(ax) -> Any:
     _threshold(ax, 1, 1.6e6)
     ax.axhline(1.0, color="grey", lw=1)
     (line,) = ax.semilogy([0], [1.0], color=RED, lw=2.5)
-    (end,) = ax.plot([0], [1.0], "o", ms=8, color=RED)
+    (end,) = ax.plot([0], [1.0], "o", ms=8, color=RED, clip_on=False)  # whole at k = 100
     fate = note(ax, 0.5, 0.35, ha="center", va="baseline")
     ax.set_ylim(1e-8, 1e8)
     _log_ticks(ax)
     ax.set_xlim(0, TVR_SWEEPS)
-    style(ax, "sweep k", "|w_k|   (w_0 = 1)", ticks=plots.FONT_SIZE - 1)
+    style(ax, "sweep k", "|wₖ|   (w₀ = 1)", ticks=plots.FONT_SIZE - 1)
     ax.set_title("", fontsize=plots.FONT_SIZE)  # a move sets only the text
 
     def update(res: approx.TvRResult, gamma: float, epsilon: float) -> list:
@@ -294,10 +303,10 @@ def _tvr_weights_panel(ax) -> Any:
         if res.diverged:
             fate.set_text(f"diverged at iteration {res.diverged_at}")
         elif last < w.size - 1:
-            fate.set_text("γ = 0: every target is 0, so w_1 = w_2 = … = 0\n(0 is off a log scale)")
+            fate.set_text("γ = 0: every target is 0, so w₁ = w₂ = … = 0\n(0 is off a log scale)")
         else:
-            fate.set_text(f"w_{TVR_SWEEPS} = {res.weights[-1]:.3g}")
-        ax.title.set_text(f"w_(k+1) = {res.factor:.4g} · w_k  (γ = {gamma:.2f}, ε = {epsilon:.2f})")
+            fate.set_text(f"w{_subscript(TVR_SWEEPS)} = {res.weights[-1]:.3g}")
+        ax.title.set_text(f"wₖ₊₁ = {res.factor:.4g} · wₖ  (γ = {gamma:.2f}, ε = {epsilon:.2f})")
         return [line, end, fate, ax.title]
 
     return update
@@ -309,10 +318,10 @@ def _tvr_factor_panel(ax, gamma: float) -> Any:
     gammas = np.linspace(0.0, 1.0, 101)
     ax.axhspan(1.0, 1.3, color=RED, alpha=0.08)
     ax.axhline(1.0, color="black", lw=1)
-    ax.text(0.02, 1.22, "factor > 1: w_k grows", fontsize=plots.FONT_SIZE - 2)
+    ax.text(0.02, 1.22, "factor > 1: wₖ grows", fontsize=plots.FONT_SIZE - 2)
     (curve,) = ax.plot(gammas, gammas, color=BLUE, lw=2.5)
     thresh = ax.axvline(0.5, color=BLUE, ls="--", lw=1.5)
-    (point,) = ax.plot([gamma], [0.0], "o", ms=10, color=RED)
+    (point,) = ax.plot([gamma], [0.0], "o", ms=10, color=RED, clip_on=False)
     star = ax.text(0.02, 0.95, "", va="top", fontsize=plots.FONT_SIZE - 1)
     ax.set_xlim(0, 1)
     ax.set_ylim(0, 1.3)
@@ -388,7 +397,7 @@ def _baird_panel(ax) -> Any:
     ax.set_ylim(3, 1e8)
     _log_ticks(ax)
     ax.set_xlim(0, BAIRD_STEPS)
-    style(ax, "step k (TD: one transition; DP: one expected sweep)", "||w_k||",
+    style(ax, "step k (TD: one transition; DP: one expected sweep)", "||wₖ||",
           ticks=plots.FONT_SIZE - 1)  # fmt: skip
     ax.xaxis.label.set_fontsize(14)
     ax.legend(fontsize=plots.FONT_SIZE - 2, loc="lower right", bbox_to_anchor=(1.0, 0.1),
@@ -409,7 +418,7 @@ def _baird_panel(ax) -> Any:
             else:
                 ends[name].set_data([], [])
                 labels[name].set_text(
-                    f"{short}: bounded, ||w_{BAIRD_STEPS}|| = {res.norms[-1]:.3g}"
+                    f"{short}: bounded, ||w{_subscript(BAIRD_STEPS)}|| = {res.norms[-1]:.3g}"
                 )
         rho = runs["off-policy DP, expected"].spectral_radius
         ax.title.set_text(f"α = {alpha:.2f}: spectral radius of off-policy DP's w ← M w: {rho:.4f}")
