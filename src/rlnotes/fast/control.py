@@ -46,105 +46,126 @@ __all__ = ["learn"]
 
 class Streams:
     """One buffer of uniforms per active run: row ``i`` holds the next numbers of ``gens[i]``
-    (those of calling ``gens[i].random()`` one at a time), run ``i`` is at ``p + off[i]``.
-    Every active run usually takes the same count per step, so while no run is ahead
-    (``off == 0``) a draw for all is a slice; a refill realigns the runs."""
+    (those of calling ``gens[i].random()`` one at a time). Run ``i`` reads its next number at
+    ``at[i] + p`` of the flat buffer: ``p`` counts the draws made by every run, ``at[i]`` is the
+    row's start plus the draws run ``i`` made alone. While no run drew alone (``ahead == 0``;
+    else ``ahead`` bounds how far a run is ahead) a draw for all is a slice; a refill realigns
+    the runs."""
 
     def __init__(self, gens: Sequence[np.random.Generator], size: int = 1024) -> None:
-        self.gens, self.size = list(gens), size
+        self.gens, self.size, self.p = list(gens), size, 0
         self._rows(np.stack([g.random(size) for g in self.gens]), np.zeros(len(gens), np.intp))
-        self.p = 0
 
     def _rows(self, buf: np.ndarray, off: np.ndarray) -> None:
-        self.buf, self.flat, self.off = buf, buf.reshape(-1), off
-        self.at0 = np.arange(len(buf)) * self.size  # where each row starts in flat
+        self.buf, self.flat = buf, buf.reshape(-1)
+        self.at = np.arange(len(buf)) * self.size + off
         self.ahead = int(off.max()) if off.size else 0
 
     def all(self, n: int) -> np.ndarray:
-        """``(runs, n)`` uniforms: ``n`` for every active run."""
+        """``(runs, n)`` uniforms: ``n`` for every active run (``(runs,)`` when ``n = 1``)."""
         if self.p + self.ahead + n > self.size:
             self._refill()
         self.p += n
         if not self.ahead:
-            return self.buf[:, self.p - n : self.p]
-        return self.flat.take((self.at0 + (self.p - n) + self.off)[:, None] + np.arange(n))
+            return self.buf[:, self.p - 1] if n == 1 else self.buf[:, self.p - n : self.p]
+        return self._read(self.at + (self.p - n), n)
 
     def some(self, idx: np.ndarray, n: int) -> np.ndarray:
-        """``(len(idx), n)`` uniforms for the active runs at positions ``idx`` (distinct)."""
+        """``(len(idx), n)`` uniforms (``(len(idx),)`` when ``n = 1``) for the active runs at
+        positions ``idx`` (distinct)."""
+        at = self._move(idx, n)
+        return self._read(at + self.p, n)
+
+    def skip(self, idx: np.ndarray | None) -> None:
+        """Pass over one number of the active runs at ``idx`` (None: all): a draw nobody reads."""
+        if idx is None:
+            self.all(1)
+        else:
+            self._move(idx, 1)
+
+    def _move(self, idx: np.ndarray, n: int) -> np.ndarray:
+        """Move the runs at ``idx`` ``n`` numbers ahead of the others; their ``at`` before."""
         if self.p + self.ahead + n > self.size:
             self._refill()
-        at = self.at0[idx] + self.p + self.off[idx]
-        self.off[idx] += n
-        self.ahead = int(self.off.max())
-        return self.flat.take(at[:, None] + np.arange(n))
+        at = self.at.take(idx)
+        self.at[idx] = at + n
+        self.ahead += n
+        return at
+
+    def _read(self, at: np.ndarray, n: int) -> np.ndarray:
+        return self.flat.take(at if n == 1 else at[:, None] + np.arange(n))
 
     def _refill(self) -> None:
         """Move every run's unused numbers to the front of its row and draw the rest anew
         (what the run's generator gives next): the runs are aligned at ``p = 0`` again."""
-        for i, (g, k) in enumerate(zip(self.gens, (self.p + self.off).tolist())):
+        starts = np.arange(len(self.gens)) * self.size
+        for i, (g, k) in enumerate(zip(self.gens, (self.at - starts + self.p).tolist())):
             self.buf[i, : self.size - k] = self.buf[i, k:].copy()
             self.buf[i, self.size - k :] = g.random(k)
-        self.p, self.ahead = 0, 0
-        self.off[:] = 0
+        self.p, self.ahead, self.at = 0, 0, starts
 
     def keep(self, mask: np.ndarray) -> None:
         """Drop the runs that are done (``mask`` False)."""
+        off = self.at - np.arange(len(self.gens)) * self.size
         self.gens = [g for g, k in zip(self.gens, mask) if k]
-        self._rows(self.buf[mask], self.off[mask])
+        self._rows(self.buf[mask], off[mask])
 
 
 class Model:
-    """A world's successors for inverse-CDF sampling, flat over ``sa = s * A + a``: ``succ``,
-    ``cdf``, ``rew`` ``(S * A, K)`` (``cdf`` the very table :class:`~rlnotes.envs.TabularEnv`
-    draws from, as ``Generator.choice`` computes it), the start states and their CDF."""
+    """A world's successors for inverse-CDF sampling, once for each of ``runs`` runs and flat
+    over the pairs ``q = (run * S + s) * A + a`` of the runs' stacked ``Q`` tables: ``nxt`` the
+    successor's row ``run * S + s'``, ``cdf`` (the very table :class:`~rlnotes.envs.TabularEnv`
+    draws from, as ``Generator.choice`` computes it) and ``rew``, each ``(runs * S * A, K)``;
+    whether each row ``run * S + s`` is terminal; the start states and their CDF."""
 
-    def __init__(self, mdp: TabularMDP) -> None:
+    def __init__(self, mdp: TabularMDP, runs: int) -> None:
         nxt, prob, reward = mdp.successors  # (S, A, K): what TabularEnv.step draws from
-        self.A, self.K = mdp.n_actions, prob.shape[2]
+        S, self.A, self.K = mdp.n_states, mdp.n_actions, prob.shape[2]
         cdf, _, start_cdf = sampling_tables(mdp)
-        self.succ = nxt.astype(np.intp).reshape(-1, self.K)
-        self.rew, self.cdf = reward.reshape(-1, self.K), cdf.reshape(-1, self.K)
-        self.succ0, self.rew0 = self.succ[:, 0].copy(), self.rew[:, 0].copy()
+        rows = np.arange(runs)[:, None, None, None] * S
+        self.nxt = (rows + nxt.astype(np.intp)).reshape(-1, self.K)
+        self.rew, self.cdf = (np.tile(x, (runs, 1, 1)).reshape(-1, self.K) for x in (reward, cdf))
+        self.nxt0, self.rew0 = self.nxt[:, 0].copy(), self.rew[:, 0].copy()
         self.start_states = np.flatnonzero(mdp.start > 0)
         self.start_cdf = start_cdf[self.start_states]
-        self.terminal = mdp.terminal.copy()
+        self.terminal = np.tile(mdp.terminal, runs)
         # can an episode end in one step from a start state?
         first = prob[self.start_states] > 0
-        self.start_next_to_end = bool(self.terminal[nxt[self.start_states][first]].any())
+        self.start_next_to_end = bool(mdp.terminal[nxt[self.start_states][first]].any())
         # no draw of the env changes anything: one outcome per (s, a), one start state
         self.deterministic = bool((prob[..., 1:] == 0).all()) and self.start_states.size == 1
 
-    def step(self, sa: np.ndarray, u: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
-        """``(s', r)`` of the pairs ``sa`` from one uniform each (None: a deterministic world)."""
+    def step(self, q: np.ndarray, u: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+        """``(row of s', r)`` of the pairs ``q`` from one uniform each (None: a deterministic
+        world)."""
         if u is None or self.K == 1:
-            return self.succ0.take(sa), self.rew0.take(sa)
-        j = sa * self.K + (self.cdf[sa] > u[:, None]).argmax(axis=1)  # the first above u
-        return self.succ.take(j), self.rew.take(j)
+            return self.nxt0.take(q), self.rew0.take(q)
+        j = q * self.K + (self.cdf.take(q, axis=0) > u[:, None]).argmax(axis=1)  # first above u
+        return self.nxt.take(j), self.rew.take(j)
 
-    def start(self, u: np.ndarray | None) -> np.ndarray | int:
-        """Start states from one uniform each (None: the one start state, as a number)."""
-        if self.start_states.size == 1:
-            return int(self.start_states[0])
+    def start(self, u: np.ndarray) -> np.ndarray:
+        """Start states from one uniform each."""
         return self.start_states[(self.start_cdf[None, :] > u[:, None]).argmax(axis=1)]
 
 
 def pick(values: np.ndarray, eps: float | np.ndarray, u: np.ndarray, avail=None) -> np.ndarray:
     """Epsilon-greedy on rows ``values`` (``-inf`` = unavailable) from uniforms ``u`` ``(n, 2)``:
     :func:`rlnotes.exploration.epsilon_greedy` row by row. The candidates (the tied best, or
-    with ``coin < eps`` every available action; ``avail``: their subset codes, if known) as a
-    subset code: its size ``m`` and its ``floor(pick * m)``-th member come from a table."""
+    with ``coin < eps`` every available action; ``avail``: their :func:`_subsets` code, if
+    known) as a subset code: its size ``m`` and its ``floor(pick * m)``-th member come from a
+    table."""
     A = values.shape[1]
-    pool = values == row_max(values)[:, None]  # the greedy actions (never -inf)
     explore = u[:, 0] < eps
     if A > 10:  # too many subsets for a table: the j-th candidate by a running count
+        pool = values == row_max(values)[:, None]  # the greedy actions (never -inf)
         pool[explore] = values[explore] > -np.inf
         j = (u[:, 1] * pool.sum(axis=1)).astype(np.intp)
         return (np.cumsum(pool, axis=1) > j[:, None]).argmax(axis=1)
-    bits, count, nth = _subsets(A)
+    bits, size, nth = _subsets(A)
     if avail is None:
         avail = (values > -np.inf) @ bits
-    code = np.where(explore, avail, pool @ bits)
-    return nth.take(code * A + (u[:, 1] * count.take(code)).astype(np.intp))
+    code = np.where(explore, avail, (values == row_max(values)[:, None]) @ bits)
+    return nth.take(code + (u[:, 1] * size.take(code)).astype(np.intp))
 
 
 def row_max(values: np.ndarray) -> np.ndarray:
@@ -160,11 +181,14 @@ def _row_starts(n: int, A: int) -> np.ndarray:
 
 @functools.cache
 def _subsets(A: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The bit of each of ``A`` actions, and for every subset code its size and its members in
-    ascending order (``nth[code * A + j]``, flat; the non-members follow, never read)."""
+    """The tables of the subsets of ``A`` actions, by code ``A * sum(2**a for a in subset)``
+    (so that ``code + j`` is an index): the code of each action, and for each code the size
+    (``size[code]``, a float) and the members in ascending order (``nth[code + j]``; the
+    non-members follow, never read)."""
     members = (np.arange(2**A)[:, None] >> np.arange(A)) & 1
     nth = np.argsort(1 - members, axis=1, kind="stable")  # members first, each part ascending
-    return (1 << np.arange(A)).astype(np.intp), members.sum(axis=1), nth.reshape(-1)
+    size = np.repeat(members.sum(axis=1).astype(float), A)
+    return A << np.arange(A), size, nth.reshape(-1)
 
 
 def _each(name: str, value: Any, runs: int) -> list[tuple[str, Any]]:
@@ -213,20 +237,25 @@ def _one_by_one(method, env, episodes, alpha, gamma, epsilon, runs, rng, options
 class _Batch:
     """The checked parameters and the tables of all runs of one batched call.
 
-    The tables are flat: row ``run * S + s`` of ``Qf`` / ``Nf`` ``(R * S, A)``, entry
-    ``(run * S + s) * A + a`` of ``Qa`` / ``Na``. The per-run arrays (:data:`_PER_RUN`) hold the
-    active runs, those with episodes left; a parameter given once for every run stays a number.
-    Every active run takes one step per iteration ``it``, so an episode that started at
-    ``t0`` has ``it - t0`` steps, and its length is the distance between two episode ends."""
+    The tables are stacked: row ``g = run * S + s`` of ``Qf`` / ``Nf`` ``(R * S, A)``, entry
+    ``q = g * A + a`` of ``Qa`` / ``Na``; each active run is at a row ``g``. The per-run arrays
+    (:data:`_PER_RUN`) hold the active runs, those with episodes left; a parameter given once
+    for every run stays a number. The record ``ends`` holds ``(return, ended_at, truncated)``
+    of episode ``ep`` at column ``ep + 1``, column 0 the start (``ended_at = 0``); ``cursor`` is
+    each run's flat entry before its current episode (``ep = cursor - gE``), so the current
+    episode started at ``t0 = ended_at[cursor]``. Every active run takes one step per
+    iteration ``it``, so an episode has ``it - t0`` steps, its length the distance between two
+    episode ends."""
 
     def __init__(self, env, episodes, alpha, gamma, epsilon, runs, rng, options) -> None:
         self.max_steps, self.record_every = check_options(env, options)
         mdp = find_mdp(env) or mdp_from_gymnasium(env)
-        self.mdp, self.model = mdp, Model(mdp)
-        self.states, self.actions, self.available = mdp.states, mdp.actions, mdp.available
         R = self.R = check_int("runs", runs, 1)
+        self.mdp, self.model = mdp, Model(mdp, R)
+        self.states, self.actions, self.available = mdp.states, mdp.actions, mdp.available
         E = self.episodes = check_int("episodes", episodes, 1)
         self.gamma = _common(np.array([check_gamma(g, n) for n, g in _each("gamma", gamma, R)]))
+        self.undiscounted = isinstance(self.gamma, float) and self.gamma == 1.0
         ks = [check_k(k, n) for n, k in _each("exploration", options.get("exploration"), R)]
         self.k = None if ks[0] is None else np.array(ks, dtype=float)[:, None]
         eps = _each("epsilon", epsilon, R)
@@ -251,15 +280,17 @@ class _Batch:
         self._tables(Q0)
 
     def _tables(self, Q0: np.ndarray) -> None:
-        """``Q = Q0``, ``N = 0`` for every run, the per-run arrays, the first start states."""
+        """``Q = Q0``, ``N = 0`` for every run, the per-run arrays, the first start rows."""
         R, E, (S, A) = self.R, self.episodes, Q0.shape
         self.A = A
         self.Q = np.broadcast_to(Q0, (R, S, A)).copy()
         self.N = np.zeros(self.Q.shape, np.int64)
         self.Qf, self.Nf = self.Q.reshape(R * S, A), self.N.reshape(R * S, A)
         self.Qa, self.Na = self.Q.reshape(-1), self.N.reshape(-1)
-        self.returns, self.ended_at = np.zeros((R, E)), np.zeros((R, E), np.int64)
-        self.truncated = np.zeros((R, E), bool)
+        # nobody reads N while learning: log the visited entries, count them at the end
+        self.visits_log = [] if self.alpha is not None and self.k is None else None
+        self.returns, self.ended_at = np.zeros((R, E + 1)), np.zeros((R, E + 1), np.int64)
+        self.truncated = np.zeros((R, E + 1), bool)
         self.returns_f, self.ended_at_f = self.returns.reshape(-1), self.ended_at.reshape(-1)
         self.truncated_f = self.truncated.reshape(-1)
         self.snaps = None
@@ -267,49 +298,70 @@ class _Batch:
             self.snaps = np.empty((E // self.record_every + 1, *self.Q.shape))
             self.snaps[0] = self.Q
         self.rid = np.arange(R)
-        self.rows, self.rowsA, self.gE = self.rid * S, self.rid * S * A, self.rid * E
-        self.ep, self.t0, self.ret = np.zeros(R, np.intp), np.zeros(R, np.intp), np.zeros(R)
-        self.it, self.next_limit = 0, self.max_steps
-        self.avail = self.avail_s = None  # the subset code of the available actions: one for
-        if A <= 10:  # every state, or one per state
+        self.rows, self.gE = self.rid * S, self.rid * (E + 1)
+        self.start_rows = self.rows + self.model.start_states[0]  # with one start state
+        self.cursor, self.ret = self.gE.copy(), np.zeros(R)
+        self.it, self.next_limit, self.ends_to_done = 0, self.max_steps, E
+        self.avail = self.avail_g = None  # the subset code of the available actions: one for
+        if A <= 10:  # every state where runs choose (not terminal, or a start), or one per row
             codes = (Q0 > -np.inf) @ _subsets(A)[0]
-            same = np.all(codes == codes[0])
-            self.avail, self.avail_s = (int(codes[0]), None) if same else (None, codes)
-        self.s = np.broadcast_to(self._starts(None), R).copy()
+            live = codes[~self.mdp.terminal | (self.mdp.start > 0)]
+            if np.all(live == live[0]):
+                self.avail = int(live[0])
+            else:
+                self.avail_g = np.tile(codes, R)
+        self.g = self._starts(None)
 
     # ---- the pieces of a step ----------------------------------------------------------------
-    def _env_uniforms(self, idx: np.ndarray | None = None) -> np.ndarray | None:
-        """One uniform of the env's stream for every active run (or those at ``idx``); None,
-        and nothing drawn, when nothing in the world is random."""
-        if self.model.deterministic:
-            return None
-        env = self.env
-        return (env.all(1) if idx is None else env.some(idx, 1))[:, 0]
+    def _env_uniforms(self) -> np.ndarray | None:
+        """One uniform of the env's stream for every active run; None, and nothing drawn, when
+        nothing in the world is random."""
+        return None if self.model.deterministic else self.env.all(1)
 
     def _starts(self, idx: np.ndarray | None) -> np.ndarray:
-        """Start states for the active runs at ``idx`` (None: all), one reset each; one number
-        when the world has one start state."""
-        return self.model.start(self._env_uniforms(idx))
+        """Start rows ``run * S + s0`` for the active runs at ``idx`` (None: all), one reset
+        each: one uniform of the env's stream (unread with one start state)."""
+        m = self.model
+        if m.start_states.size > 1:
+            rows = self.rows if idx is None else self.rows.take(idx)
+            return rows + m.start(self.env.all(1) if idx is None else self.env.some(idx, 1))
+        if not m.deterministic:
+            self.env.skip(idx)
+        return self.start_rows.copy() if idx is None else self.start_rows.take(idx)
 
-    def choose(self, s: np.ndarray, ep: np.ndarray, idx: np.ndarray | None = None) -> np.ndarray:
-        """Epsilon-greedy actions in states ``s`` (episodes ``ep``) for every active run, or
-        for those at ``idx`` (who then leave the agent streams' lockstep)."""
+    def _episodes(self, idx: np.ndarray | None = None) -> np.ndarray:
+        """The current episode of every active run (or of those at ``idx``)."""
+        if idx is None:
+            return self.cursor - self.gE
+        return self.cursor.take(idx) - self.gE.take(idx)
+
+    def choose(self, g: np.ndarray, ep, idx: np.ndarray | None = None) -> np.ndarray:
+        """Epsilon-greedy actions in rows ``g`` (episodes ``ep``: read when epsilon has a
+        schedule) for every active run, or for those at ``idx`` (who then leave the agent
+        streams' lockstep)."""
         every = idx is None
-        rows = (self.rows if every else self.rows[idx]) + s
-        v = self.Qf.take(rows, axis=0)
+        v = self.Qf.take(g, axis=0)
         if self.k is not None:  # the exploration function f(u, n) = u + k / n
-            n = self.Nf.take(rows, axis=0)
+            n = self.Nf.take(g, axis=0)
             k = self.k if every else self.k[idx]
             v = np.where(v > -np.inf, np.where(n > 0, v + k / np.maximum(n, 1), np.inf), -np.inf)
         eps = self.eps
         if eps is None:
             eps = self.eps_table[self.rid if every else self.rid[idx], ep]
         u = self.agent.all(2) if every else self.agent.some(idx, 2)
-        avail = self.avail if self.avail_s is None else self.avail_s.take(s)
+        avail = self.avail if self.avail_g is None else self.avail_g.take(g)
         return pick(v, eps, u, avail)
 
-    def _alphas(self, n: np.ndarray) -> float | np.ndarray:
-        """``alpha(N)`` of every active run for its visit count ``n``."""
+    def _count(self, q: np.ndarray) -> np.ndarray | None:
+        """The visit counts of the entries ``q`` with this visit (written by :meth:`_update`);
+        None when nobody reads them while learning: ``q`` is logged and counted at the end."""
+        if self.visits_log is not None:
+            self.visits_log.append(q)
+            return None
+        return self.Na.take(q) + 1
+
+    def _alphas(self, n: np.ndarray | None) -> float | np.ndarray:
+        """``alpha(N)`` of every active run for its visit count ``n`` (None: constant alphas)."""
         if self.alpha is not None:
             return self.alpha
         if isinstance(self.alpha_fn, VisitCountAlpha):  # in (0, 1] by construction
@@ -323,38 +375,54 @@ class _Batch:
                 return v
         return np.array([self.alphas[r](x) for r, x in zip(self.rid, n)])
 
+    def _update(self, q, n, old, r, boot, alpha) -> None:
+        """``Q(q) <- old + alpha (R + gamma boot - old)``, ``N(q) <- n`` (``gamma = 1``: no
+        product; a terminal step has ``boot = 0``, which gives the ``Q`` of ``sample = R``)."""
+        sample = r + boot if self.undiscounted else r + self.gamma * boot
+        if n is not None:
+            self.Na[q] = n
+        self.Qa[q] = old + alpha * (sample - old)
+
     def _ended(self, term: np.ndarray, et: np.ndarray) -> np.ndarray | None:
         """Positions of the episodes that end at this step: terminal, or at the time limit."""
         if self.it >= self.next_limit:  # a lower bound: the episodes' starts only move on
-            self.next_limit = int(self.t0.min()) + self.max_steps
+            t0 = self.ended_at_f.take(self.cursor)
+            self.next_limit = int(t0.min()) + self.max_steps
             if self.it >= self.next_limit:
-                return np.flatnonzero(term | (self.it - self.t0 >= self.max_steps))
+                return np.flatnonzero(term | (self.it - t0 >= self.max_steps))
         return et if et.size else None
 
     def _record(self, e: np.ndarray, term: np.ndarray) -> np.ndarray | None:
         """Record the episodes that ended at positions ``e``; drop the runs that are done (the
         mask of those kept, or None when every run goes on)."""
-        ep = self.ep.take(e)
-        at = self.gE.take(e) + ep  # (run, episode), flat
+        self.cursor[e] = at = self.cursor.take(e) + 1  # (run, episode), flat
         self.returns_f.put(at, self.ret.take(e))
         self.ended_at_f.put(at, self.it)
         if self.it >= self.next_limit:  # some may be truncated
             self.truncated_f.put(at, ~term.take(e))
-        self.ret[e], self.t0[e] = 0.0, self.it
-        self.ep[e] = ep = ep + 1
+        self.ret[e] = 0.0
         if self.snaps is not None:
-            rid, hit = self.rid[e], ep % self.record_every == 0
+            rid, ep = self.rid[e], at - self.gE.take(e)
+            hit = ep % self.record_every == 0
             self.snaps[ep[hit] // self.record_every, rid[hit]] = self.Q[rid[hit]]
-        if ep.max() < self.episodes:
+        self.ends_to_done -= 1  # a run's episode count grows by at most one per call
+        if self.ends_to_done > 0 or self._to_done() > 0:
             return None
-        keep = self.ep < self.episodes
+        keep = self.cursor - self.gE < self.episodes
         for name in _PER_RUN:
             x = getattr(self, name)
             if isinstance(x, np.ndarray):
                 setattr(self, name, x[keep])
         self.agent.keep(keep)
         self.env.keep(keep)
+        self._to_done()
         return keep
+
+    def _to_done(self) -> int:
+        """``ends_to_done``: the episodes the run closest to done has left (0: done)."""
+        left = self.episodes - (self.cursor - self.gE).max(initial=0)
+        self.ends_to_done = int(left) if self.rid.size else 1
+        return self.ends_to_done
 
     # ---- the two loops -----------------------------------------------------------------------
     def run_q_learning(self) -> ControlResult:
@@ -363,31 +431,24 @@ class _Batch:
         ``S'`` is terminal)."""
         m, A = self.model, self.A
         while self.rid.size:
-            s = self.s
-            a = self.choose(s, self.ep)
-            sa = s * A + a
-            s2, r = m.step(sa, self._env_uniforms())
+            eps_ep = self._episodes() if self.eps is None else None
+            q = self.g * A + self.choose(self.g, eps_ep)
+            g2, r = m.step(q, self._env_uniforms())
             self.ret += r
-            term = m.terminal.take(s2)
+            term = m.terminal.take(g2)
             et = term.nonzero()[0]  # the runs whose episode ends in a terminal state
-            boot = row_max(self.Qf.take(self.rows + s2, axis=0))  # max_a' Q(S', a')
+            boot = row_max(self.Qf.take(g2, axis=0))  # max_a' Q(S', a')
             if et.size:
                 boot[et] = 0.0
-            sample = r + self.gamma * boot
-            if et.size:
-                sample[et] = r[et]
-            qi = self.rowsA + sa
-            n = self.Na.take(qi) + 1
-            self.Na[qi] = n
-            old = self.Qa.take(qi)
-            self.Qa[qi] = old + self._alphas(n) * (sample - old)
+            n = self._count(q)
+            self._update(q, n, self.Qa.take(q), r, boot, self._alphas(n))
             self.it += 1
             e = self._ended(term, et)
             if e is not None:
-                s2[e] = self._starts(e)  # (a run that is done draws one too: unused)
+                g2[e] = self._starts(e)  # (a run that is done draws one too: unused)
                 keep = self._record(e, term)
-                s2 = s2 if keep is None else s2[keep]
-            self.s = s2
+                g2 = g2 if keep is None else g2[keep]
+            self.g = g2
         return self._result("q_learning")
 
     def run_sarsa(self) -> ControlResult:
@@ -396,51 +457,50 @@ class _Batch:
         only a run restarting in ``S`` itself can see it, so only its update goes first); then
         ``Q(S, A) <- Q(S, A) + alpha (R + gamma Q(S', A') - Q(S, A))`` (``R`` alone when ``S'``
         is terminal). So every run draws two uniforms per step and the agent streams stay in
-        lockstep, until a time limit makes a run choose twice. ``sa = S * A + A`` and ``qi``,
-        the entry ``Q(S, A)`` in ``Qa``, carry over from one step to the next."""
+        lockstep, until a time limit makes a run choose twice. ``q``, the entry ``Q(S, A)`` in
+        ``Qa``, carries over from one step to the next."""
         m, A = self.model, self.A
-        sa = self.s * A + self.choose(self.s, self.ep)
-        qi = self.rowsA + sa
+        q = self.g * A + self.choose(self.g, None if self.eps is not None else self._episodes())
         while self.rid.size:
-            s2, r = m.step(sa, self._env_uniforms())
+            g2, r = m.step(q, self._env_uniforms())
             self.ret += r
-            term = m.terminal.take(s2)
+            term = m.terminal.take(g2)
             et = term.nonzero()[0]  # the runs whose episode ends in a terminal state
-            n, old = self.Na.take(qi) + 1, self.Qa.take(qi)
+            n, old = self._count(q), self.Qa.take(q)
             alpha = self._alphas(n)
-            c, ep = s2, self.ep  # where each run chooses, and for which episode
+            c, ep = g2, None if self.eps is not None else self._episodes()  # where to choose
             if et.size:  # terminal: reset, the next episode's first action
                 c[et] = self._starts(et)
-                ep = ep + term if self.eps is None else ep
+                ep = ep if ep is None else ep + term
                 if m.start_next_to_end:  # restarts in S: its update goes first
-                    first = (term & (c == self.s)).nonzero()[0]
-                    self.Na[qi[first]] = n[first]
-                    self.Qa[qi[first]] = (old + alpha * (r - old))[first]
-            sa2 = c * A + self.choose(c, ep)
-            qi2 = self.rowsA + sa2
-            boot = self.Qa.take(qi2)  # Q(S', A') (c = S' but after a terminal step)
-            sample = r + self.gamma * boot
+                    first = (term & (c == self.g)).nonzero()[0]
+                    if n is not None:
+                        self.Na[q[first]] = n[first]
+                    self.Qa[q[first]] = (old + alpha * (r - old))[first]
+            q2 = c * A + self.choose(c, ep)
+            boot = self.Qa.take(q2)  # Q(S', A') (c = S' but after a terminal step)
             if et.size:
-                sample[et] = r[et]
-            self.Na[qi] = n
-            self.Qa[qi] = old + alpha * (sample - old)
+                boot[et] = 0.0
+            self._update(q, n, old, r, boot, alpha)
             self.it += 1
             e = self._ended(term, et)
             if e is not None:
                 tr = e[~term[e]] if self.it >= self.next_limit else e[:0]  # truncated
                 if tr.size:  # A' was not taken: reset, and choose again after the update
                     c[tr] = self._starts(tr)
-                    sa2[tr] = c[tr] * A + self.choose(c[tr], self.ep[tr] + 1, tr)
-                    qi2[tr] = self.rowsA[tr] + sa2[tr]
+                    q2[tr] = c[tr] * A + self.choose(c[tr], self._episodes(tr) + 1, tr)
                 keep = self._record(e, term)
                 if keep is not None:
-                    c, sa2, qi2 = c[keep], sa2[keep], qi2[keep]
-            self.s, sa, qi = c, sa2, qi2
+                    c, q2 = c[keep], q2[keep]
+            self.g, q = c, q2
         return self._result("sarsa")
 
     def _result(self, method: str) -> ControlResult:
-        lengths = np.diff(self.ended_at, axis=1, prepend=0)
-        Q, N, returns, truncated = self.Q, self.N, self.returns, self.truncated
+        if self.visits_log:
+            self.Na += np.bincount(np.concatenate(self.visits_log), minlength=self.Na.size)
+        lengths = np.diff(self.ended_at, axis=1)
+        returns, truncated = self.returns[:, 1:].copy(), self.truncated[:, 1:].copy()
+        Q, N = self.Q, self.N
         return control_result(method, self, Q, N, returns, lengths, truncated, self.R, self.snaps)
 
 
@@ -453,4 +513,4 @@ def _common(values: np.ndarray) -> float | np.ndarray | None:
 
 
 #: The per-run arrays of :class:`_Batch`, dropped together when runs are done.
-_PER_RUN = ("rid", "rows", "rowsA", "gE", "ep", "t0", "ret", "alpha", "gamma", "k")
+_PER_RUN = ("rid", "rows", "start_rows", "gE", "cursor", "ret", "alpha", "gamma", "k")
