@@ -50,11 +50,13 @@ class Streams:
     ``at[i] + p`` of the flat buffer: ``p`` counts the draws made by every run, ``at[i]`` is the
     row's start plus the draws run ``i`` made alone. While no run drew alone (``ahead == 0``;
     else ``ahead`` bounds how far a run is ahead) a draw for all is a slice; a refill realigns
-    the runs."""
+    the runs. ``prepare`` (if given) turns fresh numbers into what the buffer keeps; it sees
+    them from the start of a draw of two."""
 
-    def __init__(self, gens: Sequence[np.random.Generator], size: int = 1024) -> None:
-        self.gens, self.size, self.p = list(gens), size, 0
-        self._rows(np.stack([g.random(size) for g in self.gens]), np.zeros(len(gens), np.intp))
+    def __init__(self, gens: Sequence[np.random.Generator], size: int = 1024, prepare=None):
+        self.gens, self.size, self.p, self.prepare = list(gens), size, 0, prepare or _same
+        fresh = [self.prepare(g.random(size)) for g in self.gens]
+        self._rows(np.stack(fresh), np.zeros(len(gens), np.intp))
 
     def _rows(self, buf: np.ndarray, off: np.ndarray) -> None:
         self.buf, self.flat = buf, buf.reshape(-1)
@@ -101,7 +103,7 @@ class Streams:
         starts = np.arange(len(self.gens)) * self.size
         for i, (g, k) in enumerate(zip(self.gens, (self.at - starts + self.p).tolist())):
             self.buf[i, : self.size - k] = self.buf[i, k:].copy()
-            self.buf[i, self.size - k :] = g.random(k)
+            self.buf[i, self.size - k :] = self.prepare(g.random(k))
         self.p, self.ahead, self.at = 0, 0, starts
 
     def keep(self, mask: np.ndarray) -> None:
@@ -166,6 +168,34 @@ def pick(values: np.ndarray, eps: float | np.ndarray, u: np.ndarray, avail=None)
         avail = (values > -np.inf) @ bits
     code = np.where(explore, avail, (values == row_max(values)[:, None]) @ bits)
     return nth.take(code + (u[:, 1] * size.take(code)).astype(np.intp))
+
+
+def _explorations(eps: float, avail: int, A: int, x: np.ndarray) -> np.ndarray:
+    """Uniforms ``(coin, pick)`` in pairs, each ``coin`` turned into the action epsilon-greedy
+    explores with its pair (``coin < eps``: the ``floor(pick * m)``-th of the ``m`` available
+    actions, subset code ``avail``), else -1 (it exploits), as :func:`_pick_prepared` reads."""
+    _, size, nth = _subsets(A)
+    explored = nth.take(avail + (x[1::2] * size[avail]).astype(np.intp))
+    x[0::2] = np.where(x[0::2] < eps, explored, -1.0)
+    return x
+
+
+def _pick_prepared(values: np.ndarray, u: np.ndarray) -> np.ndarray:
+    """:func:`pick` from pairs prepared by :func:`_explorations`: the explored action
+    ``u[:, 0]``, or if -1 the greedy one, the argmax unless the best are tied."""
+    n, A = values.shape
+    a = values.argmax(axis=1)
+    pool = values == values.reshape(-1).take(_row_starts(n, A) + a)[:, None]
+    if np.count_nonzero(pool) > n:  # ties: the floor(pick * m)-th of the m best
+        bits, size, nth = _subsets(A)
+        code = pool @ bits
+        a = nth.take(code + (u[:, 1] * size.take(code)).astype(np.intp))
+    np.copyto(a, u[:, 0], casting="unsafe", where=u[:, 0] >= 0)
+    return a
+
+
+def _same(x: np.ndarray) -> np.ndarray:
+    return x
 
 
 def row_max(values: np.ndarray) -> np.ndarray:
@@ -274,13 +304,14 @@ class _Batch:
         Q0 = initial_q(options.get("Q0", 0.0), mdp.available)
         gens = as_streams(rng, R)
         seeds = [int(g.integers(2**63)) for g in gens]
-        self.agent = Streams(gens)
         self.env = Streams([np.random.default_rng(sd) for sd in seeds])
         self.given = {"alpha": alpha, "gamma": gamma, "epsilon": epsilon, **options}
-        self._tables(Q0)
+        self._tables(Q0, gens)
 
-    def _tables(self, Q0: np.ndarray) -> None:
-        """``Q = Q0``, ``N = 0`` for every run, the per-run arrays, the first start rows."""
+    def _tables(self, Q0: np.ndarray, gens: list[np.random.Generator]) -> None:
+        """``Q = Q0``, ``N = 0`` for every run, the per-run arrays, the agent's streams (coins
+        turned into explored actions when epsilon and the available actions are the same for
+        every run and state), the first start rows."""
         R, E, (S, A) = self.R, self.episodes, Q0.shape
         self.A = A
         self.Q = np.broadcast_to(Q0, (R, S, A)).copy()
@@ -310,6 +341,11 @@ class _Batch:
                 self.avail = int(live[0])
             else:
                 self.avail_g = np.tile(codes, R)
+        self.prepared = self.avail is not None and self.eps is not None
+        prepare = (
+            functools.partial(_explorations, self.eps, self.avail, A) if self.prepared else None
+        )
+        self.agent = Streams(gens, prepare=prepare)
         self.g = self._starts(None)
 
     # ---- the pieces of a step ----------------------------------------------------------------
@@ -349,6 +385,8 @@ class _Batch:
         if eps is None:
             eps = self.eps_table[self.rid if every else self.rid[idx], ep]
         u = self.agent.all(2) if every else self.agent.some(idx, 2)
+        if self.prepared:
+            return _pick_prepared(v, u)
         avail = self.avail if self.avail_g is None else self.avail_g.take(g)
         return pick(v, eps, u, avail)
 
