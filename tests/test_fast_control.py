@@ -180,3 +180,24 @@ def test_rows_of_epsilon_greedy_are_the_calls_one_row_at_a_time():
         gen = np.random.default_rng(4)
         one = [epsilon_greedy(row, eps, gen) for row in q]
         assert many.tolist() == one
+
+
+def test_prepared_coins_choose_as_pick_does():
+    """With one epsilon and one set of available actions the twin keeps each coin as the action
+    it explores (or -1): the choice from such pairs equals ``pick`` from the raw pairs, with and
+    without ties, for epsilon 0, 0.3 and 1 (rows of ties, untried +inf, -inf unavailable)."""
+    from functools import partial
+
+    from rlnotes.fast.control import Streams, _explorations, _pick_prepared, _subsets, pick
+
+    rows = np.array(
+        [[1.0, 1.0, 0.0, -np.inf], [np.inf, 0.0, np.inf, -np.inf], [0.5, 2.0, 0.1, -np.inf]]
+    )
+    avail = int((rows[0] > -np.inf) @ _subsets(4)[0])
+    for q in (np.tile(rows, (40, 1)), np.tile(rows[2:], (120, 1))):  # ties, and none
+        for eps in (0.0, 0.3, 1.0):
+            u = np.random.default_rng(8).random((len(q), 2))
+            explore = partial(_explorations, eps, avail, 4)
+            stream = Streams([np.random.default_rng(8)], size=16, prepare=explore)  # refills too
+            prepared = np.stack([stream.all(2)[0].copy() for _ in range(len(q))])
+            assert _pick_prepared(q, prepared).tolist() == pick(q, eps, u, avail).tolist()

@@ -46,15 +46,15 @@ __all__ = ["learn"]
 
 class Streams:
     """One buffer of uniforms per active run: row ``i`` holds the next numbers of ``gens[i]``
-    (those of calling ``gens[i].random()`` one at a time). Run ``i`` reads its next number at
-    ``at[i] + p`` of the flat buffer: ``p`` counts the draws made by every run, ``at[i]`` is the
-    row's start plus the draws run ``i`` made alone. While no run drew alone (``ahead == 0``;
-    else ``ahead`` bounds how far a run is ahead) a draw for all is a slice; a refill realigns
-    the runs. ``prepare`` (if given) turns fresh numbers into what the buffer keeps; it sees
-    them from the start of a draw of two."""
+    (those of ``gens[i].random()`` one at a time, through ``prepare`` if given, which sees them
+    from a draw's start). Run ``i`` reads at ``at[i] + p`` of the flat buffer: ``p`` counts the
+    draws of every run, ``at[i]`` the row's start plus run ``i``'s draws alone. While no run
+    drew alone (``ahead == 0``, else a bound on how far one is ahead) a draw for all is a
+    slice; a refill realigns the runs."""
 
     def __init__(self, gens: Sequence[np.random.Generator], size: int = 1024, prepare=None):
-        self.gens, self.size, self.p, self.prepare = list(gens), size, 0, prepare or _same
+        self.gens, self.size, self.p = list(gens), size, 0
+        self.prepare = prepare or (lambda x: x)
         fresh = [self.prepare(g.random(size)) for g in self.gens]
         self._rows(np.stack(fresh), np.zeros(len(gens), np.intp))
 
@@ -70,32 +70,25 @@ class Streams:
         self.p += n
         if not self.ahead:
             return self.buf[:, self.p - 1] if n == 1 else self.buf[:, self.p - n : self.p]
-        return self._read(self.at + (self.p - n), n)
+        at = self.at + (self.p - n)
+        return self.flat.take(at if n == 1 else at[:, None] + np.arange(n))
 
     def some(self, idx: np.ndarray, n: int) -> np.ndarray:
-        """``(len(idx), n)`` uniforms (``(len(idx),)`` when ``n = 1``) for the active runs at
-        positions ``idx`` (distinct)."""
-        at = self._move(idx, n)
-        return self._read(at + self.p, n)
+        """``(len(idx), n)`` uniforms (``n = 1``: ``(len(idx),)``) of the active runs ``idx``."""
+        at = self.skip(idx, n) + self.p
+        return self.flat.take(at if n == 1 else at[:, None] + np.arange(n))
 
-    def skip(self, idx: np.ndarray | None) -> None:
-        """Pass over one number of the active runs at ``idx`` (None: all): a draw nobody reads."""
+    def skip(self, idx: np.ndarray | None, n: int) -> np.ndarray | None:
+        """Move the runs at ``idx`` (None: all) ``n`` numbers on (a draw nobody reads); their
+        ``at`` before."""
         if idx is None:
-            self.all(1)
-        else:
-            self._move(idx, 1)
-
-    def _move(self, idx: np.ndarray, n: int) -> np.ndarray:
-        """Move the runs at ``idx`` ``n`` numbers ahead of the others; their ``at`` before."""
+            return self.all(n)
         if self.p + self.ahead + n > self.size:
             self._refill()
         at = self.at.take(idx)
         self.at[idx] = at + n
         self.ahead += n
         return at
-
-    def _read(self, at: np.ndarray, n: int) -> np.ndarray:
-        return self.flat.take(at if n == 1 else at[:, None] + np.arange(n))
 
     def _refill(self) -> None:
         """Move every run's unused numbers to the front of its row and draw the rest anew
@@ -114,11 +107,10 @@ class Streams:
 
 
 class Model:
-    """A world's successors for inverse-CDF sampling, once for each of ``runs`` runs and flat
-    over the pairs ``q = (run * S + s) * A + a`` of the runs' stacked ``Q`` tables: ``nxt`` the
-    successor's row ``run * S + s'``, ``cdf`` (the very table :class:`~rlnotes.envs.TabularEnv`
-    draws from, as ``Generator.choice`` computes it) and ``rew``, each ``(runs * S * A, K)``;
-    whether each row ``run * S + s`` is terminal; the start states and their CDF."""
+    """A world's successors for inverse-CDF sampling by the pairs ``q = (run * S + s) * A + a``
+    of ``runs`` runs' stacked ``Q``: ``nxt`` (the row ``run * S + s'``), ``cdf`` (the table
+    :class:`~rlnotes.envs.TabularEnv` draws from, as ``Generator.choice`` computes it), ``rew``,
+    each ``(runs * S * A, K)``; ``terminal`` by row; the start states and their CDF."""
 
     def __init__(self, mdp: TabularMDP, runs: int) -> None:
         nxt, prob, reward = mdp.successors  # (S, A, K): what TabularEnv.step draws from
@@ -138,24 +130,18 @@ class Model:
         self.deterministic = bool((prob[..., 1:] == 0).all()) and self.start_states.size == 1
 
     def step(self, q: np.ndarray, u: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
-        """``(row of s', r)`` of the pairs ``q`` from one uniform each (None: a deterministic
-        world)."""
+        """``(row of s', r)`` of the pairs ``q`` from one uniform each (None: deterministic)."""
         if u is None or self.K == 1:
             return self.nxt0.take(q), self.rew0.take(q)
         j = q * self.K + (self.cdf.take(q, axis=0) > u[:, None]).argmax(axis=1)  # first above u
         return self.nxt.take(j), self.rew.take(j)
 
-    def start(self, u: np.ndarray) -> np.ndarray:
-        """Start states from one uniform each."""
-        return self.start_states[(self.start_cdf[None, :] > u[:, None]).argmax(axis=1)]
-
 
 def pick(values: np.ndarray, eps: float | np.ndarray, u: np.ndarray, avail=None) -> np.ndarray:
     """Epsilon-greedy on rows ``values`` (``-inf`` = unavailable) from uniforms ``u`` ``(n, 2)``:
-    :func:`rlnotes.exploration.epsilon_greedy` row by row. The candidates (the tied best, or
-    with ``coin < eps`` every available action; ``avail``: their :func:`_subsets` code, if
-    known) as a subset code: its size ``m`` and its ``floor(pick * m)``-th member come from a
-    table."""
+    :func:`rlnotes.exploration.epsilon_greedy` row by row. The candidates (the tied best, or if
+    ``coin < eps`` the available actions, code ``avail`` if known) as a :func:`_subsets` code:
+    its size ``m`` and its ``floor(pick * m)``-th member come from a table."""
     A = values.shape[1]
     explore = u[:, 0] < eps
     if A > 10:  # too many subsets for a table: the j-th candidate by a running count
@@ -171,9 +157,8 @@ def pick(values: np.ndarray, eps: float | np.ndarray, u: np.ndarray, avail=None)
 
 
 def _explorations(eps: float, avail: int, A: int, x: np.ndarray) -> np.ndarray:
-    """Uniforms ``(coin, pick)`` in pairs, each ``coin`` turned into the action epsilon-greedy
-    explores with its pair (``coin < eps``: the ``floor(pick * m)``-th of the ``m`` available
-    actions, subset code ``avail``), else -1 (it exploits), as :func:`_pick_prepared` reads."""
+    """Uniform pairs ``(coin, pick)``, each coin replaced by the action epsilon-greedy explores
+    (``coin < eps``: the ``floor(pick * m)``-th of the ``m`` actions of code ``avail``), or -1."""
     _, size, nth = _subsets(A)
     explored = nth.take(avail + (x[1::2] * size[avail]).astype(np.intp))
     x[0::2] = np.where(x[0::2] < eps, explored, -1.0)
@@ -194,10 +179,6 @@ def _pick_prepared(values: np.ndarray, u: np.ndarray) -> np.ndarray:
     return a
 
 
-def _same(x: np.ndarray) -> np.ndarray:
-    return x
-
-
 def row_max(values: np.ndarray) -> np.ndarray:
     """``values.max(axis=1)``, read at ``argmax`` (cheaper on short rows)."""
     n, A = values.shape
@@ -211,10 +192,9 @@ def _row_starts(n: int, A: int) -> np.ndarray:
 
 @functools.cache
 def _subsets(A: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The tables of the subsets of ``A`` actions, by code ``A * sum(2**a for a in subset)``
-    (so that ``code + j`` is an index): the code of each action, and for each code the size
-    (``size[code]``, a float) and the members in ascending order (``nth[code + j]``; the
-    non-members follow, never read)."""
+    """The subsets of ``A`` actions by code ``A * sum(2**a for a in subset)``: the code of each
+    action, and by code the size (``size[code]``, a float) and the members in ascending order
+    (``nth[code + j]``; the non-members follow, never read)."""
     members = (np.arange(2**A)[:, None] >> np.arange(A)) & 1
     nth = np.argsort(1 - members, axis=1, kind="stable")  # members first, each part ascending
     size = np.repeat(members.sum(axis=1).astype(float), A)
@@ -269,13 +249,11 @@ class _Batch:
 
     The tables are stacked: row ``g = run * S + s`` of ``Qf`` / ``Nf`` ``(R * S, A)``, entry
     ``q = g * A + a`` of ``Qa`` / ``Na``; each active run is at a row ``g``. The per-run arrays
-    (:data:`_PER_RUN`) hold the active runs, those with episodes left; a parameter given once
-    for every run stays a number. The record ``ends`` holds ``(return, ended_at, truncated)``
-    of episode ``ep`` at column ``ep + 1``, column 0 the start (``ended_at = 0``); ``cursor`` is
-    each run's flat entry before its current episode (``ep = cursor - gE``), so the current
-    episode started at ``t0 = ended_at[cursor]``. Every active run takes one step per
-    iteration ``it``, so an episode has ``it - t0`` steps, its length the distance between two
-    episode ends."""
+    (:data:`_PER_RUN`) hold the active runs (with episodes left); a parameter given once for
+    every run stays a number. Episode ``ep`` is column ``ep + 1`` of ``returns`` / ``ended_at``
+    / ``truncated`` (column 0: ``ended_at = 0``), flat entry ``cursor + 1`` (``ep = cursor -
+    gE``). Every active run steps once per iteration ``it``: an episode that started at ``t0 =
+    ended_at[cursor]`` has ``it - t0`` steps, its length the distance between two ends."""
 
     def __init__(self, env, episodes, alpha, gamma, epsilon, runs, rng, options) -> None:
         self.max_steps, self.record_every = check_options(env, options)
@@ -302,16 +280,14 @@ class _Batch:
         if options.get("trace"):
             raise ValueError("trace=True records one run: call with runs=1")
         Q0 = initial_q(options.get("Q0", 0.0), mdp.available)
-        gens = as_streams(rng, R)
-        seeds = [int(g.integers(2**63)) for g in gens]
-        self.env = Streams([np.random.default_rng(sd) for sd in seeds])
+        gens = as_streams(rng, R)  # the env's seeds first, then the agent's numbers
+        self.env = Streams([np.random.default_rng(int(g.integers(2**63))) for g in gens])
         self.given = {"alpha": alpha, "gamma": gamma, "epsilon": epsilon, **options}
         self._tables(Q0, gens)
 
     def _tables(self, Q0: np.ndarray, gens: list[np.random.Generator]) -> None:
-        """``Q = Q0``, ``N = 0`` for every run, the per-run arrays, the agent's streams (coins
-        turned into explored actions when epsilon and the available actions are the same for
-        every run and state), the first start rows."""
+        """``Q = Q0``, ``N = 0`` for every run, the per-run arrays, the agent's streams (coins as
+        explored actions if epsilon and the actions are one for all), the first start rows."""
         R, E, (S, A) = self.R, self.episodes, Q0.shape
         self.A = A
         self.Q = np.broadcast_to(Q0, (R, S, A)).copy()
@@ -322,81 +298,58 @@ class _Batch:
         self.visits_log = [] if self.alpha is not None and self.k is None else None
         self.returns, self.ended_at = np.zeros((R, E + 1)), np.zeros((R, E + 1), np.int64)
         self.truncated = np.zeros((R, E + 1), bool)
-        self.returns_f, self.ended_at_f = self.returns.reshape(-1), self.ended_at.reshape(-1)
-        self.truncated_f = self.truncated.reshape(-1)
         self.snaps = None
         if self.record_every is not None:
             self.snaps = np.empty((E // self.record_every + 1, *self.Q.shape))
             self.snaps[0] = self.Q
         self.rid = np.arange(R)
         self.rows, self.gE = self.rid * S, self.rid * (E + 1)
-        self.start_rows = self.rows + self.model.start_states[0]  # with one start state
         self.cursor, self.ret = self.gE.copy(), np.zeros(R)
         self.it, self.next_limit, self.ends_to_done = 0, self.max_steps, E
         self.avail = self.avail_g = None  # the subset code of the available actions: one for
         if A <= 10:  # every state where runs choose (not terminal, or a start), or one per row
             codes = (Q0 > -np.inf) @ _subsets(A)[0]
             live = codes[~self.mdp.terminal | (self.mdp.start > 0)]
-            if np.all(live == live[0]):
-                self.avail = int(live[0])
-            else:
-                self.avail_g = np.tile(codes, R)
+            same = np.all(live == live[0])
+            self.avail, self.avail_g = (int(live[0]), None) if same else (None, np.tile(codes, R))
         self.prepared = self.avail is not None and self.eps is not None
-        prepare = (
-            functools.partial(_explorations, self.eps, self.avail, A) if self.prepared else None
-        )
-        self.agent = Streams(gens, prepare=prepare)
+        explore = functools.partial(_explorations, self.eps, self.avail, A)
+        self.agent = Streams(gens, prepare=explore if self.prepared else None)
         self.g = self._starts(None)
 
     # ---- the pieces of a step ----------------------------------------------------------------
-    def _env_uniforms(self) -> np.ndarray | None:
-        """One uniform of the env's stream for every active run; None, and nothing drawn, when
-        nothing in the world is random."""
-        return None if self.model.deterministic else self.env.all(1)
-
     def _starts(self, idx: np.ndarray | None) -> np.ndarray:
         """Start rows ``run * S + s0`` for the active runs at ``idx`` (None: all), one reset
         each: one uniform of the env's stream (unread with one start state)."""
-        m = self.model
-        if m.start_states.size > 1:
-            rows = self.rows if idx is None else self.rows.take(idx)
-            return rows + m.start(self.env.all(1) if idx is None else self.env.some(idx, 1))
+        m, rows = self.model, self.rows if idx is None else self.rows.take(idx)
+        if m.start_states.size > 1:  # by inverse CDF
+            u = self.env.all(1) if idx is None else self.env.some(idx, 1)
+            return rows + m.start_states[(m.start_cdf[None, :] > u[:, None]).argmax(axis=1)]
         if not m.deterministic:
-            self.env.skip(idx)
-        return self.start_rows.copy() if idx is None else self.start_rows.take(idx)
-
-    def _episodes(self, idx: np.ndarray | None = None) -> np.ndarray:
-        """The current episode of every active run (or of those at ``idx``)."""
-        if idx is None:
-            return self.cursor - self.gE
-        return self.cursor.take(idx) - self.gE.take(idx)
+            self.env.skip(idx, 1)
+        return rows + int(m.start_states[0])
 
     def choose(self, g: np.ndarray, ep, idx: np.ndarray | None = None) -> np.ndarray:
-        """Epsilon-greedy actions in rows ``g`` (episodes ``ep``: read when epsilon has a
-        schedule) for every active run, or for those at ``idx`` (who then leave the agent
-        streams' lockstep)."""
+        """Epsilon-greedy actions in rows ``g`` (in episodes ``ep``; None: one epsilon) for every
+        active run, or for those at ``idx`` (who then leave the agent streams' lockstep)."""
         every = idx is None
         v = self.Qf.take(g, axis=0)
         if self.k is not None:  # the exploration function f(u, n) = u + k / n
             n = self.Nf.take(g, axis=0)
             k = self.k if every else self.k[idx]
             v = np.where(v > -np.inf, np.where(n > 0, v + k / np.maximum(n, 1), np.inf), -np.inf)
-        eps = self.eps
-        if eps is None:
-            eps = self.eps_table[self.rid if every else self.rid[idx], ep]
         u = self.agent.all(2) if every else self.agent.some(idx, 2)
         if self.prepared:
             return _pick_prepared(v, u)
+        eps = self.eps if ep is None else self.eps_table[self.rid if every else self.rid[idx], ep]
         avail = self.avail if self.avail_g is None else self.avail_g.take(g)
         return pick(v, eps, u, avail)
 
     def _count(self, q: np.ndarray) -> np.ndarray | None:
-        """The visit counts of the entries ``q`` with this visit (written by :meth:`_update`);
-        None when nobody reads them while learning: ``q`` is logged and counted at the end."""
-        if self.visits_log is not None:
-            self.visits_log.append(q)
-            return None
-        return self.Na.take(q) + 1
+        """``N(q) + 1``, written by :meth:`_update`; None if nobody reads N: ``q`` is logged."""
+        if self.visits_log is None:
+            return self.Na.take(q) + 1
+        self.visits_log.append(q)
 
     def _alphas(self, n: np.ndarray | None) -> float | np.ndarray:
         """``alpha(N)`` of every active run for its visit count ``n`` (None: constant alphas)."""
@@ -424,7 +377,7 @@ class _Batch:
     def _ended(self, term: np.ndarray, et: np.ndarray) -> np.ndarray | None:
         """Positions of the episodes that end at this step: terminal, or at the time limit."""
         if self.it >= self.next_limit:  # a lower bound: the episodes' starts only move on
-            t0 = self.ended_at_f.take(self.cursor)
+            t0 = self.ended_at.take(self.cursor)
             self.next_limit = int(t0.min()) + self.max_steps
             if self.it >= self.next_limit:
                 return np.flatnonzero(term | (self.it - t0 >= self.max_steps))
@@ -434,17 +387,19 @@ class _Batch:
         """Record the episodes that ended at positions ``e``; drop the runs that are done (the
         mask of those kept, or None when every run goes on)."""
         self.cursor[e] = at = self.cursor.take(e) + 1  # (run, episode), flat
-        self.returns_f.put(at, self.ret.take(e))
-        self.ended_at_f.put(at, self.it)
+        self.returns.put(at, self.ret.take(e))
+        self.ended_at.put(at, self.it)
         if self.it >= self.next_limit:  # some may be truncated
-            self.truncated_f.put(at, ~term.take(e))
+            self.truncated.put(at, ~term.take(e))
         self.ret[e] = 0.0
         if self.snaps is not None:
             rid, ep = self.rid[e], at - self.gE.take(e)
             hit = ep % self.record_every == 0
             self.snaps[ep[hit] // self.record_every, rid[hit]] = self.Q[rid[hit]]
-        self.ends_to_done -= 1  # a run's episode count grows by at most one per call
-        if self.ends_to_done > 0 or self._to_done() > 0:
+        self.ends_to_done -= 1  # no run is done before: episodes grow by one a call at most
+        if self.ends_to_done <= 0:
+            self.ends_to_done = self.episodes - int((self.cursor - self.gE).max())
+        if self.ends_to_done > 0:
             return None
         keep = self.cursor - self.gE < self.episodes
         for name in _PER_RUN:
@@ -453,14 +408,7 @@ class _Batch:
                 setattr(self, name, x[keep])
         self.agent.keep(keep)
         self.env.keep(keep)
-        self._to_done()
         return keep
-
-    def _to_done(self) -> int:
-        """``ends_to_done``: the episodes the run closest to done has left (0: done)."""
-        left = self.episodes - (self.cursor - self.gE).max(initial=0)
-        self.ends_to_done = int(left) if self.rid.size else 1
-        return self.ends_to_done
 
     # ---- the two loops -----------------------------------------------------------------------
     def run_q_learning(self) -> ControlResult:
@@ -469,15 +417,14 @@ class _Batch:
         ``S'`` is terminal)."""
         m, A = self.model, self.A
         while self.rid.size:
-            eps_ep = self._episodes() if self.eps is None else None
-            q = self.g * A + self.choose(self.g, eps_ep)
-            g2, r = m.step(q, self._env_uniforms())
+            ep = None if self.eps is not None else self.cursor - self.gE
+            q = self.g * A + self.choose(self.g, ep)
+            g2, r = m.step(q, None if m.deterministic else self.env.all(1))
             self.ret += r
             term = m.terminal.take(g2)
             et = term.nonzero()[0]  # the runs whose episode ends in a terminal state
             boot = row_max(self.Qf.take(g2, axis=0))  # max_a' Q(S', a')
-            if et.size:
-                boot[et] = 0.0
+            boot[et] = 0.0
             n = self._count(q)
             self._update(q, n, self.Qa.take(q), r, boot, self._alphas(n))
             self.it += 1
@@ -494,19 +441,19 @@ class _Batch:
         update, or after a terminal step the next episode's first action (after the update:
         only a run restarting in ``S`` itself can see it, so only its update goes first); then
         ``Q(S, A) <- Q(S, A) + alpha (R + gamma Q(S', A') - Q(S, A))`` (``R`` alone when ``S'``
-        is terminal). So every run draws two uniforms per step and the agent streams stay in
-        lockstep, until a time limit makes a run choose twice. ``q``, the entry ``Q(S, A)`` in
-        ``Qa``, carries over from one step to the next."""
+        is terminal). The agent streams stay in lockstep until a time limit makes a run choose
+        twice; ``q`` (the entry ``Q(S, A)`` in ``Qa``) carries over to the next step."""
         m, A = self.model, self.A
-        q = self.g * A + self.choose(self.g, None if self.eps is not None else self._episodes())
+        ep = None if self.eps is not None else self.cursor - self.gE
+        q = self.g * A + self.choose(self.g, ep)
         while self.rid.size:
-            g2, r = m.step(q, self._env_uniforms())
+            g2, r = m.step(q, None if m.deterministic else self.env.all(1))
             self.ret += r
             term = m.terminal.take(g2)
             et = term.nonzero()[0]  # the runs whose episode ends in a terminal state
             n, old = self._count(q), self.Qa.take(q)
             alpha = self._alphas(n)
-            c, ep = g2, None if self.eps is not None else self._episodes()  # where to choose
+            c, ep = g2, None if self.eps is not None else self.cursor - self.gE  # where, when
             if et.size:  # terminal: reset, the next episode's first action
                 c[et] = self._starts(et)
                 ep = ep if ep is None else ep + term
@@ -517,8 +464,7 @@ class _Batch:
                     self.Qa[q[first]] = (old + alpha * (r - old))[first]
             q2 = c * A + self.choose(c, ep)
             boot = self.Qa.take(q2)  # Q(S', A') (c = S' but after a terminal step)
-            if et.size:
-                boot[et] = 0.0
+            boot[et] = 0.0
             self._update(q, n, old, r, boot, alpha)
             self.it += 1
             e = self._ended(term, et)
@@ -526,7 +472,7 @@ class _Batch:
                 tr = e[~term[e]] if self.it >= self.next_limit else e[:0]  # truncated
                 if tr.size:  # A' was not taken: reset, and choose again after the update
                     c[tr] = self._starts(tr)
-                    q2[tr] = c[tr] * A + self.choose(c[tr], self._episodes(tr) + 1, tr)
+                    q2[tr] = c[tr] * A + self.choose(c[tr], None if ep is None else ep[tr] + 1, tr)
                 keep = self._record(e, term)
                 if keep is not None:
                     c, q2 = c[keep], q2[keep]
@@ -551,4 +497,4 @@ def _common(values: np.ndarray) -> float | np.ndarray | None:
 
 
 #: The per-run arrays of :class:`_Batch`, dropped together when runs are done.
-_PER_RUN = ("rid", "rows", "start_rows", "gE", "cursor", "ret", "alpha", "gamma", "k")
+_PER_RUN = ("rid", "rows", "gE", "cursor", "ret", "alpha", "gamma", "k")
