@@ -79,8 +79,7 @@ class Streams:
         return self.flat.take(at if n == 1 else at[:, None] + np.arange(n))
 
     def skip(self, idx: np.ndarray | None, n: int) -> np.ndarray | None:
-        """Move the runs at ``idx`` (None: all) ``n`` numbers on (a draw nobody reads); their
-        ``at`` before."""
+        """Move the runs at ``idx`` (None: all) ``n`` numbers on, unread; their ``at`` before."""
         if idx is None:
             return self.all(n)
         if self.p + self.ahead + n > self.size:
@@ -91,8 +90,7 @@ class Streams:
         return at
 
     def _refill(self) -> None:
-        """Move every run's unused numbers to the front of its row and draw the rest anew
-        (what the run's generator gives next): the runs are aligned at ``p = 0`` again."""
+        """Move each run's unused numbers to its row's front, draw the rest: aligned at p = 0."""
         starts = np.arange(len(self.gens)) * self.size
         for i, (g, k) in enumerate(zip(self.gens, (self.at - starts + self.p).tolist())):
             self.buf[i, : self.size - k] = self.buf[i, k:].copy()
@@ -123,8 +121,7 @@ class Model:
         self.start_states = np.flatnonzero(mdp.start > 0)
         self.start_cdf = start_cdf[self.start_states]
         self.terminal = np.tile(mdp.terminal, runs)
-        # can an episode end in one step from a start state?
-        first = prob[self.start_states] > 0
+        first = prob[self.start_states] > 0  # can an episode end in one step from a start?
         self.start_next_to_end = bool(mdp.terminal[nxt[self.start_states][first]].any())
         # no draw of the env changes anything: one outcome per (s, a), one start state
         self.deterministic = bool((prob[..., 1:] == 0).all()) and self.start_states.size == 1
@@ -304,6 +301,7 @@ class _Batch:
             self.snaps[0] = self.Q
         self.rid = np.arange(R)
         self.rows, self.gE = self.rid * S, self.rid * (E + 1)
+        self.start_rows = self.rows + self.model.start_states[0]  # with one start state
         self.cursor, self.ret = self.gE.copy(), np.zeros(R)
         self.it, self.next_limit, self.ends_to_done = 0, self.max_steps, E
         self.avail = self.avail_g = None  # the subset code of the available actions: one for
@@ -321,13 +319,14 @@ class _Batch:
     def _starts(self, idx: np.ndarray | None) -> np.ndarray:
         """Start rows ``run * S + s0`` for the active runs at ``idx`` (None: all), one reset
         each: one uniform of the env's stream (unread with one start state)."""
-        m, rows = self.model, self.rows if idx is None else self.rows.take(idx)
+        m = self.model
         if m.start_states.size > 1:  # by inverse CDF
             u = self.env.all(1) if idx is None else self.env.some(idx, 1)
+            rows = self.rows if idx is None else self.rows.take(idx)
             return rows + m.start_states[(m.start_cdf[None, :] > u[:, None]).argmax(axis=1)]
         if not m.deterministic:
             self.env.skip(idx, 1)
-        return rows + int(m.start_states[0])
+        return self.start_rows.copy() if idx is None else self.start_rows.take(idx)
 
     def choose(self, g: np.ndarray, ep, idx: np.ndarray | None = None) -> np.ndarray:
         """Epsilon-greedy actions in rows ``g`` (in episodes ``ep``; None: one epsilon) for every
@@ -424,7 +423,8 @@ class _Batch:
             term = m.terminal.take(g2)
             et = term.nonzero()[0]  # the runs whose episode ends in a terminal state
             boot = row_max(self.Qf.take(g2, axis=0))  # max_a' Q(S', a')
-            boot[et] = 0.0
+            if et.size:
+                boot[et] = 0.0
             n = self._count(q)
             self._update(q, n, self.Qa.take(q), r, boot, self._alphas(n))
             self.it += 1
@@ -464,7 +464,8 @@ class _Batch:
                     self.Qa[q[first]] = (old + alpha * (r - old))[first]
             q2 = c * A + self.choose(c, ep)
             boot = self.Qa.take(q2)  # Q(S', A') (c = S' but after a terminal step)
-            boot[et] = 0.0
+            if et.size:
+                boot[et] = 0.0
             self._update(q, n, old, r, boot, alpha)
             self.it += 1
             e = self._ended(term, et)
@@ -482,9 +483,8 @@ class _Batch:
     def _result(self, method: str) -> ControlResult:
         if self.visits_log:
             self.Na += np.bincount(np.concatenate(self.visits_log), minlength=self.Na.size)
-        lengths = np.diff(self.ended_at, axis=1)
-        returns, truncated = self.returns[:, 1:].copy(), self.truncated[:, 1:].copy()
-        Q, N = self.Q, self.N
+        lengths, returns = np.diff(self.ended_at, axis=1), self.returns[:, 1:].copy()
+        Q, N, truncated = self.Q, self.N, self.truncated[:, 1:].copy()
         return control_result(method, self, Q, N, returns, lengths, truncated, self.R, self.snaps)
 
 
@@ -497,4 +497,4 @@ def _common(values: np.ndarray) -> float | np.ndarray | None:
 
 
 #: The per-run arrays of :class:`_Batch`, dropped together when runs are done.
-_PER_RUN = ("rid", "rows", "gE", "cursor", "ret", "alpha", "gamma", "k")
+_PER_RUN = ("rid", "rows", "start_rows", "gE", "cursor", "ret", "alpha", "gamma", "k")
