@@ -14,6 +14,7 @@ figure marks the value that changed and writes the update out (old value, target
 from __future__ import annotations
 
 from collections.abc import Sequence
+from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
@@ -158,6 +159,17 @@ def _q_tables(env: GridWorld, steps: Sequence[Any]) -> list[dict]:
     return out
 
 
+def _exit_rewards(env: GridWorld) -> dict:
+    """``{cell: reward}`` of the cells whose one action is ``exit`` (the 4x3's +1 and -1)."""
+    mdp, out = env.mdp, {}
+    for i, s in enumerate(mdp.states):
+        legal = [mdp.actions[j] for j in np.flatnonzero(mdp.available[i])]
+        if legal == ["exit"]:
+            j = mdp.action_index("exit")
+            out[env.cell_of(s)] = float(mdp.P[i, j] @ mdp.R[i, j])
+    return out
+
+
 def q_step_demo(
     env: GridWorld | None = None,
     steps: Sequence[Any] | None = None,
@@ -189,9 +201,14 @@ def q_step_demo(
     def view(ax, table):
         q_view = plots.grid_q_values(ax, table, env.walls, vmin=-lim, vmax=lim, fmt="{:.2f}",
                                      colorbar=False)  # fmt: skip
-        ax.set_xticks([])
-        ax.set_yticks([])
-        return q_view
+        labels = [ax.text(x, y - 0.3, f"exit {reward:+g}", ha="center", va="center",
+                          fontsize=plots.FONT_SIZE, color="0.2", zorder=7)
+                  for (x, y), reward in _exit_rewards(env).items()]  # fmt: skip
+
+        def update(values, title):  # the labels go over their (redrawn) exit squares again
+            return [*q_view.update(values, title=title), *labels]
+
+        return SimpleNamespace(update=update)
 
     return _marked_stepper(
         view,
