@@ -60,7 +60,9 @@ class Stepper(StaticPicture, widgets.VBox):
         self.explain = explain
         self.title = title
         self.slider = int_slider("k", 0, self.n_steps, 0, "updates done")
-        self.live = LiveFigure(draw, {"k": self.slider}, figsize=figsize, subplots=subplots)
+        # every k's PNG is kept, and the next one drawn while the presenter reads the update
+        self.live = LiveFigure(draw, {"k": self.slider}, figsize=figsize, subplots=subplots,
+                               cache=self.n_steps + 1, ahead=True)  # fmt: skip
         self.step_button = widgets.Button(description="Step", button_style="primary", icon="play")
         self.reset_button = widgets.Button(description="Reset", icon="undo")
         self.step_button.on_click(lambda _b: self.step())
