@@ -105,3 +105,20 @@ def test_q_episode_trace_follows_the_update_rule():
             assert st.sample == pytest.approx(st.r + gamma * max(nxt), abs=1e-12)
         Q[(st.s, st.a)] = st.new
     assert trace[-1].a == "exit" and trace[-1].r in (1.0, -1.0)
+
+
+def test_a_step_already_seen_is_the_cached_picture():
+    """Every k's PNG is kept (a Step after Reset only sends a picture): the same bytes as the
+    first time, and nothing drawn for it (the cache grows only by k = 0, which the first
+    drawing did not store)."""
+    st = steps.td_step_demo()
+    first = []
+    for _ in range(2):
+        st.step()
+        first.append(bytes(st.live.image.value))
+    assert len(st.live._cache) == 2
+    st.reset()
+    st.step()
+    assert bytes(st.live.image.value) == first[0] != first[1]
+    st.step()
+    assert bytes(st.live.image.value) == first[1] and len(st.live._cache) == 3
