@@ -27,7 +27,7 @@ from numbers import Real
 import numpy as np
 
 from ._validate import check_epsilon, check_gamma, check_int, check_positive, check_real
-from .mdp import TabularMDP, as_mdp, q_from_v, value_iteration
+from .mdp import TabularMDP, _look_ahead, as_mdp, q_from_v, value_iteration
 from .qtable import greedy_mask, max_q
 
 __all__ = [
@@ -213,16 +213,14 @@ def _check_fvi(mdp, features, gamma, V_exact, w0) -> tuple[np.ndarray, np.ndarra
 
 def _n_wrong(mdp: TabularMDP, values: np.ndarray, gamma: float, optimal: np.ndarray) -> np.ndarray:
     """For each row ``V`` of ``values`` ``(K, S)``: the number of non-terminal states where some
-    action greedy for ``V`` is not optimal. The look-ahead of :func:`rlnotes.mdp.q_from_v` for a
-    batch of rows at once (arrays of about 8 MB)."""
-    nxt, prob, reward = mdp.successors
+    action greedy for ``V`` is not optimal. The look-ahead of a batch of rows at once (arrays of
+    about 8 MB)."""
     available, n_actions = mdp.available, mdp.available.shape[1]
-    batch = max(1, 2**20 // nxt.size)
+    batch = max(1, 2**20 // mdp.successors[0].size)
     counts = []
     for start in range(0, len(values), batch):
         V = values[start : start + batch]
-        Q = np.einsum("ijk,nijk->nij", prob, reward + gamma * V[:, nxt])
-        Q = np.where(available, Q, -np.inf)  # q_from_v of each row
+        Q = _look_ahead(mdp, V, gamma)  # q_from_v of each row
         Q = np.where(np.isfinite(Q) | ~available, Q, 0.0).reshape(-1, n_actions)
         legal = np.broadcast_to(available, (len(V), *available.shape)).reshape(-1, n_actions)
         greedy = greedy_mask(Q, legal).reshape(len(V), *available.shape)

@@ -85,8 +85,17 @@ def q_from_v(mdp: TabularMDP, V: np.ndarray, gamma: float) -> np.ndarray:
         raise ValueError(
             f"V must have shape ({mdp.n_states},) (one value per state), got shape {V.shape}"
         )
+    return _look_ahead(mdp, V, gamma)
+
+
+def _look_ahead(mdp: TabularMDP, V: np.ndarray, gamma: float) -> np.ndarray:
+    """:func:`q_from_v` without its checks: ``V`` ``(S,)`` gives ``Q`` ``(S, A)``, value rows
+    ``(n, S)`` give ``(n, S, A)`` at once (einsum without ``...``: several times faster)."""
     nxt, prob, reward = mdp.successors
-    Q = np.einsum("ijk,ijk->ij", prob, reward + gamma * V[nxt])
+    if V.ndim == 1:
+        Q = np.einsum("ijk,ijk->ij", prob, reward + gamma * V[nxt])
+    else:
+        Q = np.einsum("ijk,nijk->nij", prob, reward + gamma * V[:, nxt])
     return np.where(mdp.available, Q, -np.inf)
 
 

@@ -159,17 +159,6 @@ def _q_tables(env: GridWorld, steps: Sequence[Any]) -> list[dict]:
     return out
 
 
-def _exit_rewards(env: GridWorld) -> dict:
-    """``{cell: reward}`` of the cells whose one action is ``exit`` (the 4x3's +1 and -1)."""
-    mdp, out = env.mdp, {}
-    for i, s in enumerate(mdp.states):
-        legal = [mdp.actions[j] for j in np.flatnonzero(mdp.available[i])]
-        if legal == ["exit"]:
-            j = mdp.action_index("exit")
-            out[env.cell_of(s)] = float(mdp.P[i, j] @ mdp.R[i, j])
-    return out
-
-
 def q_step_demo(
     env: GridWorld | None = None,
     steps: Sequence[Any] | None = None,
@@ -203,7 +192,7 @@ def q_step_demo(
                                      colorbar=False)  # fmt: skip
         labels = [ax.text(x, y - 0.3, f"exit {reward:+g}", ha="center", va="center",
                           fontsize=plots.FONT_SIZE, color="0.2", zorder=7)
-                  for (x, y), reward in _exit_rewards(env).items()]  # fmt: skip
+                  for (x, y), reward in env.exits.items()]  # fmt: skip
 
         def update(values, title):  # the labels go over their (redrawn) exit squares again
             return [*q_view.update(values, title=title), *labels]
