@@ -182,6 +182,19 @@ def test_rows_of_epsilon_greedy_are_the_calls_one_row_at_a_time():
         assert many.tolist() == one
 
 
+def test_rows_without_ties_are_the_calls_one_row_at_a_time():
+    """A batch where every row has one best (the argmax, no subset table) chooses as one-row
+    calls do: epsilon 0, 0.3 and 1, an unavailable action (-inf) and +inf."""
+    from rlnotes.exploration import epsilon_greedy
+
+    rows = np.array([[1.0, 2.0, 0.0], [-np.inf, 2.0, 3.0], [np.inf, 0.0, 1.0], [0.5, -np.inf, 0.4]])
+    q = np.tile(rows, (50, 1))
+    for eps in (0.0, 0.3, 1.0):
+        many = epsilon_greedy(q, eps, np.random.default_rng(6))
+        gen = np.random.default_rng(6)
+        assert many.tolist() == [epsilon_greedy(row, eps, gen) for row in q]
+
+
 def test_prepared_coins_choose_as_pick_does():
     """With one epsilon and one set of available actions the twin keeps each coin as the action
     it explores (or -1): the choice from such pairs equals ``pick`` from the raw pairs, with and

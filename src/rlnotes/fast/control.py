@@ -19,7 +19,6 @@ toy-text worlds sample differently, so many runs on them follow the model of the
 from __future__ import annotations
 
 import functools
-from collections.abc import Sequence
 from dataclasses import replace
 from typing import Any
 
@@ -40,68 +39,13 @@ from ..envs.toy_text import mdp_from_gymnasium
 from ..exploration import VisitCountAlpha
 from ..mdp import TabularMDP
 from ..qtable import initial_q
+from ._streams import Streams
 
 __all__ = ["learn"]
 
-
-class Streams:
-    """One buffer of uniforms per active run: row ``i`` holds the next numbers of ``gens[i]``
-    (those of ``gens[i].random()`` one at a time, through ``prepare`` if given, which sees them
-    from a draw's start). Run ``i`` reads at ``at[i] + p`` of the flat buffer: ``p`` counts the
-    draws of every run, ``at[i]`` the row's start plus run ``i``'s draws alone. While no run
-    drew alone (``ahead == 0``, else a bound on how far one is ahead) a draw for all is a
-    slice; a refill realigns the runs."""
-
-    def __init__(self, gens: Sequence[np.random.Generator], size: int = 1024, prepare=None):
-        self.gens, self.size, self.p = list(gens), size, 0
-        self.prepare = prepare or (lambda x: x)
-        fresh = [self.prepare(g.random(size)) for g in self.gens]
-        self._rows(np.stack(fresh), np.zeros(len(gens), np.intp))
-
-    def _rows(self, buf: np.ndarray, off: np.ndarray) -> None:
-        self.buf, self.flat = buf, buf.reshape(-1)
-        self.at = np.arange(len(buf)) * self.size + off
-        self.ahead = int(off.max()) if off.size else 0
-
-    def all(self, n: int) -> np.ndarray:
-        """``(runs, n)`` uniforms: ``n`` for every active run (``(runs,)`` when ``n = 1``)."""
-        if self.p + self.ahead + n > self.size:
-            self._refill()
-        self.p += n
-        if not self.ahead:
-            return self.buf[:, self.p - 1] if n == 1 else self.buf[:, self.p - n : self.p]
-        at = self.at + (self.p - n)
-        return self.flat.take(at if n == 1 else at[:, None] + np.arange(n))
-
-    def some(self, idx: np.ndarray, n: int) -> np.ndarray:
-        """``(len(idx), n)`` uniforms (``n = 1``: ``(len(idx),)``) of the active runs ``idx``."""
-        at = self.skip(idx, n) + self.p
-        return self.flat.take(at if n == 1 else at[:, None] + np.arange(n))
-
-    def skip(self, idx: np.ndarray | None, n: int) -> np.ndarray | None:
-        """Move the runs at ``idx`` (None: all) ``n`` numbers on, unread; their ``at`` before."""
-        if idx is None:
-            return self.all(n)
-        if self.p + self.ahead + n > self.size:
-            self._refill()
-        at = self.at.take(idx)
-        self.at[idx] = at + n
-        self.ahead += n
-        return at
-
-    def _refill(self) -> None:
-        """Move each run's unused numbers to its row's front, draw the rest: aligned at p = 0."""
-        starts = np.arange(len(self.gens)) * self.size
-        for i, (g, k) in enumerate(zip(self.gens, (self.at - starts + self.p).tolist())):
-            self.buf[i, : self.size - k] = self.buf[i, k:].copy()
-            self.buf[i, self.size - k :] = self.prepare(g.random(k))
-        self.p, self.ahead, self.at = 0, 0, starts
-
-    def keep(self, mask: np.ndarray) -> None:
-        """Drop the runs that are done (``mask`` False)."""
-        off = self.at - np.arange(len(self.gens)) * self.size
-        self.gens = [g for g, k in zip(self.gens, mask) if k]
-        self._rows(self.buf[mask], off[mask])
+# 0-d arrays for the numbers the loops combine with their short arrays: numpy 2 takes them in
+# about half the time of Python numbers (the same results)
+_ZERO, _ONE, _INF, _NEG_INF = np.array(0.0), np.array(1), np.array(np.inf), np.array(-np.inf)
 
 
 class Model:
@@ -118,6 +62,7 @@ class Model:
         self.nxt = (rows + nxt.astype(np.intp)).reshape(-1, self.K)
         self.rew, self.cdf = (np.tile(x, (runs, 1, 1)).reshape(-1, self.K) for x in (reward, cdf))
         self.nxt0, self.rew0 = self.nxt[:, 0].copy(), self.rew[:, 0].copy()
+        self.stride = np.array(self.K)  # K as a 0-d array (see _ONE)
         self.start_states = np.flatnonzero(mdp.start > 0)
         self.start_cdf = start_cdf[self.start_states]
         self.terminal = np.tile(mdp.terminal, runs)
@@ -130,7 +75,8 @@ class Model:
         """``(row of s', r)`` of the pairs ``q`` from one uniform each (None: deterministic)."""
         if u is None or self.K == 1:
             return self.nxt0.take(q), self.rew0.take(q)
-        j = q * self.K + (self.cdf.take(q, axis=0) > u[:, None]).argmax(axis=1)  # first above u
+        first_above_u = (self.cdf.take(q, axis=0) > u[:, None]).argmax(axis=1)
+        j = q * self.stride + first_above_u
         return self.nxt.take(j), self.rew.take(j)
 
 
@@ -138,7 +84,8 @@ def pick(values: np.ndarray, eps: float | np.ndarray, u: np.ndarray, avail=None)
     """Epsilon-greedy on rows ``values`` (``-inf`` = unavailable) from uniforms ``u`` ``(n, 2)``:
     :func:`rlnotes.exploration.epsilon_greedy` row by row. The candidates (the tied best, or if
     ``coin < eps`` the available actions, code ``avail`` if known) as a :func:`_subsets` code:
-    its size ``m`` and its ``floor(pick * m)``-th member come from a table."""
+    its size ``m`` and its ``floor(pick * m)``-th member come from a table (a unique best is
+    its row's argmax: the 0-th of one)."""
     A = values.shape[1]
     explore = u[:, 0] < eps
     if A > 10:  # too many subsets for a table: the j-th candidate by a running count
@@ -149,8 +96,13 @@ def pick(values: np.ndarray, eps: float | np.ndarray, u: np.ndarray, avail=None)
     bits, size, nth = _subsets(A)
     if avail is None:
         avail = (values > -np.inf) @ bits
-    code = np.where(explore, avail, (values == row_max(values)[:, None]) @ bits)
-    return nth.take(code + (u[:, 1] * size.take(code)).astype(np.intp))
+    a = values.argmax(axis=1)
+    pool = _ties(values, _at(values, a))
+    if pool is not None:
+        code = np.where(explore, avail, pool @ bits)
+        return nth.take(code + (u[:, 1] * size.take(code)).astype(np.intp))
+    explored = nth.take(avail + (u[:, 1] * size.take(avail)).astype(np.intp))
+    return np.where(explore, explored, a)
 
 
 def _explorations(eps: float, avail: int, A: int, x: np.ndarray) -> np.ndarray:
@@ -162,29 +114,50 @@ def _explorations(eps: float, avail: int, A: int, x: np.ndarray) -> np.ndarray:
     return x
 
 
-def _pick_prepared(values: np.ndarray, u: np.ndarray) -> np.ndarray:
+def _pick_prepared(values: np.ndarray, u: np.ndarray, table=None, starts=None) -> np.ndarray:
     """:func:`pick` from pairs prepared by :func:`_explorations`: the explored action
-    ``u[:, 0]``, or if -1 the greedy one, the argmax unless the best are tied."""
-    n, A = values.shape
+    ``u[:, 0]``, or if -1 the greedy one, the argmax unless the best are tied. The best values
+    are read from ``values``, or from the flat ``table`` whose entries ``starts`` begin the rows
+    (the twin's ``Qa`` at ``g * A``: one operation less)."""
     a = values.argmax(axis=1)
-    pool = values == values.reshape(-1).take(_row_starts(n, A) + a)[:, None]
-    if np.count_nonzero(pool) > n:  # ties: the floor(pick * m)-th of the m best
-        bits, size, nth = _subsets(A)
+    pool = _ties(values, _at(values, a) if table is None else table.take(starts + a))
+    if pool is not None:  # the floor(pick * m)-th of the m best
+        bits, size, nth = _subsets(values.shape[1])
         code = pool @ bits
         a = nth.take(code + (u[:, 1] * size.take(code)).astype(np.intp))
-    np.copyto(a, u[:, 0], casting="unsafe", where=u[:, 0] >= 0)
+    coin = u[:, 0]
+    np.copyto(a, coin, casting="unsafe", where=coin >= _ZERO)
     return a
+
+
+def _ties(values: np.ndarray, best: np.ndarray) -> np.ndarray | None:
+    """The best actions of every row (``best`` its largest value), if some row has several;
+    else None: every row's best is its argmax. (Compared flat: cheaper than broadcasting.)"""
+    n, A = values.shape
+    pool = values.reshape(-1) == best.take(_entry_rows(n, A))
+    return pool.reshape(n, A) if np.count_nonzero(pool) > n else None
 
 
 def row_max(values: np.ndarray) -> np.ndarray:
     """``values.max(axis=1)``, read at ``argmax`` (cheaper on short rows)."""
+    return _at(values, values.argmax(axis=1))
+
+
+def _at(values: np.ndarray, a: np.ndarray) -> np.ndarray:
+    """``values[i, a[i]]`` of every row ``i``."""
     n, A = values.shape
-    return values.reshape(-1).take(_row_starts(n, A) + values.argmax(axis=1))
+    return values.reshape(-1).take(_row_starts(n, A) + a)
 
 
 @functools.cache
 def _row_starts(n: int, A: int) -> np.ndarray:
     return np.arange(n) * A
+
+
+@functools.cache
+def _entry_rows(n: int, A: int) -> np.ndarray:
+    """The row of each entry of ``n`` rows of ``A``, flat: ``0 (A times), 1, ...``."""
+    return np.repeat(np.arange(n), A)
 
 
 @functools.cache
@@ -247,7 +220,7 @@ class _Batch:
     The tables are stacked: row ``g = run * S + s`` of ``Qf`` / ``Nf`` ``(R * S, A)``, entry
     ``q = g * A + a`` of ``Qa`` / ``Na``; each active run is at a row ``g``. The per-run arrays
     (:data:`_PER_RUN`) hold the active runs (with episodes left); a parameter given once for
-    every run stays a number. Episode ``ep`` is column ``ep + 1`` of ``returns`` / ``ended_at``
+    every run stays one 0-d array. Episode ``ep`` is column ``ep + 1`` of ``returns`` / ``ended_at``
     / ``truncated`` (column 0: ``ended_at = 0``), flat entry ``cursor + 1`` (``ep = cursor -
     gE``). Every active run steps once per iteration ``it``: an episode that started at ``t0 =
     ended_at[cursor]`` has ``it - t0`` steps, its length the distance between two ends."""
@@ -260,7 +233,7 @@ class _Batch:
         self.states, self.actions, self.available = mdp.states, mdp.actions, mdp.available
         E = self.episodes = check_int("episodes", episodes, 1)
         self.gamma = _common(np.array([check_gamma(g, n) for n, g in _each("gamma", gamma, R)]))
-        self.undiscounted = isinstance(self.gamma, float) and self.gamma == 1.0
+        self.undiscounted = self.gamma is not None and self.gamma.ndim == 0 and self.gamma == 1
         ks = [check_k(k, n) for n, k in _each("exploration", options.get("exploration"), R)]
         self.k = None if ks[0] is None else np.array(ks, dtype=float)[:, None]
         eps = _each("epsilon", epsilon, R)
@@ -286,7 +259,7 @@ class _Batch:
         """``Q = Q0``, ``N = 0`` for every run, the per-run arrays, the agent's streams (coins as
         explored actions if epsilon and the actions are one for all), the first start rows."""
         R, E, (S, A) = self.R, self.episodes, Q0.shape
-        self.A = A
+        self.A, self.A0 = A, np.array(A)  # A0: see _ONE
         self.Q = np.broadcast_to(Q0, (R, S, A)).copy()
         self.N = np.zeros(self.Q.shape, np.int64)
         self.Qf, self.Nf = self.Q.reshape(R * S, A), self.N.reshape(R * S, A)
@@ -320,6 +293,8 @@ class _Batch:
         """Start rows ``run * S + s0`` for the active runs at ``idx`` (None: all), one reset
         each: one uniform of the env's stream (unread with one start state)."""
         m = self.model
+        if m.deterministic and idx is not None:  # one start state, nothing to draw
+            return self.start_rows.take(idx)
         if m.start_states.size > 1:  # by inverse CDF
             u = self.env.all(1) if idx is None else self.env.some(idx, 1)
             rows = self.rows if idx is None else self.rows.take(idx)
@@ -329,26 +304,30 @@ class _Batch:
         return self.start_rows.copy() if idx is None else self.start_rows.take(idx)
 
     def choose(self, g: np.ndarray, ep, idx: np.ndarray | None = None) -> np.ndarray:
-        """Epsilon-greedy actions in rows ``g`` (in episodes ``ep``; None: one epsilon) for every
-        active run, or for those at ``idx`` (who then leave the agent streams' lockstep)."""
+        """The entries ``q = g * A + a`` of epsilon-greedy actions ``a`` in rows ``g`` (in
+        episodes ``ep``; None: one epsilon) for every active run, or for those at ``idx`` (who
+        then leave the agent streams' lockstep)."""
         every = idx is None
-        v = self.Qf.take(g, axis=0)
+        gA, v = g * self.A0, self.Qf.take(g, axis=0)
         if self.k is not None:  # the exploration function f(u, n) = u + k / n
             n = self.Nf.take(g, axis=0)
             k = self.k if every else self.k[idx]
-            v = np.where(v > -np.inf, np.where(n > 0, v + k / np.maximum(n, 1), np.inf), -np.inf)
+            v = np.where(v > _NEG_INF, np.where(n > 0, v + k / np.maximum(n, _ONE), _INF), _NEG_INF)
         u = self.agent.all(2) if every else self.agent.some(idx, 2)
-        if self.prepared:
-            return _pick_prepared(v, u)
+        if self.prepared:  # the best values: read in Q unless f(u, n) changed them
+            return gA + _pick_prepared(v, u, self.Qa if self.k is None else None, gA)
         eps = self.eps if ep is None else self.eps_table[self.rid if every else self.rid[idx], ep]
         avail = self.avail if self.avail_g is None else self.avail_g.take(g)
-        return pick(v, eps, u, avail)
+        return gA + pick(v, eps, u, avail)
 
-    def _count(self, q: np.ndarray) -> np.ndarray | None:
-        """``N(q) + 1``, written by :meth:`_update`; None if nobody reads N: ``q`` is logged."""
-        if self.visits_log is None:
-            return self.Na.take(q) + 1
-        self.visits_log.append(q)
+    def _step_size(self, q: np.ndarray) -> tuple[np.ndarray | None, float | np.ndarray]:
+        """``(N(q) + 1, alpha(N(q) + 1))`` of the entries ``q``, the count written by
+        :meth:`_update`; the count is None if nobody reads N: ``q`` is logged."""
+        if self.visits_log is not None:  # constant alphas
+            self.visits_log.append(q)
+            return None, self.alpha
+        n = self.Na.take(q) + _ONE
+        return n, self._alphas(n)
 
     def _alphas(self, n: np.ndarray | None) -> float | np.ndarray:
         """``alpha(N)`` of every active run for its visit count ``n`` (None: constant alphas)."""
@@ -373,24 +352,26 @@ class _Batch:
             self.Na[q] = n
         self.Qa[q] = old + alpha * (sample - old)
 
-    def _ended(self, term: np.ndarray, et: np.ndarray) -> np.ndarray | None:
-        """Positions of the episodes that end at this step: terminal, or at the time limit."""
-        if self.it >= self.next_limit:  # a lower bound: the episodes' starts only move on
-            t0 = self.ended_at.take(self.cursor)
-            self.next_limit = int(t0.min()) + self.max_steps
-            if self.it >= self.next_limit:
-                return np.flatnonzero(term | (self.it - t0 >= self.max_steps))
-        return et if et.size else None
+    def _ended(self, term: np.ndarray, et: np.ndarray) -> np.ndarray:
+        """Positions of the episodes that end at this step: terminal (``et``), or at the time
+        limit; the loops ask only from ``next_limit`` on (a lower bound of the limit's next
+        step: the episodes' starts only move on)."""
+        t0 = self.ended_at.take(self.cursor)
+        self.next_limit = int(t0.min()) + self.max_steps
+        if self.it >= self.next_limit:
+            return np.flatnonzero(term | (self.it - t0 >= self.max_steps))
+        return et
 
     def _record(self, e: np.ndarray, term: np.ndarray) -> np.ndarray | None:
         """Record the episodes that ended at positions ``e``; drop the runs that are done (the
         mask of those kept, or None when every run goes on)."""
-        self.cursor[e] = at = self.cursor.take(e) + 1  # (run, episode), flat
-        self.returns.put(at, self.ret.take(e))
-        self.ended_at.put(at, self.it)
-        if self.it >= self.next_limit:  # some may be truncated
+        cursor, ret, it = self.cursor, self.ret, self.it
+        cursor[e] = at = cursor.take(e) + _ONE  # (run, episode), flat
+        self.returns.put(at, ret.take(e))
+        self.ended_at.put(at, it)
+        if it >= self.next_limit:  # some may be truncated
             self.truncated.put(at, ~term.take(e))
-        self.ret[e] = 0.0
+        ret[e] = _ZERO
         if self.snaps is not None:
             rid, ep = self.rid[e], at - self.gE.take(e)
             hit = ep % self.record_every == 0
@@ -403,7 +384,7 @@ class _Batch:
         keep = self.cursor - self.gE < self.episodes
         for name in _PER_RUN:
             x = getattr(self, name)
-            if isinstance(x, np.ndarray):
+            if isinstance(x, np.ndarray) and x.ndim:
                 setattr(self, name, x[keep])
         self.agent.keep(keep)
         self.env.keep(keep)
@@ -414,22 +395,22 @@ class _Batch:
         """Q-learning for every run: choose ``A`` (epsilon-greedy), step, and
         ``Q(S, A) <- Q(S, A) + alpha (R + gamma max_a' Q(S', a') - Q(S, A))`` (``R`` alone when
         ``S'`` is terminal)."""
-        m, A = self.model, self.A
+        m, A, Qa, Qf = self.model, self.A0, self.Qa, self.Qf
         while self.rid.size:
-            ep = None if self.eps is not None else self.cursor - self.gE
-            q = self.g * A + self.choose(self.g, ep)
+            g = self.g
+            q = self.choose(g, None if self.eps is not None else self.cursor - self.gE)
             g2, r = m.step(q, None if m.deterministic else self.env.all(1))
             self.ret += r
             term = m.terminal.take(g2)
             et = term.nonzero()[0]  # the runs whose episode ends in a terminal state
-            boot = row_max(self.Qf.take(g2, axis=0))  # max_a' Q(S', a')
+            boot = Qa.take(g2 * A + Qf.take(g2, axis=0).argmax(axis=1))  # max_a' Q(S', a')
             if et.size:
-                boot[et] = 0.0
-            n = self._count(q)
-            self._update(q, n, self.Qa.take(q), r, boot, self._alphas(n))
+                boot[et] = _ZERO
+            n, alpha = self._step_size(q)
+            self._update(q, n, Qa.take(q), r, boot, alpha)
             self.it += 1
-            e = self._ended(term, et)
-            if e is not None:
+            e = et if self.it < self.next_limit else self._ended(term, et)
+            if e.size:
                 g2[e] = self._starts(e)  # (a run that is done draws one too: unused)
                 keep = self._record(e, term)
                 g2 = g2 if keep is None else g2[keep]
@@ -443,16 +424,15 @@ class _Batch:
         ``Q(S, A) <- Q(S, A) + alpha (R + gamma Q(S', A') - Q(S, A))`` (``R`` alone when ``S'``
         is terminal). The agent streams stay in lockstep until a time limit makes a run choose
         twice; ``q`` (the entry ``Q(S, A)`` in ``Qa``) carries over to the next step."""
-        m, A = self.model, self.A
+        m, Qa = self.model, self.Qa
         ep = None if self.eps is not None else self.cursor - self.gE
-        q = self.g * A + self.choose(self.g, ep)
+        q = self.choose(self.g, ep)
         while self.rid.size:
             g2, r = m.step(q, None if m.deterministic else self.env.all(1))
             self.ret += r
             term = m.terminal.take(g2)
             et = term.nonzero()[0]  # the runs whose episode ends in a terminal state
-            n, old = self._count(q), self.Qa.take(q)
-            alpha = self._alphas(n)
+            (n, alpha), old = self._step_size(q), Qa.take(q)
             c, ep = g2, None if self.eps is not None else self.cursor - self.gE  # where, when
             if et.size:  # terminal: reset, the next episode's first action
                 c[et] = self._starts(et)
@@ -461,19 +441,20 @@ class _Batch:
                     first = (term & (c == self.g)).nonzero()[0]
                     if n is not None:
                         self.Na[q[first]] = n[first]
-                    self.Qa[q[first]] = (old + alpha * (r - old))[first]
-            q2 = c * A + self.choose(c, ep)
-            boot = self.Qa.take(q2)  # Q(S', A') (c = S' but after a terminal step)
+                    Qa[q[first]] = (old + alpha * (r - old))[first]
+            q2 = self.choose(c, ep)
+            boot = Qa.take(q2)  # Q(S', A') (c = S' but after a terminal step)
             if et.size:
-                boot[et] = 0.0
+                boot[et] = _ZERO
             self._update(q, n, old, r, boot, alpha)
             self.it += 1
-            e = self._ended(term, et)
-            if e is not None:
-                tr = e[~term[e]] if self.it >= self.next_limit else e[:0]  # truncated
-                if tr.size:  # A' was not taken: reset, and choose again after the update
+            e = et if self.it < self.next_limit else self._ended(term, et)
+            if e.size:
+                # truncated: A' was not taken; reset, and choose again after the update
+                tr = e[~term[e]] if self.it >= self.next_limit else None
+                if tr is not None and tr.size:
                     c[tr] = self._starts(tr)
-                    q2[tr] = c[tr] * A + self.choose(c[tr], None if ep is None else ep[tr] + 1, tr)
+                    q2[tr] = self.choose(c[tr], None if ep is None else ep[tr] + 1, tr)
                 keep = self._record(e, term)
                 if keep is not None:
                     c, q2 = c[keep], q2[keep]
@@ -488,11 +469,12 @@ class _Batch:
         return control_result(method, self, Q, N, returns, lengths, truncated, self.R, self.snaps)
 
 
-def _common(values: np.ndarray) -> float | np.ndarray | None:
-    """The one value of every run as a number, else the per-run values (a table per run: None)."""
+def _common(values: np.ndarray) -> np.ndarray | None:
+    """The one value of every run (a 0-d array, see ``_ONE``), else the per-run values (a table
+    per run: None)."""
     first = values.flat[0]
     if np.all(values == first):
-        return first.item()
+        return np.array(first)
     return values if values.ndim == 1 else None
 
 
