@@ -245,3 +245,21 @@ def test_choice_quiz_text_that_is_malformed_is_refused(text, message):
 def test_choice_quiz_text_skips_blank_lines():
     quiz = Choice("quiz", "a) one\n    right\n\nb) two\n    wrong\n    because", correct="a")
     assert quiz.options == {"a": ("one", "right"), "b": ("two", "wrong because")}
+
+
+def test_the_reference_runs_on_first_use_not_at_import():
+    """A notebook imports all its exercises at the top: their references (whole learners in
+    notebooks 03-05) run when a case is first needed, once, not when the module loads."""
+    calls = []
+
+    def reference(x):
+        calls.append(x)
+        return 2 * x
+
+    ex = Exercise("double", [((3,), {}), ((4,), {}, 8)], reference=reference)
+    assert calls == []
+    assert [c[2] for c in ex.cases] == [6, 8]
+    assert ex.check(lambda x: x + x).ok
+    assert calls == [3]  # once, and only for the case without an expected value
+    with pytest.raises(ValueError, match="case 1 has no expected value"):
+        Exercise("double", [((3,), {})])

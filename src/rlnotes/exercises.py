@@ -47,6 +47,7 @@ import threading
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
+from functools import cached_property
 from numbers import Real
 from typing import Any
 
@@ -104,17 +105,26 @@ class Exercise:
             raise ValueError("an Exercise needs at least one case")
         self.name, self.hint, self.tol, self.timeout = name, hint, float(tol), timeout
         self.reference = reference
-        self.cases = [self._normalise(i, case) for i, case in enumerate(cases, start=1)]
+        for i, case in enumerate(cases, start=1):
+            if not isinstance(case, (tuple, list)) or len(case) not in (2, 3):
+                raise ValueError(f"case {i} must be (args, kwargs, expected) or (args, kwargs)")
+            if len(case) == 2 and reference is None:
+                raise ValueError(f"case {i} has no expected value and the Exercise no reference")
+        self._given = list(cases)
 
-    def _normalise(self, i: int, case: Sequence[Any]) -> tuple[tuple[Any, ...], dict, Any]:
-        if not isinstance(case, (tuple, list)) or len(case) not in (2, 3):
-            raise ValueError(f"case {i} must be (args, kwargs, expected) or (args, kwargs)")
-        args, kwargs = tuple(case[0]), dict(case[1] or {})
-        if len(case) == 3:
-            return args, kwargs, case[2]
-        if self.reference is None:
-            raise ValueError(f"case {i} has no expected value and the Exercise no reference")
-        return args, kwargs, self.reference(*copy.deepcopy(args), **copy.deepcopy(kwargs))
+    @cached_property
+    def cases(self) -> list[tuple[tuple[Any, ...], dict, Any]]:
+        """``(args, kwargs, expected)`` of every case; the reference runs on first use (so an
+        import of the exercises runs no learner)."""
+        out = []
+        for case in self._given:
+            args, kwargs = tuple(case[0]), dict(case[1] or {})
+            if len(case) == 3:
+                out.append((args, kwargs, case[2]))
+            else:
+                ref = self.reference(*copy.deepcopy(args), **copy.deepcopy(kwargs))
+                out.append((args, kwargs, ref))
+        return out
 
     # ------------------------------------------------------------------------------------------
     def check(self, student_fn: Callable[..., Any]) -> CheckResult:
