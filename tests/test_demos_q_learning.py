@@ -71,7 +71,7 @@ def test_q_update_lines_are_the_deck_example():
     assert lines[0] == "B, east, C, -1:  sample = R + γ max_a Q(C, a) = -1 + 1 · 0 = -1"
     assert lines[1] == "    Q(B, east) <- 0 + 0.5 · (-1 - 0) = -0.5"
     assert lines[4] == "D, exit, x, 10:  x is terminal: sample = R = 10"
-    assert lines[9] == "    Q(C, east) <- -0.5 + 0.5 · (4 - -0.5) = 1.75"
+    assert lines[9] == "    Q(C, east) <- -0.5 + 0.5 · (4 - (-0.5)) = 1.75"
     get = {(s, a): Q[mdp.index(s), mdp.action_index(a)] for s, a, _, _ in episode}
     assert get == {("B", "east"): -0.75, ("C", "east"): 1.75, ("D", "exit"): 7.5}
     assert np.isneginf(Q[mdp.index("B"), mdp.action_index("exit")])

@@ -27,13 +27,13 @@ def test_td_step_demo_walks_deck_000s_example():
     st.step()
     assert "-1.0" in _cell_texts(st) and "+3.0" not in _cell_texts(st)
     assert st.lines() == [
-        "1. B, east, C, -2: old V(B) = 0; target = R + γ V(C) = -2 + 1 · 0 = -2; "
+        "1. B, east, C, -2: old V(B) = 0; sample = R + γ V(C) = -2 + 1 · 0 = -2; "
         "new V(B) = 0 + 0.5 (-2 − 0) = -1"
     ]
     st.step()
     assert {"-1.0", "+3.0", "+8.0"} <= set(_cell_texts(st))
     assert st.lines()[1].endswith(
-        "target = R + γ V(D) = -2 + 1 · 8 = 6; new V(C) = 0 + 0.5 (6 − 0) = 3"
+        "sample = R + γ V(D) = -2 + 1 · 8 = 6; new V(C) = 0 + 0.5 (6 − 0) = 3"
     )
     assert st.step_button.disabled
     st.step()  # past the end: nothing
@@ -41,6 +41,16 @@ def test_td_step_demo_walks_deck_000s_example():
     st.reset()
     assert st.k == 0 and not st.step_button.disabled and set(_cell_texts(st)) >= {"+0.0", "+8.0"}
     assert "before the first update" in st.updates.value
+
+
+def test_a_negative_operand_is_written_in_parentheses():
+    # by hand: V(B) <- -1 + 1/2 (-2 + 1 * (-0.5) - (-1)) = -1 + 1/2 (-1.5) = -1.75
+    st = steps.td_step_demo(V0={"B": -1.0, "C": -0.5, "D": 8.0})
+    st.step()
+    assert st.lines() == [
+        "1. B, east, C, -2: old V(B) = -1; sample = R + γ V(C) = -2 + 1 · (-0.5) = -2.5; "
+        "new V(B) = -1 + 0.5 (-2.5 − (-1)) = -1.75"
+    ]
 
 
 def test_buttons_click_like_the_methods():
@@ -81,7 +91,7 @@ def test_q_step_demo_from_hand_made_records():
     )
     assert "x is terminal: sample = r = 1; new Q = 0 + 0.5 (1 − 0) = 0.5" in lines[1]
     assert lines[2].endswith(
-        "= -0.04 + 0.9 · 0.5 = 0.41; new Q = -0.02 + 0.5 (0.41 − -0.02) = 0.195"
+        "= -0.04 + 0.9 · 0.5 = 0.41; new Q = -0.02 + 0.5 (0.41 − (-0.02)) = 0.195"
     )
     texts = _cell_texts(st)
     assert "0.20" in texts and "0.50" in texts  # 0.195 drawn to 2 decimals; the exit square

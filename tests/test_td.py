@@ -25,8 +25,8 @@ def test_td_example_deck_000():
     res = td0_evaluate("B, east, C, -2\nC, east, D, -2", alpha=0.5, gamma=1.0, V0={"D": 8.0})
     assert res.V == {"D": 8.0, "B": -1.0, "C": 3.0}
     b, c = res.trace
-    assert (b.s, b.target, b.old, b.new, b.r, b.s_next) == ("B", -2.0, 0.0, -1.0, -2.0, "C")
-    assert (c.s, c.v_next, c.target, c.old, c.new, c.td_error) == ("C", 8.0, 6.0, 0.0, 3.0, 6.0)
+    assert (b.s, b.sample, b.old, b.new, b.r, b.s_next) == ("B", -2.0, 0.0, -1.0, -2.0, "C")
+    assert (c.s, c.v_next, c.sample, c.old, c.new, c.td_error) == ("C", 8.0, 6.0, 0.0, 3.0, 6.0)
     assert res.values_at(0) == {"D": 8.0, "B": 0.0, "C": 0.0}
     assert res.values_at(1) == {"D": 8.0, "B": -1.0, "C": 0.0}
     assert res.values_at(2) == res.V
@@ -42,7 +42,7 @@ def test_terminal_transition_never_bootstraps_even_with_nonzero_v0():
     +10 alone, V(D) <- 0 + 1/2 (10 - 0) = 5; with V0 = 100 everywhere (optimistic),
     V(D) <- 100 + 1/2 (10 - 100) = 55. x is never updated and not listed."""
     res = td0_evaluate("D, exit, x, +10", alpha=0.5, gamma=1.0, V0={"x": 100.0})
-    assert res.V == {"D": 5.0} and res.trace[0].target == 10.0 and res.trace[0].done
+    assert res.V == {"D": 5.0} and res.trace[0].sample == 10.0 and res.trace[0].done
     res = td0_evaluate("D, exit, x, +10", alpha=0.5, gamma=1.0, V0=100.0)
     assert res.V == {"D": 55.0}
     # a Gymnasium-style terminal (int state, done flag, not a terminal label)
@@ -55,7 +55,7 @@ def test_truncated_last_transition_bootstraps():
     target 0 + 1 * 0.6, V(C) <- 0.5 + 1/2 (0.6 - 0.5) = 0.55."""
     ep = Episode([Transition("C", "walk", "D", 0.0)], truncated=True)
     res = td0_evaluate([ep], alpha=0.5, gamma=1.0, V0={"C": 0.5, "D": 0.6})
-    assert res.trace[0].target == pytest.approx(0.6) and not res.trace[0].done
+    assert res.trace[0].sample == pytest.approx(0.6) and not res.trace[0].done
     assert res.V["C"] == pytest.approx(0.55)
 
 

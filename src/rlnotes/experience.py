@@ -34,6 +34,8 @@ __all__ = [
     "format_episodes",
     "as_episodes",
     "terminal_labels",
+    "num",
+    "operand",
 ]
 
 END_STATE = "x"
@@ -272,6 +274,17 @@ def _label_order(seen: Iterable, given: Iterable | None, what: str, seen_as: str
     if missing:
         raise ValueError(f"{seen_as} {what} {missing} are not in the given {what} {given}")
     return given
+
+
+def num(x: float) -> str:
+    """A number as the worked examples print it: shortest form, ``-0`` as ``0``."""
+    return f"{x + 0.0:g}"
+
+
+def operand(x: float) -> str:
+    """:func:`num`, in parentheses when negative: a right operand, ``0.41 − (-0.02)``."""
+    text = num(x)
+    return f"({text})" if text.startswith("-") else text
 
 
 def _fmt_label(x: Hashable) -> str:

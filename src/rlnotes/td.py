@@ -29,7 +29,7 @@ from ._validate import (
     check_real,
     check_values,
 )
-from .experience import END_STATE, as_episodes, terminal_labels
+from .experience import END_STATE, as_episodes, operand, terminal_labels
 from .qtable import initial_values
 
 __all__ = [
@@ -49,9 +49,9 @@ __all__ = [
 
 
 class TDStep(NamedTuple):
-    """One TD(0) update: ``V(s): old -> new`` towards ``target = r + gamma v_next`` where
-    ``v_next = V(s_next)`` before the update (0 when ``done``: target ``r`` alone). ``k`` counts
-    updates from 0; ``episode`` is the episode's index."""
+    """One TD(0) update: ``V(s): old -> new`` towards ``sample = r + gamma v_next`` where
+    ``v_next = V(s_next)`` before the update (0 when ``done``: the sample is ``r`` alone). ``k``
+    counts updates from 0; ``episode`` is the episode's index."""
 
     k: int
     episode: int
@@ -61,14 +61,14 @@ class TDStep(NamedTuple):
     s_next: Hashable
     done: bool
     v_next: float
-    target: float
+    sample: float
     old: float
     new: float
 
     @property
     def td_error(self) -> float:
-        """``delta = target - V(s)``."""
-        return self.target - self.old
+        """``delta = sample - V(s)``."""
+        return self.sample - self.old
 
 
 @dataclass
@@ -101,14 +101,10 @@ class TDResult:
         """Update ``k`` written out, e.g. ``V(B) <- 0 + 0.5 (-2 + 1 * 0 - 0) = -1``."""
         k = check_int("k", k, 0, len(self.trace) - 1)
         st = self.trace[k]
-
-        def term(x: float) -> str:  # a negative operand in parentheses: "- (-0.02)"
-            return f"({x:g})" if x < 0 else f"{x:g}"
-
-        boot = "" if st.done else f" + {self.gamma:g} * {term(st.v_next)}"
+        boot = "" if st.done else f" + {self.gamma:g} * {operand(st.v_next)}"
         return (
             f"{st.s}, {st.a}, {st.s_next}, {st.r:+g}:  V({st.s}) <- {st.old:g} + {self.alpha:g} "
-            f"({st.r:g}{boot} - {term(st.old)}) = {st.new:g}"
+            f"({st.r:g}{boot} - {operand(st.old)}) = {st.new:g}"
         )
 
 

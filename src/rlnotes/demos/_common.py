@@ -72,11 +72,6 @@ def lookup(values: Mapping, key: Any) -> float | None:
     return values[key] if key is not None and key in values else None
 
 
-def num(x: float) -> str:
-    """A number as the worked examples print it: shortest form, ``-0`` as ``0``."""
-    return f"{x + 0.0:g}"
-
-
 #: The worlds the Q-learning demos know by name.
 WORLDS = {"book_grid": book_grid, "cross_grid": cross_grid, "discount_grid": discount_grid}
 

@@ -19,8 +19,9 @@ from .._validate import check_alpha, check_gamma, check_int
 from ..control import ControlResult
 from ..control_batch import q_learning_from_batch
 from ..envs import GridWorld
+from ..experience import num, operand
 from ..mdp import TabularMDP
-from ._common import ARROWS, CELL_NAMES, grid_cells, lookup, num, values_text
+from ._common import ARROWS, CELL_NAMES, grid_cells, lookup, values_text
 
 __all__ = ["cliff_figure", "cost_q_figure", "greedy_path", "path_text"]
 __all__ += ["policy_text", "q_update_lines", "value_text"]
@@ -82,10 +83,10 @@ def q_update_lines(
             lines.append(f"{s}, {a}, {s2}, {num(r)}:  {s2} is terminal: sample = R = {num(r)}")
         else:
             lines.append(f"{s}, {a}, {s2}, {num(r)}:  sample = R + γ max_a Q({s2}, a) = "
-                         f"{num(r)} + {num(gamma)} · {num(boot)} = {num(sample)}")  # fmt: skip
+                         f"{num(r)} + {num(gamma)} · {operand(boot)} = {num(sample)}")  # fmt: skip
         Q = q_learning_from_batch([(s, a, s2, r)], alpha, gamma, Q0=Q, **model).Q
-        lines.append(f"    Q({s}, {a}) <- {num(old)} + {num(alpha)} · ({num(sample)} - {num(old)})"
-                     f" = {num(round(float(Q[i, j]), 6))}")  # fmt: skip
+        lines.append(f"    Q({s}, {a}) <- {num(old)} + {num(alpha)} · ({num(sample)} - "
+                     f"{operand(old)}) = {num(round(float(Q[i, j]), 6))}")  # fmt: skip
     return lines, Q
 
 

@@ -8,7 +8,7 @@
   ``rlnotes.control.q_learning(..., trace=True).trace`` gives).
 
 Each is a :class:`rlnotes.widgets.Stepper`: Step applies the next update, Reset goes back; the
-figure marks the value that changed and writes the update out (old value, target, new value).
+figure marks the value that changed and writes the update out (old value, sample, new value).
 """
 
 from __future__ import annotations
@@ -24,9 +24,9 @@ from .. import plots, widgets
 from .._validate import check_alpha, check_gamma
 from ..control import q_learning
 from ..envs import GridWorld, aima_4x3
+from ..experience import num, operand
 from ..plots._stamp import stamp_line
 from ..td import TDResult, td0_evaluate
-from ._common import num
 
 __all__ = ["q_episode_trace", "q_step_demo", "td_step_demo"]
 
@@ -65,18 +65,18 @@ def _marked_stepper(view, values: list, corners, headline, explain, stamp: bool,
 
 # ----------------------------------------------------------------------------- TD(0)
 def td_explain(res: TDResult, i: int) -> str:
-    """Update ``i`` of a TD(0) trace with its numbers: old value, target, new value."""
+    """Update ``i`` of a TD(0) trace with its numbers: old value, sample, new value."""
     st = res.trace[i]
     if st.done:
-        target = f"target = R = {num(st.r)}"
+        sample = f"sample = R = {num(st.r)}"
     else:
-        target = (
-            f"target = R + γ V({st.s_next}) = {num(st.r)} + {num(res.gamma)} · "
-            f"{num(st.v_next)} = {num(st.target)}"
+        sample = (
+            f"sample = R + γ V({st.s_next}) = {num(st.r)} + {num(res.gamma)} · "
+            f"{operand(st.v_next)} = {num(st.sample)}"
         )
     return (
-        f"{st.s}, {st.a}, {st.s_next}, {num(st.r)}: old V({st.s}) = {num(st.old)}; {target}; "
-        f"new V({st.s}) = {num(st.old)} + {num(res.alpha)} ({num(st.target)} − {num(st.old)}) "
+        f"{st.s}, {st.a}, {st.s_next}, {num(st.r)}: old V({st.s}) = {num(st.old)}; {sample}; "
+        f"new V({st.s}) = {num(st.old)} + {num(res.alpha)} ({num(st.sample)} − {operand(st.old)}) "
         f"= {num(st.new)}"
     )
 
@@ -135,17 +135,18 @@ def q_explain(step: Any, alpha: float, gamma: float, terminal: bool) -> str:
     """One Q-learning update record written out: old value, sample (the target), new value."""
     s, a = step.s, step.a
     old, sample, new = (num(round(x, 6)) for x in (step.old, step.sample, step.new))
+    minus_old = operand(round(step.old, 6))
     if terminal:
         target = f"{step.s_next} is terminal: sample = r = {num(step.r)}"
     else:
         boot = (step.sample - step.r) / gamma if gamma else 0.0
         target = (
             f"sample = r + γ max Q({step.s_next}, ·) = {num(step.r)} + {num(gamma)} · "
-            f"{num(round(boot, 6))} = {sample}"
+            f"{operand(round(boot, 6))} = {sample}"
         )
     return (
         f"{s}, {a}, {step.s_next}, {num(step.r)}: old Q({s}, {a}) = {old}; {target}; "
-        f"new Q = {old} + {num(alpha)} ({sample} − {old}) = {new}"
+        f"new Q = {old} + {num(alpha)} ({sample} − {minus_old}) = {new}"
     )
 
 
