@@ -12,3 +12,12 @@ from __future__ import annotations
 
 #: 10 x the 200 ms CPU a redraw may take: only a regression of 10x fails a test.
 BUDGET_MS = 2000.0
+
+
+def time_redraws(figure, name: str, values) -> list[float]:
+    """Set slider ``name`` of the live ``figure`` to each value in turn; the redraw times (ms)."""
+    slider = figure.sliders[name]
+    before = len(figure.redraw_ms)
+    for value in values:
+        slider.value = value
+    return figure.redraw_ms[before:]

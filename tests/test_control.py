@@ -24,7 +24,6 @@ from rlnotes.control_batch import q_learning_from_batch
 from rlnotes.envs import TabularEnv, book_grid, cliff_walking, cross_grid, swamp
 from rlnotes.envs.toy_text import mdp_from_gymnasium
 from rlnotes.exploration import (
-    constant,
     decaying,
     epsilon_greedy,
     exploration_function,
@@ -214,7 +213,6 @@ def test_schedules_by_hand():
     lin = decaying(1.0, 0.0, steps=4, kind="linear")
     assert lin(np.arange(6)).tolist() == [1.0, 0.75, 0.5, 0.25, 0.0, 0.0]
     assert decaying(0.5, 0.0, rate=0.5)(2) == 0.125
-    assert constant(0.3)(7) == 0.3 and constant(0.3)(np.arange(2)).tolist() == [0.3, 0.3]
     assert visit_count_alpha()(np.array([1, 2, 3])) == pytest.approx([1, 1 / 2, 1 / 3])
     assert visit_count_alpha(0.8)(32) == pytest.approx(32**-0.8)
     with pytest.raises(ValueError, match=r"power must be in \(0.5, 1\], got 0.5"):

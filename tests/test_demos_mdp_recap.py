@@ -22,7 +22,7 @@ from rlnotes.demos import all_demos
 from rlnotes.demos import mdp_recap as demos
 from rlnotes.envs import aima_4x3, book_grid, swamp
 from rlnotes.mdp import value_iteration
-from tests.sweep import BUDGET_MS
+from tests.sweep import BUDGET_MS, time_redraws
 
 
 def slider_values(slider) -> list:
@@ -48,7 +48,7 @@ def test_every_slider_at_its_extremes(name):
         warnings.simplefilter("error")
         lf = demos.DEMOS[name]()
         for sname, slider in lf.sliders.items():
-            times = lf.time_redraws(sname, slider_values(slider))
+            times = time_redraws(lf, sname, slider_values(slider))
             assert lf.last_error is None, f"{name}.{sname}: {lf.last_error!r}"
             assert max(times) < BUDGET_MS, f"{name}.{sname}: redraw took {max(times):.0f} ms"
         for g, n in ((0.0, 0.0), (1.0, 1.0), (0.0, 1.0), (1.0, 0.0)):  # both at their extremes

@@ -223,15 +223,6 @@ def test_q_minus_infinity_is_blank():
     assert view.texts[((1, 1), "east")].get_text() == ""
 
 
-def test_grid_counts_states_and_state_actions():
-    view = plots.grid_counts(None, {(1, 1): 3, (2, 1): 10})
-    assert texts(view.ax) == ["3", "10"]
-    assert view.colorbar.ax.get_ylabel() == "visits"
-    assert view.cells.norm.vmin == 0.0 and view.cells.norm.vmax == 10.0
-    sa = plots.grid_counts(None, {((1, 1), "north"): 4, ((1, 1), "east"): 1})
-    assert sa.texts[((1, 1), "north")].get_text() == "4"
-
-
 # ------------------------------------------------------------------------------ named states
 def test_cross_example_positions_names_and_values():
     values = {"A": -10.0, "B": 8.0, "C": 4.0, "D": 10.0, "E": -2.0, "x": 0.0}

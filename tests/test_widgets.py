@@ -22,6 +22,7 @@ from PIL import Image
 from rlnotes import plots, widgets
 from rlnotes.envs import aima_4x3
 from rlnotes.mdp import value_iteration
+from tests.sweep import time_redraws
 
 ENV = aima_4x3()
 
@@ -325,7 +326,7 @@ def test_repr_is_stable_text_for_nbval():
 
 def test_time_redraws_returns_one_time_per_value():
     lf = widgets.live(draw_fast, gamma=widgets.gamma_slider(0.9))
-    times = lf.time_redraws("gamma", [0.8, 0.7, 0.6])
+    times = time_redraws(lf, "gamma", [0.8, 0.7, 0.6])
     assert len(times) == 3 and all(t > 0 for t in times)
 
 

@@ -3,7 +3,7 @@
 Deck 000 "How to explore?": random (epsilon-greedy) actions, lowering epsilon as learning
 progresses, and favouring unexplored pairs with an exploration function ``f(u, n) = u + k / n``.
 Learning-rate schedules for the convergence conditions of deck 001 ("learning rate must be
-annealed"): constant, decaying, and ``alpha = 1 / N(s, a)``.
+annealed"): decaying, and ``alpha = 1 / N(s, a)`` (a constant is a plain number).
 """
 
 from __future__ import annotations
@@ -17,11 +17,9 @@ from ._validate import RngLike, as_rng, check_epsilon, check_int, check_interval
 from .qtable import greedy_actions
 
 __all__ = [
-    "Constant",
     "Decaying",
     "VisitCountAlpha",
     "choose_epsilon_greedy",
-    "constant",
     "decaying",
     "epsilon_greedy",
     "exploration_function",
@@ -98,16 +96,6 @@ def _out(x: Any, v: np.ndarray) -> float | np.ndarray:
 
 
 @dataclass(frozen=True)
-class Constant:
-    """The same value for every episode or visit."""
-
-    value: float
-
-    def __call__(self, x: Any) -> float | np.ndarray:
-        return _out(x, np.full(np.shape(x), self.value))
-
-
-@dataclass(frozen=True)
 class Decaying:
     """Decay from ``start`` to ``end`` (and stay): see :func:`decaying`."""
 
@@ -142,11 +130,6 @@ class VisitCountAlpha:
             return 1.0 / nn
         # element by element: numpy's vectorised pow may round differently from the scalar one
         return np.array([x ** (-self.power) for x in nn.ravel().tolist()]).reshape(nn.shape)
-
-
-def constant(value: float) -> Constant:
-    """A constant schedule: ``value`` for every episode (epsilon) or visit (alpha)."""
-    return Constant(check_real("value", value))
 
 
 def decaying(

@@ -19,7 +19,7 @@ Conventions
   path of :func:`rlnotes.widgets.live`. A view whose figure it made itself shows as a PNG when it
   is the last expression of a notebook cell.
 
-Modules: :mod:`~rlnotes.plots.grids` (values, counts, named states, Q-triangles, policies),
+Modules: :mod:`~rlnotes.plots.grids` (values, named states, Q-triangles, policies),
 :mod:`~rlnotes.plots.curves` (learning curves, bandit violins), ``_style`` (sizes, colours),
 ``_base`` (:class:`Drawn`, figures without pyplot, fast PNG bytes, the no-answer message),
 ``_grid`` (grid axes, coloured cells), ``_stamp`` (cached text bitmaps). Everything a notebook
@@ -30,7 +30,6 @@ from ._base import Drawn, describe, new_figure, no_answer, show, to_png
 from ._style import (
     ACTION_DIRECTIONS,
     COST_CMAP,
-    COUNT_CMAP,
     CROSS_POSITIONS,
     EDGE_COLOR,
     FONT_SIZE,
@@ -53,7 +52,6 @@ from .grids import (
     PolicyView,
     TriangleTable,
     cell_polygon,
-    grid_counts,
     grid_policy,
     grid_q_values,
     grid_values,
@@ -62,11 +60,11 @@ from .grids import (
 )
 
 __all__ = [
-    "ACTION_DIRECTIONS", "COST_CMAP", "COUNT_CMAP", "CROSS_POSITIONS", "EDGE_COLOR", "FONT_SIZE",
+    "ACTION_DIRECTIONS", "COST_CMAP", "CROSS_POSITIONS", "EDGE_COLOR", "FONT_SIZE",
     "GRID_ACTIONS", "LABEL_SIZE", "LINE_COLORS", "LINE_STYLES", "MISSING_COLOR", "OKABE_ITO",
     "SMALL_SIZE", "TITLE_SIZE", "VALUE_CMAP", "WALL_COLOR",
     "CellTable", "CurvesView", "Drawn", "PolicyView", "TriangleTable",
-    "bandit_distributions", "cell_polygon", "describe", "grid_counts", "grid_policy",
+    "bandit_distributions", "cell_polygon", "describe", "grid_policy",
     "grid_q_values", "grid_values", "is_cell", "learning_curves", "named_values", "new_figure",
     "no_answer", "q_dict", "row_positions", "show", "to_png",
 ]  # fmt: skip

@@ -34,7 +34,6 @@ LINE_COLORS = [OKABE_ITO[k] for k in ("blue", "vermillion", "bluish green", "ora
 LINE_STYLES = ["-", "--", "-.", ":"]
 VALUE_CMAP = "RdBu"  # red = low value, blue = high value
 COST_CMAP = "RdBu_r"  # red = high cost, blue = low cost
-COUNT_CMAP = "Blues"
 WALL_COLOR = "#404040"
 MISSING_COLOR = "#d9d9d9"
 EDGE_COLOR = "#333333"

@@ -1,4 +1,4 @@
-"""Grid-world views: state values and counts as coloured cells, named states, Q-values as four
+"""Grid-world views: state values as coloured cells, named states, Q-values as four
 triangles per cell (north on top), policies."""
 
 from __future__ import annotations
@@ -25,7 +25,6 @@ from ._grid import (
 from ._stamp import stamp_text
 from ._style import (
     ACTION_DIRECTIONS,
-    COUNT_CMAP,
     GRID_ACTIONS,
     LABEL_SIZE,
     SMALL_SIZE,
@@ -38,7 +37,7 @@ from ._style import (
 )
 
 __all__ = [
-    "CellTable", "PolicyView", "TriangleTable", "cell_polygon", "grid_counts", "grid_policy",
+    "CellTable", "PolicyView", "TriangleTable", "cell_polygon", "grid_policy",
     "grid_q_values", "grid_values", "named_values", "q_dict",
 ]  # fmt: skip
 
@@ -129,33 +128,6 @@ def grid_values(
     return _cell_table(ax, values, cells, walls, layout_shape, fmt=fmt, missing=missing,
                        title=title, labels=labels, owns_figure=owns,
                        **_value_look(cost, colorbar, vmin, vmax))  # fmt: skip
-
-
-def grid_counts(
-    ax: Axes | None,
-    counts: Mapping[Any, float],
-    walls: Iterable[Cell] = (),
-    *,
-    layout_shape: tuple[int, int] | None = None,
-    cells: Iterable[Cell] | None = None,
-    fmt: str = "{:.0f}",
-    title: str | None = None,
-    vmax: float | None = None,
-    colorbar: bool = True,
-) -> CellTable | TriangleTable:
-    """Visit counts: ``{(x, y): n}`` as cells, or ``{((x, y), action): n}`` as triangles.
-
-    A sequential colour map from 0 (white) to the largest count (dark blue).
-    """
-    ax, owns = _axes(ax)
-    label = "visits" if colorbar else None
-    look = {"fmt": fmt, "cmap": COUNT_CMAP, "diverging": False, "fixed_limits": (0.0, vmax),
-            "colorbar_label": label, "title": title, "owns_figure": owns}  # fmt: skip
-    if counts and all(_is_state_action(k) for k in counts):
-        table = _q_table(counts)
-        walls = _grid_axes(ax, list(table), walls, layout_shape)
-        return TriangleTable(ax, table, best=None, walls=walls, **look)
-    return _cell_table(ax, counts, cells, walls, layout_shape, **look)
 
 
 def named_values(

@@ -95,14 +95,6 @@ class LiveFigure(StaticPicture, widgets.VBox):
         """Draw for the current slider values and put the PNG into the image."""
         self._show(lambda: self._png(self.values), self.figure.get_size_inches(), DPI)
 
-    def time_redraws(self, name: str, values: Iterable[Any]) -> list[float]:
-        """Set slider ``name`` to each value in turn; return the redraw times in ms."""
-        slider = self.sliders[name]
-        before = len(self.redraw_ms)
-        for value in values:
-            slider.value = value
-        return self.redraw_ms[before:]
-
     def static_png(self) -> bytes:
         """The PNG shown now (at construction: the initial slider values)."""
         return self.image.value
