@@ -309,14 +309,9 @@ def simple_bandit(
 
 
 def ucb_choice(Q: Sequence[float], N: Sequence[int], t: int, c: float, pick: float) -> int:
-    """An untried arm if any (the ``floor(m pick)``-th of them), else
-    ``argmax_a Q(a) + c sqrt(ln t) / sqrt(N(a))`` (ties by ``pick`` too). No argument checks:
-    it runs on every step of the readable loop (:func:`ucb_scores` checks them)."""
-    untried = [a for a, n in enumerate(N) if n == 0]
-    if untried:
-        return untried[int(pick * len(untried))]
-    bonus = c * math.sqrt(math.log(t))
-    ties = greedy_actions(np.array([Q[a] + bonus / math.sqrt(N[a]) for a in range(len(Q))]))
+    """``argmax_a`` of :func:`ucb_scores` (an untried arm first), the ``floor(m pick)``-th of
+    the ``m`` tied arms. No argument checks: it runs on every step of the readable loop."""
+    ties = greedy_actions(_ucb(np.asarray(Q, dtype=float), np.asarray(N), t, c))
     return int(ties[int(pick * len(ties))])
 
 
@@ -377,8 +372,11 @@ def ucb_scores(Q: ArrayLike, N: ArrayLike, t: int, c: float = 2.0) -> np.ndarray
         raise ValueError(f"Q and N must be 1-d of equal length, got {q.shape} and {n.shape}")
     if n.dtype.kind not in "iu" or np.any(n < 0):
         raise ValueError("N must hold non-negative integer counts")
-    t = check_int("t", t)
-    c = check_interval("c", c, 0.0, math.inf)
+    return _ucb(q, n, check_int("t", t), check_interval("c", c, 0.0, math.inf))
+
+
+def _ucb(q: np.ndarray, n: np.ndarray, t: int, c: float) -> np.ndarray:
+    """:func:`ucb_scores` without its checks."""
     bonus = c * math.sqrt(math.log(t))
     tried = n > 0
     out = np.full(q.shape, math.inf)
