@@ -96,7 +96,7 @@ def testbed_figure(
             raise ValueError(f"which must hold 'mean_reward' or 'optimal_action', got {what!r}")
         ylabel, ylim, scale = _PANELS[what]
         curves = _curves(result, methods, what, scale)
-        plots.learning_curves(ax, curves, xlabel="steps", ylabel=ylabel, ylim=ylim)
+        plots.learning_curves(ax, curves, xlabel="steps", ylabel=ylabel, ylim=ylim, legend=False)
         if what == "mean_reward":
             ax.axhline(result.best_mean, color="grey", ls=":", lw=1.5)
             ax.text(result.steps, result.best_mean, "best possible", ha="right", va="bottom",
@@ -110,7 +110,8 @@ def regret_figure(result: TestbedResult, methods: Sequence[Method] = BOOK_METHOD
     against steps: the price of every sample that was not the best arm."""
     curves = _curves(result, methods, "regret")
     fig, ax = plots.new_figure((9, 5))
-    plots.learning_curves(ax, curves, xlabel="steps", ylabel="cumulative regret (reward lost)")
+    plots.learning_curves(ax, curves, xlabel="steps", ylabel="cumulative regret (reward lost)",
+                          legend=False)  # fmt: skip
     ax.set_ylim(0, None)
     ax.legend(fontsize=plots.SMALL_SIZE + 1, frameon=False, loc="upper left")
     return fig

@@ -120,7 +120,7 @@ def _draw_curves(ax, data: dict, runs: int, smooth: int):
     x = np.arange(1, next(iter(data.values())).shape[1] + 1)
     xlabel = f"episode (mean of {runs} runs, smoothed over {smooth})"
     view = plots.learning_curves(ax, data, band="sem", smooth=smooth, x=x, ylim=(-10.5, 10.5),
-                                 xlabel=xlabel)  # fmt: skip
+                                 xlabel=xlabel, legend=False)  # fmt: skip
     for y, text in ((10.0, "+10: the far exit"), (1.0, "+1: the close exit")):
         ax.axhline(y, color="black", ls=":", lw=1)
         ax.text(1.5, y - 0.8 if y > 5 else y + 0.6, text, fontsize=plots.FONT_SIZE - 2)

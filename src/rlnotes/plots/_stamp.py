@@ -89,10 +89,11 @@ def _render(text: Text, dpi: float, piece: str | None = None) -> tuple[np.ndarra
     renderer.clear()
     Text.draw(scratch, renderer)
     rgba = np.asarray(renderer.buffer_rgba())
-    rows = np.flatnonzero(rgba[:, :, 3].any(axis=1))
-    cols = np.flatnonzero(rgba[:, :, 3].any(axis=0))
+    ink = rgba.view("<u4")[:, :, 0] > 0x00FFFFFF  # alpha > 0 (the high byte): 4x faster
+    rows = np.flatnonzero(ink.any(axis=1))
     if rows.size == 0:
         return np.zeros((0, 0, 4), np.uint8), 0, 0
+    cols = np.flatnonzero(ink[rows[0] : rows[-1] + 1].any(axis=0))
     r0, r1, c0, c1 = rows[0], rows[-1] + 1, cols[0], cols[-1] + 1
     if r0 == 0 or c0 == 0 or r1 == height or c1 == width:
         return None  # larger than the scratch canvas: drawn as a plain Text

@@ -23,17 +23,22 @@ import time
 from collections.abc import Callable
 from typing import Any
 
+import numpy as np
+
+from ..plots._base import _encode_png
+
 
 def notebook_png(png: bytes) -> bytes:
-    """``png`` re-encoded for storing in a notebook (zlib level 6 by Pillow: within 4 % of the
-    smallest (level 9, optimize) at a quarter of its time; the same bytes for the same
-    pixels)."""
+    """``png`` re-encoded for storing in a notebook: the same pixels, as :func:`~rlnotes.plots.
+    to_png` writes them (no row filter) at zlib level 3. For these flat-coloured figures that
+    is about as small as Pillow's level 6 with its row filters (the notebooks' 21 live
+    pictures: 1.46 MB both ways) in half its time (~18 ms instead of ~40 ms for 1152 x 460
+    pixels, decoding included); the same bytes for the same pixels."""
     from PIL import Image
 
-    out = io.BytesIO()
     with Image.open(io.BytesIO(png)) as im:
-        im.save(out, format="PNG", compress_level=6)
-    return out.getvalue()
+        rgba = np.asarray(im.convert("RGBA"))
+    return _encode_png(rgba, 3)
 
 
 class StaticPicture:
