@@ -3,9 +3,15 @@ kernel happened to split its printing into messages."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
+import nbformat
+import pytest
 from nbformat.v4 import new_output
 
 from tools.execute_notebooks import join_streams
+
+NOTEBOOKS = sorted((Path(__file__).resolve().parents[1] / "notebooks").glob("*.ipynb"))
 
 
 def test_adjacent_streams_of_one_name_are_joined_and_nothing_moves():
@@ -23,3 +29,11 @@ def test_adjacent_streams_of_one_name_are_joined_and_nothing_moves():
         ("display_data", None, None),
         ("stream", "stdout", "c\n"),  # after the figure it stays after the figure
     ]
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
+def test_stored_notebooks_carry_no_timestamps(path):
+    """A re-run must change nothing but outputs: no cell keeps a front end's execution times."""
+    nb = nbformat.read(path, as_version=4)
+    timed = [i for i, cell in enumerate(nb.cells) if "execution" in cell.metadata]
+    assert timed == [], f"{path.name}: cells {timed} carry 'execution' timing metadata"

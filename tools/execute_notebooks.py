@@ -52,6 +52,7 @@ def execute(path: Path, timeout: int = 600) -> float:
         store_widget_state=False,  # static viewers then show the PNG stored beside each widget
     )
     for cell in nb.cells:
+        cell.metadata.pop("execution", None)  # timestamps an earlier front end left
         if cell.cell_type == "code":
             cell.outputs = join_streams(cell.outputs)
     nbformat.write(nb, path)
