@@ -309,8 +309,13 @@ def grid_q_values(
 
 
 # ----------------------------------------------------------------------------- policies
-#: Arrow geometry per placement: start (from the centre), length, width, head width and length.
-_ARROWS = {"center": (0.0, 0.38, 0.05, 0.17, 0.13), "edge": (0.28, 0.18, 0.04, 0.13, 0.08)}
+#: Arrow geometry per placement: start (from the centre), length, width, head width and length;
+#: at the edge an east or west arrow starts further out, clear of a two-line "+0.75 (+0.81)" label.
+_ARROWS = {
+    "center": (0.0, 0.38, 0.05, 0.17, 0.13),
+    "edge": (0.28, 0.18, 0.04, 0.13, 0.08),
+    "edge-sideways": (0.33, 0.145, 0.04, 0.13, 0.08),
+}
 
 
 class PolicyView(Drawn):
@@ -335,7 +340,9 @@ class PolicyView(Drawn):
                     mark = Circle((x, y), 0.33, fill=False, edgecolor=self.color, lw=2.5, zorder=4)
             else:
                 dx, dy = ACTION_DIRECTIONS[action]
-                start, length, width, head_width, head_length = _ARROWS[self.placement]
+                sideways = self.placement == "edge" and dx != 0
+                geometry = _ARROWS["edge-sideways" if sideways else self.placement]
+                start, length, width, head_width, head_length = geometry
                 mark = FancyArrow(x + start * dx, y + start * dy, length * dx, length * dy,
                                   width=width, head_width=head_width, head_length=head_length,
                                   length_includes_head=True, **style)  # fmt: skip
