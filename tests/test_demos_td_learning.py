@@ -129,3 +129,19 @@ def test_gamma_slider_uses_the_twin_and_an_off_grid_gamma_runs_alone():
     values, _, _ = demos.gridworld_td(0.375)  # off the grid: computed alone
     alone = td0_episode_values(episodes, 0.1, 0.375, env.mdp.states)[1]
     assert np.array_equal(values, alone, equal_nan=True)
+
+
+def test_gridworld_arrows_keep_clear_of_the_two_line_labels():
+    """04's TD gridworld writes two lines a cell ("+0.75" over "(+0.81)"): every policy arrow,
+    drawn at the cell's edge, must not overlap a label in the drawn figure (pixels). Before the
+    sideways arrows started 0.33 of a cell out, the east arrows touched "(+0.81)"."""
+    lf = demos.td_gridworld_demo()
+    ax = lf.figure.axes[0]
+    renderer = lf.figure.canvas.get_renderer()
+    labels = [t.get_window_extent(renderer) for t in ax.texts if "\n(" in t.get_text()]
+    arrows = [p for p in ax.patches if type(p).__name__ == "FancyArrow" and p.get_visible()]
+    assert len(labels) == 11 and len(arrows) == 9  # 11 states, 9 of them not exits
+    for arrow in arrows:
+        box = arrow.get_window_extent(renderer)
+        gaps = [max(box.x0 - t.x1, t.x0 - box.x1, box.y0 - t.y1, t.y0 - box.y1) for t in labels]
+        assert min(gaps) >= 2, f"an arrow at {box} is {min(gaps):.1f} px from a label"
