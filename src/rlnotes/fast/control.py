@@ -93,24 +93,20 @@ def pick(values: np.ndarray, eps: float | np.ndarray, u: np.ndarray, avail=None)
         pool[explore] = values[explore] > -np.inf
         j = (u[:, 1] * pool.sum(axis=1)).astype(np.intp)
         return (np.cumsum(pool, axis=1) > j[:, None]).argmax(axis=1)
-    bits, size, nth = _subsets(A)
+    bits = _subsets(A)[0]
     if avail is None:
         avail = (values > -np.inf) @ bits
     a = values.argmax(axis=1)
     pool = _ties(values, _at(values, a))
     if pool is not None:
-        code = np.where(explore, avail, pool @ bits)
-        return nth.take(code + (u[:, 1] * size.take(code)).astype(np.intp))
-    explored = nth.take(avail + (u[:, 1] * size.take(avail)).astype(np.intp))
-    return np.where(explore, explored, a)
+        return _member(A, np.where(explore, avail, pool @ bits), u[:, 1])
+    return np.where(explore, _member(A, avail, u[:, 1]), a)
 
 
 def _explorations(eps: float, avail: int, A: int, x: np.ndarray) -> np.ndarray:
     """Uniform pairs ``(coin, pick)``, each coin replaced by the action epsilon-greedy explores
     (``coin < eps``: the ``floor(pick * m)``-th of the ``m`` actions of code ``avail``), or -1."""
-    _, size, nth = _subsets(A)
-    explored = nth.take(avail + (x[1::2] * size[avail]).astype(np.intp))
-    x[0::2] = np.where(x[0::2] < eps, explored, -1.0)
+    x[0::2] = np.where(x[0::2] < eps, _member(A, avail, x[1::2]), -1.0)
     return x
 
 
@@ -122,9 +118,8 @@ def _pick_prepared(values: np.ndarray, u: np.ndarray, table=None, starts=None) -
     a = values.argmax(axis=1)
     pool = _ties(values, _at(values, a) if table is None else table.take(starts + a))
     if pool is not None:  # the floor(pick * m)-th of the m best
-        bits, size, nth = _subsets(values.shape[1])
-        code = pool @ bits
-        a = nth.take(code + (u[:, 1] * size.take(code)).astype(np.intp))
+        A = values.shape[1]
+        a = _member(A, pool @ _subsets(A)[0], u[:, 1])
     coin = u[:, 0]
     np.copyto(a, coin, casting="unsafe", where=coin >= _ZERO)
     return a
@@ -158,6 +153,13 @@ def _row_starts(n: int, A: int) -> np.ndarray:
 def _entry_rows(n: int, A: int) -> np.ndarray:
     """The row of each entry of ``n`` rows of ``A``, flat: ``0 (A times), 1, ...``."""
     return np.repeat(np.arange(n), A)
+
+
+def _member(A: int, code, pick: np.ndarray) -> np.ndarray:
+    """The ``floor(pick * m)``-th member (ascending) of the subset ``code`` of ``m`` actions,
+    by :func:`_subsets`: how epsilon-greedy picks among its candidates."""
+    _, size, nth = _subsets(A)
+    return nth.take(code + (pick * size.take(code)).astype(np.intp))
 
 
 @functools.cache
