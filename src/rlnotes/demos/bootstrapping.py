@@ -147,11 +147,12 @@ def _power_of_ten(y: float, _pos: int) -> str:
 
 
 _SUPERSCRIPT = str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")
+_SUBSCRIPT = str.maketrans("0123456789", "₀₁₂₃₄₅₆₇₈₉")
 
 
 def _subscript(k: int) -> str:
     """``k`` in subscript digits, as in ``w₁₀₀``."""
-    return str(k).translate(str.maketrans("0123456789", "₀₁₂₃₄₅₆₇₈₉"))
+    return str(k).translate(_SUBSCRIPT)
 
 
 def _log_ticks(ax) -> None:
