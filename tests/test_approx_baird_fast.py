@@ -94,7 +94,7 @@ def test_best_fit_error_on_the_grid():
     quadratic features fit it exactly (0 to rounding). A constant fits the mean cost,
     1210 / 120 = 10.083 (the distances sum to 2 * 11 * 55 over the 120 non-goal cells), so it
     is 20 - 10.083 = 9.917 off at (1, 1). (In this file as best_fit_error was appended to
-    rlnotes.approx with baird_fast, for notebook 06.)"""
+    rlnotes.approx with baird_fast, for notebook 07.)"""
     from rlnotes.approx import best_fit_error, polynomial_features
     from rlnotes.envs import boyan_moore_grid
     from rlnotes.mdp import value_iteration

@@ -1,4 +1,4 @@
-"""The live plots of notebook 06 (rlnotes.demos.bootstrapping): every slider to its extremes
+"""The live plots of notebook 07 (rlnotes.demos.bootstrapping): every slider to its extremes
 and a few interior values, no error, no warning, no NaN/inf handed to a plot, redraws fast.
 
 Numbers in the figures come from rlnotes.approx (tested in tests/test_approx.py); here we check

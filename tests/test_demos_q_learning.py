@@ -1,5 +1,5 @@
-"""The live plots and helpers of notebook 05 (rlnotes.demos.q_learning): the numbers they show
-(every slider of every demo is swept in test_slider_sweep.py)."""
+"""The live plots and helpers of notebooks 05 and 06 (rlnotes.demos.q_learning): the numbers
+they show (every slider of every demo is swept in test_slider_sweep.py)."""
 
 from __future__ import annotations
 

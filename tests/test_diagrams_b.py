@@ -1,4 +1,4 @@
-"""rlnotes.diagrams, the block for notebooks 04-06: the backup tree of deck 000's "Reminder: V,
+"""rlnotes.diagrams, the block for notebooks 04-05: the backup tree of deck 000's "Reminder: V,
 Q-value iteration for MDPs" (the (s) - (s, a) - (s') - (s', a') tree)."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Exercises of notebook 06 (rlnotes.tasks.bootstrapping): the references pass, wrong answers
+"""Exercises of notebook 07 (rlnotes.tasks.bootstrapping): the references pass, wrong answers
 fail with the hint, stubs print "not attempted yet", and the triad's answers agree with runs.
 """
 

@@ -1,4 +1,4 @@
-"""Exercises of notebook 05 (rlnotes.tasks.q_learning): the expected answers are the ones
+"""Exercises of notebooks 05 and 06 (rlnotes.tasks.q_learning): the expected answers are the ones
 derived by hand, the references pass, wrong answers fail with the hint, untouched stubs print
 "not attempted yet"."""
 

@@ -1,4 +1,4 @@
-"""Live plots of notebook 06: when function approximation meets bootstrapping (deck 001).
+"""Live plots of notebook 07: when function approximation meets bootstrapping (deck 001).
 
 Deck 001's "When things fail!" (Boyan & Moore, NIPS 7, 1995), "What happens when we run value
 iteration with a quadratic?" and "The problem of Bootstrapping!", with the two textbook

@@ -1,5 +1,6 @@
-"""Live plots, figures and printed tables of notebook 05, Q-learning (deck 000 "Q-learning",
-"How to explore?"; deck 001 "Q-learning: Learning off-policy", "Is this ... magic?").
+"""Live plots, figures and printed tables of notebooks 05 and 06, Q-learning (deck 000
+"Q-learning", "How to explore?"; deck 001 "Q-learning: Learning off-policy", "Is this ...
+magic?").
 
 * :func:`q_agent_demo` (sliders episodes, α, γ, ε): the Q-learning agent on the Berkeley
   BookGrid. Left: ``Q(s, a)`` of one run after ``k`` episodes as four triangles per cell (the

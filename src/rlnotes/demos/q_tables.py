@@ -1,4 +1,4 @@
-"""The printed tables and static figures of notebook 05, Q-learning: grids as text
+"""The printed tables and static figures of notebooks 05 and 06, Q-learning: grids as text
 (:func:`value_text`, :func:`policy_text`), one Q-learning update written out with its numbers
 (:func:`q_update_lines`), greedy paths (:func:`greedy_path`, :func:`path_text`), the cliff
 (:func:`cliff_figure`, Sutton & Barto Figure 6.4) and the swamp's costs (:func:`cost_q_figure`).

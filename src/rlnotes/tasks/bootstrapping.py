@@ -1,4 +1,4 @@
-"""Exercises of notebook 06: when function approximation meets bootstrapping.
+"""Exercises of notebook 07: when function approximation meets bootstrapping.
 
 :data:`tvr_update` (the student redoes the derivation of one sweep of Tsitsiklis & Van Roy's
 two-state example); :data:`tvr_sweeps` (predict, then run); the choices :data:`why_quadratic`
@@ -97,7 +97,7 @@ triad = Choice(
     """
     a) tabular Q-learning from a replay buffer of old episodes
         Bootstrapping and off-policy, but a table: every update changes one entry, and Q-learning
-        with a table converges when every pair keeps being updated and α is annealed (notebook 05).
+        with a table converges when every pair keeps being updated and α is annealed (notebook 06).
     b) linear TD(0) on the data of the policy it evaluates
         Function approximation and bootstrapping, but on-policy: linear TD(0) converges there
         (Tsitsiklis & Van Roy 1997), as the on-policy runs of Baird's example stay bounded.

@@ -1,5 +1,5 @@
-"""Exercises of notebook 05, Q-learning (deck 000 "Q-learning (one episode of)", "How to
-explore?", "Q-learning: algorithm").
+"""Exercises of notebooks 05 and 06, Q-learning (deck 000 "Q-learning (one episode of)", "How
+to explore?", "Q-learning: algorithm"; notebook 06: the cliff).
 
 :data:`q_update` and :data:`epsilon_greedy_probs` (one update, one action's probability);
 :data:`q_learning_grid`, the whole loop over ``env.reset()`` / ``env.step()`` on the BookGrid
