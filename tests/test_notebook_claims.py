@@ -29,8 +29,10 @@ REFERENCE = re.compile(
 #: Numbers the text takes from the decks or the literature, not from a cell (notebook prefix).
 FACTS = {
     "01": {"1.55": "S&B Fig. 2.2: the best possible average reward of the testbed, about 1.55"},
-    "05": {"0.73": "worked in the text: 1 * 0.9**3 = 0.729"},
-    "06": {"0.99": "gamma of the FrozenLake remark (Gymnasium's toy text, not run here)"},
+    "05": {
+        "0.73": "worked in the text: 1 * 0.9**3 = 0.729",
+        "0.99": "gamma of the FrozenLake remark (Gymnasium's toy text, not run here)",
+    },
     "07": {"0.239": "Baird's counterexample: the spectral radius 1 + alpha * 0.239..."},
 }
 
